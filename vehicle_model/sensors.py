@@ -1,0 +1,196 @@
+"""What the vehicle can sense: odometry, a stereo pedestrian detector, the camera.
+
+A follower only ever sees an :class:`Observation`.  The detector gives range
+and bearing to the pedestrian when it is inside the camera's field of view
+and depth range, with stereo-like range noise (the depth error of a stereo
+pair grows with the square of the depth: sigma_z = z^2 sigma_d / (f b)),
+bearing noise, random dropouts, extinction in haze and a latency.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from enum import Enum
+from typing import Any
+
+import numpy as np
+
+from vehicle_model.camera import StereoCamera
+from vehicle_model.pedestrian import PedestrianState
+from vehicle_model.validation import require_in_range, require_non_negative
+
+
+class Sensor(str, Enum):
+    """Sensors a follower can declare; the world produces only what is declared."""
+
+    ODOMETRY = "odometry"
+    DETECTOR = "detector"
+    STEREO_CAMERA = "stereo_camera"
+    PRIVILEGED_TRUTH = "privileged_truth"
+
+
+@dataclass(frozen=True)
+class SensorParams:
+    """Noise, dropout and latency of the sensors, and the camera they use.
+
+    Attributes
+    ----------
+    camera
+        Stereo camera geometry (field of view, depth range, baseline).
+    speed_noise_mps
+        Standard deviation of the odometry speed, m/s.
+    yaw_rate_noise_radps
+        Standard deviation of the odometry yaw rate, rad/s.
+    disparity_noise_px
+        Standard deviation of the stereo disparity, px; gives the range noise
+        ``z^2 * disparity_noise_px / (fx * baseline)``.
+    range_noise_floor_m
+        Range noise independent of range (segmentation of the body), m.
+    bearing_noise_rad
+        Standard deviation of the bearing, rad.
+    dropout_prob
+        Probability that a visible pedestrian is not detected in a frame.
+    latency_s
+        Age of a detection when it reaches the follower, s (rounded to whole
+        control periods).
+    haze_extinction_per_m
+        Extinction coefficient of haze or smoke, 1/m: a pedestrian at range r
+        is detected with probability ``(1 - dropout_prob) exp(-k r)``.
+    noise_scale
+        Factor on every noise standard deviation (a sweep condition).
+    """
+
+    camera: StereoCamera = field(default_factory=StereoCamera)
+    speed_noise_mps: float = 0.02
+    yaw_rate_noise_radps: float = 0.01
+    disparity_noise_px: float = 0.3
+    range_noise_floor_m: float = 0.02
+    bearing_noise_rad: float = 0.01
+    dropout_prob: float = 0.05
+    latency_s: float = 0.0667
+    haze_extinction_per_m: float = 0.0
+    noise_scale: float = 1.0
+
+    def __post_init__(self) -> None:
+        require_non_negative(self, "speed_noise_mps", "yaw_rate_noise_radps", "disparity_noise_px",
+                             "range_noise_floor_m", "bearing_noise_rad", "latency_s",
+                             "haze_extinction_per_m", "noise_scale")
+        require_in_range(self, "dropout_prob", 0.0, 1.0)
+
+    def range_sigma_m(self, range_m: Any) -> Any:
+        """Standard deviation of the detector's range at a given range, m."""
+        cam = self.camera
+        return self.noise_scale * (self.range_noise_floor_m
+                                   + range_m * range_m * self.disparity_noise_px / (cam.fx_px * cam.baseline_m))
+
+    def detection_probability(self, range_m: Any, ops_exp: Any = np.exp) -> Any:
+        """Probability that a pedestrian in view at ``range_m`` is detected."""
+        return (1.0 - self.dropout_prob) * ops_exp(-self.haze_extinction_per_m * range_m)
+
+    def latency_steps(self, control_period_s: float) -> int:
+        """Latency in whole control periods."""
+        return int(round(self.latency_s / control_period_s))
+
+
+@dataclass(frozen=True)
+class Odometry:
+    """Wheel/IMU odometry: forward speed (m/s) and yaw rate (rad/s), noisy."""
+
+    speed_mps: float
+    yaw_rate_radps: float
+
+
+@dataclass(frozen=True)
+class Detection:
+    """One detection of the pedestrian by the stereo detector.
+
+    Attributes
+    ----------
+    range_m
+        Horizontal distance from the camera mount, m.
+    bearing_rad
+        Angle from the optical axis, rad, positive to the left.
+    stamp_s
+        Time the frame was taken, s (earlier than the observation's time by
+        the detector latency).
+    """
+
+    range_m: float
+    bearing_rad: float
+    stamp_s: float
+
+
+@dataclass(frozen=True)
+class VehicleTruth:
+    """True vehicle state: pose (m, rad), speed (m/s), yaw rate (rad/s), wheel angle (rad)."""
+
+    x: float
+    y: float
+    yaw: float
+    speed: float
+    yaw_rate: float
+    steer_rad: float
+
+
+@dataclass(frozen=True)
+class Truth:
+    """The simulator's true state; only followers declaring PRIVILEGED_TRUTH get it."""
+
+    vehicle: VehicleTruth
+    pedestrian: PedestrianState
+
+
+@dataclass(frozen=True)
+class Observation:
+    """What a follower receives each control period.
+
+    Attributes
+    ----------
+    t_s
+        Time, s.
+    odometry
+        Noisy speed and yaw rate.
+    detection
+        The latest detection, or ``None`` when the pedestrian was not detected.
+    stereo_frame
+        ``(6, H, W)`` uint8 left+right RGB, only for followers that declare the
+        stereo camera.
+    truth
+        True state, only for privileged followers (the expert driver).
+    """
+
+    t_s: float
+    odometry: Odometry
+    detection: Detection | None = None
+    stereo_frame: np.ndarray | None = None
+    truth: Truth | None = None
+
+
+def measure_detection(params: SensorParams, vehicle: VehicleTruth, pedestrian: PedestrianState,
+                      point_height_m: float, t_s: float, rng: np.random.Generator) -> Detection | None:
+    """One detector reading for one world (three draws from ``rng``, always).
+
+    The same number of draws whatever the outcome keeps the random stream, and
+    so every later draw, independent of whether the pedestrian was visible.
+    """
+    u, n_range, n_bearing = rng.random(), rng.standard_normal(), rng.standard_normal()
+    if not pedestrian.present:
+        return None
+    cam = params.camera
+    fwd, left = cam.relative(vehicle.x, vehicle.y, vehicle.yaw, pedestrian.x, pedestrian.y)
+    if not cam.in_view(fwd, left, point_height_m):
+        return None
+    rng_m, bearing = cam.range_bearing(fwd, left)
+    if u >= params.detection_probability(rng_m, math.exp):
+        return None
+    return Detection(rng_m + params.range_sigma_m(rng_m) * n_range,
+                     bearing + params.noise_scale * params.bearing_noise_rad * n_bearing, t_s)
+
+
+def measure_odometry(params: SensorParams, speed: float, yaw_rate: float,
+                     rng: np.random.Generator) -> Odometry:
+    """One odometry reading (two draws from ``rng``)."""
+    s = params.noise_scale
+    return Odometry(speed + s * params.speed_noise_mps * rng.standard_normal(),
+                    yaw_rate + s * params.yaw_rate_noise_radps * rng.standard_normal())

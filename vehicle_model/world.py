@@ -1,0 +1,227 @@
+"""One simulated world: vehicle, actuators, pedestrian and sensors.
+
+``World.reset(seed)`` -> ``World.observe(sensors)`` -> ``World.step(command)``,
+at the control rate; the physics sub-steps with RK4 inside each period.  The
+single-world path uses plain floats (no tiny numpy arrays), so a control
+period costs tens of microseconds; :mod:`vehicle_model.batch` runs the same
+equations on arrays for many worlds.
+"""
+
+from __future__ import annotations
+
+import collections
+import math
+from dataclasses import dataclass, field
+from typing import Callable, Collection
+
+import numpy as np
+
+from vehicle_model.actuators import (
+    Command,
+    check_command,
+    esc_acceleration,
+    esc_drive_and_brake,
+    esc_lag_step,
+    servo_step,
+    steering_angle_from_rc,
+)
+from vehicle_model.backend import MATH
+from vehicle_model.dynamics import dynamics_for, initial_state, yaw_rate_of
+from vehicle_model.errors import ConfigError
+from vehicle_model.integrators import rk4_step, substeps
+from vehicle_model.params import ActuatorParams, VehicleParams
+from vehicle_model.pedestrian import PedestrianState, WalkPlan, Walker
+from vehicle_model.sensors import (
+    Observation,
+    Sensor,
+    SensorParams,
+    Truth,
+    VehicleTruth,
+    measure_detection,
+    measure_odometry,
+)
+from vehicle_model.validation import require_finite, require_positive
+
+PlanSource = WalkPlan | Callable[[np.random.Generator], WalkPlan]
+Renderer = Callable[["World"], np.ndarray]
+
+
+@dataclass(frozen=True)
+class Pose:
+    """A planar pose and forward speed: x, y (m), yaw (rad), speed (m/s)."""
+
+    x: float = 0.0
+    y: float = 0.0
+    yaw: float = 0.0
+    speed: float = 0.0
+
+    def __post_init__(self) -> None:
+        require_finite(self, "x", "y", "yaw", "speed")
+        if self.speed < 0:
+            raise ConfigError(f"Pose.speed must be >= 0 (the car drives forward only), got {self.speed!r}")
+
+
+@dataclass(frozen=True)
+class WorldConfig:
+    """Everything about a world except the pedestrian's walk.
+
+    Attributes
+    ----------
+    vehicle, actuators, sensors
+        Parameter sets of the chassis, the servo/ESC and the sensors.
+    start
+        Vehicle start pose.
+    control_rate_hz
+        Rate of observe/act/step (the camera rate), Hz.
+    physics_max_step_s
+        Longest RK4 sub-step, s.
+    """
+
+    vehicle: VehicleParams = field(default_factory=VehicleParams)
+    actuators: ActuatorParams = field(default_factory=ActuatorParams)
+    sensors: SensorParams = field(default_factory=SensorParams)
+    start: Pose = field(default_factory=Pose)
+    control_rate_hz: float = 15.0
+    physics_max_step_s: float = 0.02
+
+    def __post_init__(self) -> None:
+        require_positive(self, "control_rate_hz", "physics_max_step_s")
+
+    @property
+    def control_period_s(self) -> float:
+        """Length of one control period, s."""
+        return 1.0 / self.control_rate_hz
+
+
+def seed_streams(seed: int, count: int) -> list[np.random.Generator]:
+    """Independent generators derived from one seed (plan, sensors, ...)."""
+    if isinstance(seed, bool) or not isinstance(seed, (int, np.integer)) or seed < 0:
+        raise ConfigError(f"seed must be a non-negative integer, got {seed!r}")
+    return [np.random.Generator(np.random.PCG64(s)) for s in np.random.SeedSequence(int(seed)).spawn(count)]
+
+
+class World:
+    """A single simulated world.
+
+    Parameters
+    ----------
+    config
+        Vehicle, actuator and sensor parameters, start pose and rates.
+    plan
+        The pedestrian's walk, or a function building it from a generator
+        (for walks that differ per seed).
+    renderer
+        Function producing the ``(6, H, W)`` stereo frame of the current
+        state; needed only by followers that declare the stereo camera.
+    """
+
+    def __init__(self, config: WorldConfig, plan: PlanSource,
+                 renderer: Renderer | None = None) -> None:
+        self.config = config
+        self._plan_source = plan
+        self.renderer = renderer
+        self._dynamics = dynamics_for(config.vehicle)
+        self._substeps, self._dt = substeps(config.control_period_s, config.physics_max_step_s)
+        self._latency_steps = config.sensors.latency_steps(config.control_period_s)
+        vp, ap = config.vehicle, config.actuators
+        dynamics = self._dynamics
+
+        def rhs(state: tuple, inputs: tuple) -> tuple:
+            delta, drive, brake = inputs
+            accel = esc_acceleration(drive, brake, state[3], ap, MATH)
+            return dynamics(state, (delta, accel), vp, MATH)
+
+        self._rhs = rhs
+        self._seeded = False
+
+    # -- episode ---------------------------------------------------------
+    def reset(self, seed: int,
+              sensors: Collection[Sensor] = (Sensor.ODOMETRY, Sensor.DETECTOR)) -> Observation:
+        """Start a new episode; the same seed gives the same episode, bit for bit.
+
+        Returns the first observation, holding the given ``sensors``.
+        """
+        plan_rng, self._sensor_rng = seed_streams(seed, 2)
+        plan = self._plan_source(plan_rng) if callable(self._plan_source) else self._plan_source
+        if not isinstance(plan, WalkPlan):
+            raise ConfigError(f"the plan source must give a WalkPlan, got {type(plan).__name__}")
+        self.plan = plan
+        self._walker = Walker(plan)
+        s = self.config.start
+        self.state = initial_state(s.x, s.y, s.yaw, s.speed, self.config.vehicle)
+        self.steer_rad = 0.0
+        self.drive = 0.0
+        self.accel_mps2 = 0.0
+        self.t_s = 0.0
+        self.steps = 0
+        self._pending: collections.deque = collections.deque(maxlen=self._latency_steps + 1)
+        self._seeded = True
+        self._sense()
+        return self.observe(sensors)
+
+    def step(self, command: Command,
+             sensors: Collection[Sensor] = (Sensor.ODOMETRY, Sensor.DETECTOR)) -> Observation:
+        """Apply one command for one control period and return the next observation.
+
+        ``sensors`` says what the returned observation holds (see ``observe``).
+
+        Raises
+        ------
+        CommandError
+            If the command is not finite or out of range.
+        """
+        if not self._seeded:
+            raise ConfigError("World.step called before World.reset(seed)")
+        check_command(command)
+        ap, dt = self.config.actuators, self._dt
+        target = steering_angle_from_rc(command.steering, ap)
+        drive_target, brake = esc_drive_and_brake(command.throttle, command.emergency_stop, ap)
+        state, delta, drive, rhs = self.state, self.steer_rad, self.drive, self._rhs
+        for _ in range(self._substeps):
+            delta = servo_step(delta, target, dt, ap, MATH)
+            drive = esc_lag_step(drive, drive_target, dt, ap)
+            state = rk4_step(rhs, state, (delta, drive, brake), dt)
+            if state[3] < 0.0:
+                state = state[:3] + (0.0,) + state[4:]
+        self.state, self.steer_rad, self.drive = state, delta, drive
+        self.accel_mps2 = esc_acceleration(drive, brake, state[3], ap, MATH)
+        self.steps += 1
+        self.t_s = self.steps * self.config.control_period_s
+        self._sense()
+        return self.observe(sensors)
+
+    # -- sensing ---------------------------------------------------------
+    def _sense(self) -> None:
+        self.pedestrian = self._walker.at(self.t_s)
+        sp = self.config.sensors
+        truth = self.vehicle_truth()
+        self._odometry = measure_odometry(sp, truth.speed, truth.yaw_rate, self._sensor_rng)
+        self._pending.append(measure_detection(
+            sp, truth, self.pedestrian, self.plan.appearance.detection_height_m, self.t_s,
+            self._sensor_rng))
+
+    def vehicle_truth(self) -> VehicleTruth:
+        """True vehicle state (privileged)."""
+        s = self.state
+        return VehicleTruth(s[0], s[1], s[2], s[3],
+                            yaw_rate_of(s, self.steer_rad, self.config.vehicle, MATH), self.steer_rad)
+
+    def truth(self) -> Truth:
+        """True vehicle and pedestrian state (privileged)."""
+        return Truth(self.vehicle_truth(), self.pedestrian)
+
+    def observe(self, sensors: Collection[Sensor] = (Sensor.ODOMETRY, Sensor.DETECTOR)) -> Observation:
+        """The observation of the current instant, holding only the declared sensors."""
+        if not self._seeded:
+            raise ConfigError("World.observe called before World.reset(seed)")
+        detection = None
+        if Sensor.DETECTOR in sensors and len(self._pending) == self._pending.maxlen:
+            detection = self._pending[0]
+        frame = None
+        if Sensor.STEREO_CAMERA in sensors:
+            if self.renderer is None:
+                raise ConfigError("a follower asked for the stereo camera but this World "
+                                  "was built without a renderer")
+            frame = self.renderer(self)
+        truth = self.truth() if Sensor.PRIVILEGED_TRUTH in sensors else None
+        return Observation(self.t_s, self._odometry, detection, frame, truth)
