@@ -1,0 +1,1 @@
+"""Scenarios, the closed-loop runner, metrics, plots and the ``ftl`` CLI."""
