@@ -12,6 +12,7 @@ import dataclasses
 import json
 import math
 import os
+import zipfile
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -136,7 +137,7 @@ class Trajectory:
                 columns = {name: data[name] for name in COLUMNS}
         except FileNotFoundError:
             raise ConfigError(f"{path}: no such trajectory file") from None
-        except (OSError, ValueError, KeyError, json.JSONDecodeError) as err:
+        except (OSError, ValueError, KeyError, EOFError, zipfile.BadZipFile) as err:
             raise ConfigError(f"{path}: not a readable trajectory file ({err})") from None
         if meta.get("schema_version") != SCHEMA_VERSION:
             raise ConfigError(f"{path}: trajectory schema {meta.get('schema_version')!r}, "

@@ -1,0 +1,154 @@
+"""The follower contract, the registry and check_follower, over every registered follower."""
+
+from __future__ import annotations
+
+import math
+import subprocess
+import sys
+from typing import ClassVar
+
+import numpy as np
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+import followers
+from followers.check import random_observation
+from followers.contract import BaseFollower
+from vehicle_model.camera import StereoCamera
+from vehicle_model.errors import ConfigError, FollowerCheckError, FollowerError
+from vehicle_model.pedestrian import PedestrianState
+from vehicle_model.sensors import Detection, Observation, Odometry, Sensor, Truth, VehicleTruth
+
+FOLLOWER_IDS = [s.id for s in followers.registered()]
+
+
+def test_the_registry_is_not_empty():
+    assert "expert-v1" in FOLLOWER_IDS
+
+
+@pytest.mark.parametrize("follower_id", FOLLOWER_IDS)
+def test_every_registered_follower_passes_check_follower(follower_id):
+    followers.check_follower(followers.make(follower_id))
+
+
+finite = st.floats(min_value=-1e3, max_value=1e3, allow_nan=False)
+angle = st.floats(min_value=-4.0, max_value=4.0, allow_nan=False)
+
+
+@st.composite
+def observations(draw, sensors: frozenset[Sensor]):
+    t = draw(st.floats(min_value=0.0, max_value=600.0))
+    odometry = Odometry(draw(finite), draw(finite))
+    detection = None
+    if Sensor.DETECTOR in sensors and draw(st.booleans()):
+        detection = Detection(draw(st.floats(min_value=0.0, max_value=100.0)), draw(angle), t - draw(
+            st.floats(min_value=0.0, max_value=1.0)))
+    truth = None
+    if Sensor.PRIVILEGED_TRUTH in sensors:
+        truth = Truth(VehicleTruth(draw(finite), draw(finite), draw(angle), draw(st.floats(0.0, 5.0)),
+                                   draw(finite), draw(st.floats(-0.6, 0.6))),
+                      PedestrianState(draw(finite), draw(finite), draw(angle), draw(st.floats(0.0, 3.0)),
+                                      draw(st.booleans())))
+    return Observation(t, odometry, detection, None, truth)
+
+
+@pytest.mark.parametrize("follower_id", FOLLOWER_IDS)
+@settings(max_examples=150, deadline=None)
+@given(data=st.data())
+def test_commands_are_finite_and_in_range_for_any_observation(follower_id, data):
+    follower = followers.make(follower_id)
+    follower.reset(data.draw(st.integers(0, 2**32 - 1)))
+    for obs in data.draw(st.lists(observations(frozenset(follower.sensors)), min_size=1, max_size=12)):
+        cmd = follower.act(obs)
+        assert math.isfinite(cmd.steering) and -100 <= cmd.steering <= 100
+        assert math.isfinite(cmd.throttle) and 0 <= cmd.throttle <= 100
+        assert follower.mode in follower.modes
+
+
+class Wild(BaseFollower):
+    """Returns whatever it is told to, to test the base class."""
+
+    def __init__(self, steering: float = 0.0, throttle: float = 0.0, **kwargs):
+        super().__init__(**kwargs)
+        self.out = (steering, throttle)
+
+    def _act(self, obs):
+        return followers.Command(*self.out)
+
+
+def obs_now() -> Observation:
+    return Observation(0.0, Odometry(0.0, 0.0))
+
+
+def test_base_follower_clips_out_of_range_commands():
+    cmd = Wild(steering=250.0, throttle=-4.0).act(obs_now())
+    assert (cmd.steering, cmd.throttle) == (100.0, 0.0)
+
+
+def test_base_follower_refuses_nan_and_bad_observations():
+    with pytest.raises(FollowerError, match="non-finite command"):
+        Wild(steering=math.nan).act(obs_now())
+    with pytest.raises(ConfigError, match="needs an Observation"):
+        Wild().act({"t": 0})
+
+
+def test_privileged_follower_without_truth_is_an_error():
+    with pytest.raises(ConfigError, match="privileged truth"):
+        followers.make("expert-v1").act(obs_now())
+
+
+class Restless(Wild):
+    """Ignores its seed: not deterministic."""
+
+    _calls: ClassVar[list[int]] = [0]
+
+    def _act(self, obs):
+        self._calls[0] += 1
+        return followers.Command(float(self._calls[0] % 7), 10.0)
+
+
+class RawOutOfRange:
+    """Satisfies the protocol without BaseFollower and returns out-of-range throttle."""
+
+    id, sensors, modes, mode, target_gap_m = "raw-v1", frozenset({Sensor.ODOMETRY}), ("go",), "go", 1.5
+
+    def reset(self, seed):
+        pass
+
+    def act(self, obs):
+        return followers.Command(0.0, 120.0)
+
+
+def test_check_follower_catches_nondeterminism_and_range_breaches():
+    with pytest.raises(FollowerCheckError, match="same seed"):
+        followers.check_follower(Restless())
+    with pytest.raises(FollowerCheckError, match=r"throttle 120.0 is not finite in \[0, 100\]"):
+        followers.check_follower(RawOutOfRange())
+    with pytest.raises(FollowerCheckError, match="does not satisfy the Follower protocol"):
+        followers.check_follower(object())
+
+
+def test_registry_errors_name_the_id_and_the_parameter():
+    with pytest.raises(ConfigError, match=r"unknown follower 'nope-v1' \(registered: .*expert-v1"):
+        followers.make("nope-v1")
+    with pytest.raises(ConfigError, match=r"expert-v1: unknown parameter 'reaction_dealy_s'"):
+        followers.make("expert-v1", reaction_dealy_s=0.1)
+    with pytest.raises(ConfigError, match=r"must look like 'name-v1'"):
+        followers.FollowerSpec("Bad_Name", "x:y", "")
+    assert followers.make("expert-v1", target_gap_m=2.0).target_gap_m == 2.0
+
+
+def test_importing_followers_imports_neither_torch_nor_casadi():
+    code = ("import sys, followers; followers.registered(); "
+            "print(sorted(m for m in ('torch', 'casadi') if m in sys.modules))")
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
+    assert out.stdout.strip() == "[]"
+
+
+def test_random_observations_respect_the_declared_sensors():
+    rng = np.random.default_rng(0)
+    cam = StereoCamera().scaled(32, 16)
+    obs = random_observation(rng, 1.0, frozenset({Sensor.ODOMETRY, Sensor.STEREO_CAMERA}), cam)
+    assert obs.detection is None and obs.truth is None
+    assert obs.stereo_frame.shape == (6, 16, 32) and obs.stereo_frame.dtype == np.uint8
