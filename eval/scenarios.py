@@ -144,17 +144,26 @@ def _stand_walk(clock: int | None) -> WalkBuilder:
     return build
 
 
-def _random_walk(rng: np.random.Generator, speed_scale: float, pedestrian_id: str) -> WalkPlan:
-    x, y, heading, legs = 3.0, 0.0, 0.0, []
-    for _ in range(14):
-        heading += float(rng.uniform(-math.radians(60), math.radians(60)))
-        length = float(rng.uniform(2.0, 5.0))
-        x, y = x + length * math.cos(heading), y + length * math.sin(heading)
-        legs.append(Waypoint(x, y, float(rng.uniform(0.8, 1.5))))
-        if rng.random() < 0.2:
-            legs.append(Pause(float(rng.uniform(1.0, 3.0))))
-    return WalkPlan.from_legs((3.0, 0.0), legs, start_delay_s=1.0, speed_scale=speed_scale,
-                              pedestrian_id=pedestrian_id)
+def _meander(legs_count: int, max_turn_deg: float, lengths_m: tuple[float, float],
+             speeds_mps: tuple[float, float], pause_prob: float, pauses_s: tuple[float, float],
+             start: tuple[float, float]) -> WalkBuilder:
+    """Random straight legs with bounded turns, each followed by a pause with some probability."""
+    def build(rng: np.random.Generator, speed_scale: float, pedestrian_id: str) -> WalkPlan:
+        (x, y), heading, legs = start, 0.0, []
+        for _ in range(legs_count):
+            heading += float(rng.uniform(-math.radians(max_turn_deg), math.radians(max_turn_deg)))
+            length = float(rng.uniform(*lengths_m))
+            x, y = x + length * math.cos(heading), y + length * math.sin(heading)
+            legs.append(Waypoint(x, y, float(rng.uniform(*speeds_mps))))
+            if rng.random() < pause_prob:
+                legs.append(Pause(float(rng.uniform(*pauses_s))))
+        return WalkPlan.from_legs(start, legs, start_delay_s=1.0, speed_scale=speed_scale,
+                                  pedestrian_id=pedestrian_id)
+    return build
+
+
+_random_walk = _meander(14, 60.0, (2.0, 5.0), (0.8, 1.5), 0.2, (1.0, 3.0), (3.0, 0.0))
+_stop_and_go = _meander(6, 30.0, (3.0, 5.0), (1.0, 1.5), 1.0, (2.0, 4.0), (2.5, 0.0))
 
 
 def _lateral_exit(rng: np.random.Generator, speed_scale: float, pedestrian_id: str) -> WalkPlan:
@@ -162,17 +171,6 @@ def _lateral_exit(rng: np.random.Generator, speed_scale: float, pedestrian_id: s
     walk_on = float(rng.uniform(5.0, 7.0))
     legs = [Waypoint(2.5 + walk_on, 0.0, 1.2), Waypoint(2.5 + walk_on + 0.5, side * 3.0, 2.2),
             Waypoint(2.5 + walk_on + 8.5, side * 3.0, 1.2)]
-    return WalkPlan.from_legs((2.5, 0.0), legs, start_delay_s=1.0, speed_scale=speed_scale,
-                              pedestrian_id=pedestrian_id)
-
-
-def _stop_and_go(rng: np.random.Generator, speed_scale: float, pedestrian_id: str) -> WalkPlan:
-    x, y, heading, legs = 2.5, 0.0, 0.0, []
-    for _ in range(6):
-        heading += float(rng.uniform(-math.radians(30), math.radians(30)))
-        length = float(rng.uniform(3.0, 5.0))
-        x, y = x + length * math.cos(heading), y + length * math.sin(heading)
-        legs += [Waypoint(x, y, float(rng.uniform(1.0, 1.5))), Pause(float(rng.uniform(2.0, 4.0)))]
     return WalkPlan.from_legs((2.5, 0.0), legs, start_delay_s=1.0, speed_scale=speed_scale,
                               pedestrian_id=pedestrian_id)
 

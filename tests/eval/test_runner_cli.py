@@ -112,3 +112,5 @@ def test_gymnasium_environment_passes_the_env_checker():
         total += reward
         done = terminated or truncated
     assert total < 0
+    # once the module is imported, the bare id works too
+    assert gymnasium.make("ftl/FollowTheLeader-v0").unwrapped.scenario.id == "lap-ccw-12-v1"
