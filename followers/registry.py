@@ -119,5 +119,7 @@ def _accepted_arguments(cls: type) -> set[str]:
 for _builtin in (
     FollowerSpec("expert-v1", "followers.expert:ExpertFollower",
                  "privileged human-like RC driver that records demonstrations (reads the true state)"),
+    FollowerSpec("pursuit-kf-v1", "followers.pursuit:PursuitFollower",
+                 "Kalman-tracked pure pursuit along the pedestrian's path, LQR distance keeping"),
 ):
     register(_builtin)

@@ -128,8 +128,19 @@ def esc_acceleration(drive: Any, brake_mps2: Any, v: Any, params: ActuatorParams
     )
 
 
+def throttle_for_acceleration(accel_mps2: float, speed_mps: float, params: ActuatorParams) -> float:
+    """RC throttle that gives ``accel_mps2`` at ``speed_mps`` once the motor has settled.
+
+    Inverts :func:`esc_acceleration` without the brake; the result is clipped
+    to [0, 100], so a deceleration stronger than the drag alone gives 0
+    (below the dead-band, where the ESC brakes).
+    """
+    v = max(0.0, float(speed_mps))
+    drive = (accel_mps2 + params.drag_linear_per_s * v + params.drag_quadratic_per_m * v * v) \
+        / params.max_drive_accel_mps2
+    return min(100.0, max(0.0, 100.0 * drive))
+
+
 def throttle_for_speed(speed_mps: float, params: ActuatorParams) -> float:
     """RC throttle whose steady speed is ``speed_mps`` (feed-forward), clipped to [0, 100]."""
-    v = max(0.0, float(speed_mps))
-    drive = (params.drag_linear_per_s * v + params.drag_quadratic_per_m * v * v) / params.max_drive_accel_mps2
-    return min(100.0, 100.0 * drive)
+    return throttle_for_acceleration(0.0, speed_mps, params)

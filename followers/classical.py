@@ -1,0 +1,114 @@
+"""Common frame of the classical followers: tracker in, lost-target policy around.
+
+A classical follower sees the pedestrian only through the detector and its
+own odometry.  Each control period it updates the
+:class:`~followers.tracking.PedestrianTracker`, asks the
+:class:`~followers.lost_target.LostTargetPolicy` for the mode, and either
+applies its own control law to the track (``track`` and ``forecast``) or the
+policy's search/stop command.
+"""
+
+from __future__ import annotations
+
+import abc
+import math
+from typing import Any, ClassVar
+
+import numpy as np
+
+from followers.contract import BaseFollower
+from followers.lost_target import MODES, LostTargetParams, LostTargetPolicy
+from followers.tracking import PedestrianTracker, TargetView, TrackerParams
+from vehicle_model.actuators import Command, rc_from_steering_angle, throttle_for_speed
+from vehicle_model.sensors import Observation, Sensor, SensorParams
+from vehicle_model.validation import require_non_negative
+
+
+def steering_rc_for_curvature(curvature_per_m: float, wheelbase_m: float, follower: BaseFollower) -> float:
+    """RC steering whose kinematic path curvature is ``curvature_per_m`` (rear-axle reference)."""
+    return rc_from_steering_angle(math.atan(wheelbase_m * curvature_per_m), follower.actuators)
+
+
+def point_behind(path_xy: np.ndarray, distance_m: float) -> np.ndarray | None:
+    """The point ``distance_m`` behind the path's last point, measured along the path.
+
+    Parameters
+    ----------
+    path_xy
+        Positions oldest first, shape ``(K, 2)``, m.
+    distance_m
+        Arc length back from the newest point, m.
+
+    Returns
+    -------
+    numpy.ndarray or None
+        The point, or ``None`` when the path is shorter than ``distance_m``.
+    """
+    remaining = distance_m
+    for k in range(len(path_xy) - 1, 0, -1):
+        seg = path_xy[k - 1] - path_xy[k]
+        length = float(np.hypot(*seg))
+        if length >= remaining and length > 0:
+            return path_xy[k] + seg * (remaining / length)
+        remaining -= length
+    return None
+
+
+class ClassicalFollower(BaseFollower):
+    """Base of the tracker-based followers.
+
+    Parameters
+    ----------
+    tracker
+        Tracker tuning.
+    lost_target
+        Lost-target policy timing.
+    sensor_model
+        The follower's nominal sensor model (its camera becomes ``camera``).
+    speed_gain_rc_per_mps
+        Throttle correction per m/s of speed error for laws that output a speed.
+    **kwargs
+        Passed to :class:`BaseFollower`.
+    """
+
+    sensors: ClassVar[frozenset[Sensor]] = frozenset({Sensor.ODOMETRY, Sensor.DETECTOR})
+    modes: ClassVar[tuple[str, ...]] = MODES
+
+    def __init__(self, *, tracker: TrackerParams | None = None, lost_target: LostTargetParams | None = None,
+                 sensor_model: SensorParams | None = None, speed_gain_rc_per_mps: float = 20.0,
+                 **kwargs: Any) -> None:
+        super().__init__(**kwargs)
+        self.sensor_model = sensor_model or SensorParams(camera=self.camera)
+        self.camera = self.sensor_model.camera
+        self.speed_gain_rc_per_mps = speed_gain_rc_per_mps
+        require_non_negative(self, "speed_gain_rc_per_mps")
+        self.tracker = PedestrianTracker(tracker, self.sensor_model)
+        self.policy = LostTargetPolicy(lost_target)
+
+    def _reset(self) -> None:
+        self.tracker.reset()
+        self.policy.reset()
+        self._reset_law()
+
+    def _reset_law(self) -> None:
+        """Clear the control law's own state (integrators, filters); override when there is some."""
+
+    def _act(self, obs: Observation) -> Command:
+        self.tracker.update(obs)
+        mode = self.policy.mode(obs.t_s, self.tracker.lost(obs.t_s), self.tracker.initialised)
+        if mode in ("track", "forecast"):
+            if self.mode not in ("track", "forecast"):
+                self._reset_law()
+            self.mode = mode
+            return self._follow(obs, self.tracker.view(obs.t_s))
+        self.mode = mode
+        return self.policy.command(mode, self.tracker.last_bearing_rad, self.actuators)
+
+    def throttle_for(self, speed_wanted_mps: float, speed_now_mps: float) -> float:
+        """Feed-forward throttle of a wanted speed plus a proportional speed correction, RC."""
+        return (throttle_for_speed(speed_wanted_mps, self.actuators)
+                + self.speed_gain_rc_per_mps * (speed_wanted_mps - speed_now_mps))
+
+    @abc.abstractmethod
+    def _follow(self, obs: Observation, target: TargetView) -> Command:
+        """The control law on the tracked pedestrian."""
