@@ -132,8 +132,14 @@ def min_distance_m(traj: Trajectory) -> float:
 
 
 def collisions(traj: Trajectory) -> int:
-    """Number of contacts between the vehicle body and the pedestrian (onsets)."""
-    return len(_runs((clearance_m(traj) <= 0.0) & traj.ped_present))
+    """Number of times the moving vehicle's body touched the pedestrian (onsets).
+
+    Contact while the car stands still (below :data:`STOPPED_SPEED_MPS`) does
+    not count: the scripted pedestrian does not step around a parked car, and
+    walking into it is not the follower's doing.
+    """
+    moving = traj.vehicle_speed > STOPPED_SPEED_MPS
+    return len(_runs((clearance_m(traj) <= 0.0) & traj.ped_present & moving))
 
 
 def emergency_stop(traj: Trajectory) -> bool:

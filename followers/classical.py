@@ -29,6 +29,18 @@ def steering_rc_for_curvature(curvature_per_m: float, wheelbase_m: float, follow
     return rc_from_steering_angle(math.atan(wheelbase_m * curvature_per_m), follower.actuators)
 
 
+def steering_rc_for_yaw_rate(yaw_rate_radps: float, speed_mps: float, guard_speed_mps: float,
+                            follower: BaseFollower) -> float:
+    """RC steering of a unicycle law's yaw rate at a speed, guarded at low speed.
+
+    A unicycle turns on the spot; a car cannot.  Below ``guard_speed_mps`` the
+    yaw rate is converted as if the car drove at the guard speed, so the
+    commanded curvature stays bounded as the speed goes to zero.
+    """
+    return steering_rc_for_curvature(yaw_rate_radps / max(speed_mps, guard_speed_mps),
+                                     follower.vehicle.wheelbase_m, follower)
+
+
 def point_behind(path_xy: np.ndarray, distance_m: float) -> np.ndarray | None:
     """The point ``distance_m`` behind the path's last point, measured along the path.
 
@@ -102,7 +114,25 @@ class ClassicalFollower(BaseFollower):
             self.mode = mode
             return self._follow(obs, self.tracker.view(obs.t_s))
         self.mode = mode
-        return self.policy.command(mode, self.tracker.last_bearing_rad, self.actuators)
+        return self.policy.command(mode, self.tracker.last_bearing_rad, self.tracker.last_range_m,
+                                   self.actuators)
+
+    def heading(self) -> np.ndarray:
+        """Unit vector of the dead-reckoned heading."""
+        yaw = self.tracker.odometry.yaw
+        return np.array([math.cos(yaw), math.sin(yaw)])
+
+    def rear_axle(self) -> np.ndarray:
+        """Dead-reckoned position of the rear axle's centre, m."""
+        odo = self.tracker.odometry
+        return np.array([odo.x, odo.y]) - self.vehicle.cog_to_rear_m * self.heading()
+
+    def gap_rate(self, target: TargetView, speed_mps: float) -> float:
+        """Rate of change of the camera-to-pedestrian range, m/s (the pedestrian's line-of-sight
+        velocity minus the car's)."""
+        angle = self.tracker.odometry.yaw + target.bearing_rad
+        line_of_sight = np.array([math.cos(angle), math.sin(angle)])
+        return float((target.velocity - speed_mps * self.heading()) @ line_of_sight)
 
     def throttle_for(self, speed_wanted_mps: float, speed_now_mps: float) -> float:
         """Feed-forward throttle of a wanted speed plus a proportional speed correction, RC."""

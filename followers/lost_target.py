@@ -2,8 +2,10 @@
 
 When the tracker declares the pedestrian lost the follower keeps driving on
 the tracker's forecast for a moment (``forecast``), then turns toward the
-side where the pedestrian was last seen at walking pace (``search``), and
-after ``timeout_s`` without reacquisition (10 s, the paper's figure) comes
+side where the pedestrian was last seen at walking pace (``search``) -- unless
+it was last seen closer than ``near_range_m`` and well inside the field of
+view, where it is most likely right in front of the bumper below the stereo
+camera's minimum depth, and the car holds still instead -- and after ``timeout_s`` without reacquisition (10 s, the paper's figure) comes
 to a controlled emergency stop (``stop``).  A detection that re-establishes
 the track returns it to ``track`` from any of these.
 """
@@ -34,15 +36,24 @@ class LostTargetParams:
         Speed of the search turn, m/s.
     search_steering_rc
         Steering of the search turn toward the last bearing's side, RC units.
+    near_range_m
+        A pedestrian lost at a range below this and a bearing within
+        ``near_bearing_rad`` is not searched for: the car holds still (brakes)
+        until the timeout or reacquisition, m.
+    near_bearing_rad
+        See ``near_range_m``, rad.
     """
 
     forecast_s: float = 1.0
     timeout_s: float = 10.0
     search_speed_mps: float = 0.6
     search_steering_rc: float = 100.0
+    near_range_m: float = 1.2
+    near_bearing_rad: float = 0.4
 
     def __post_init__(self) -> None:
-        require_non_negative(self, "forecast_s", "search_speed_mps")
+        require_non_negative(self, "forecast_s", "search_speed_mps", "near_range_m",
+                             "near_bearing_rad")
         require_positive(self, "timeout_s")
         require_in_range(self, "search_steering_rc", 0.0, 100.0)
 
@@ -70,9 +81,12 @@ class LostTargetPolicy:
             return "forecast"
         return "search" if elapsed < self.params.timeout_s else "stop"
 
-    def command(self, mode: str, last_bearing_rad: float, actuators: ActuatorParams) -> Command:
+    def command(self, mode: str, last_bearing_rad: float, last_range_m: float,
+                actuators: ActuatorParams) -> Command:
         """The command of the ``search`` or ``stop`` mode."""
         if mode == "stop":
             return Command(0.0, 0.0, emergency_stop=True)
         steering = math.copysign(self.params.search_steering_rc, last_bearing_rad if last_bearing_rad else 1.0)
+        if last_range_m < self.params.near_range_m and abs(last_bearing_rad) < self.params.near_bearing_rad:
+            return Command(steering, 0.0)
         return Command(steering, throttle_for_speed(self.params.search_speed_mps, actuators))

@@ -103,9 +103,7 @@ class PursuitFollower(ClassicalFollower):
         return path[-1]
 
     def _follow(self, obs: Observation, target: TargetView) -> Command:
-        odo, speed = self.tracker.odometry, max(obs.odometry.speed_mps, 0.0)
-        heading = np.array([math.cos(odo.yaw), math.sin(odo.yaw)])
-        rear = np.array([odo.x, odo.y]) - self.vehicle.cog_to_rear_m * heading
+        speed, heading, rear = max(obs.odometry.speed_mps, 0.0), self.heading(), self.rear_axle()
         lookahead = max(self.lookahead_min_m, self.lookahead_gain_s * speed)
         aim = self.aim_point(target, rear, lookahead) - rear
         ahead = float(aim @ heading)
@@ -116,8 +114,7 @@ class PursuitFollower(ClassicalFollower):
             steering = steering_rc_for_curvature(2.0 * side / float(aim @ aim), self.vehicle.wheelbase_m, self)
 
         gap_error = target.range_m - self.target_gap_m
-        line_of_sight = np.array([math.cos(odo.yaw + target.bearing_rad), math.sin(odo.yaw + target.bearing_rad)])
-        gap_rate = float((target.velocity - speed * heading) @ line_of_sight)
+        gap_rate = self.gap_rate(target, speed)
         self._integral = min(max(self._integral + gap_error * self.control_period_s, -self.max_integral_m_s),
                              self.max_integral_m_s)
         accel = -float(self.gains @ np.array([self._integral, gap_error, gap_rate]))

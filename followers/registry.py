@@ -121,5 +121,10 @@ for _builtin in (
                  "privileged human-like RC driver that records demonstrations (reads the true state)"),
     FollowerSpec("pursuit-kf-v1", "followers.pursuit:PursuitFollower",
                  "Kalman-tracked pure pursuit along the pedestrian's path, LQR distance keeping"),
+    FollowerSpec("pid-gap-v1", "followers.pid_gap:PidGapFollower",
+                 "PID distance keeper (1 m gap) with proportional bearing steering (Baarath et al. 2017)",
+                 {"target_gap_m": 1.0}),
+    FollowerSpec("l-psi-v1", "followers.l_psi:LPsiFollower",
+                 "separation-bearing formation control (Desai et al. 2001; Das et al. 2002) on a car"),
 ):
     register(_builtin)

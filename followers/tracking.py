@@ -176,6 +176,7 @@ class PedestrianTracker:
         self.t_filter = 0.0
         self.t_last_accepted = -math.inf
         self.last_bearing_rad = 0.0
+        self.last_range_m = math.inf
         self._rejections = 0
         self._history.clear()
         self.stats = TrackStats()
@@ -200,7 +201,8 @@ class PedestrianTracker:
         sigma_r = max(self.sensors.range_sigma_m(r), self.params.min_range_sigma_m)
         sigma_b = max(self.sensors.noise_scale * self.sensors.bearing_noise_rad, self.params.min_bearing_sigma_rad)
         jac = np.array([[c, -r * s], [s, r * c]])
-        cov = jac @ np.diag([sigma_r ** 2, sigma_b ** 2]) @ jac.T
+        # the floor keeps the covariance invertible for a detection at (almost) zero range
+        cov = jac @ np.diag([sigma_r ** 2, sigma_b ** 2]) @ jac.T + np.eye(2) * self.params.min_range_sigma_m ** 2
         return np.array([mx + r * c, my + r * s]), cov
 
     def _initialise(self, z: np.ndarray, cov: np.ndarray, t_s: float) -> None:
@@ -251,6 +253,7 @@ class PedestrianTracker:
         self._rejections = 0
         self.t_last_accepted = stamp
         self.last_bearing_rad = det.bearing_rad
+        self.last_range_m = det.range_m
         self._history.append((stamp, float(self.kf.x[0]), float(self.kf.x[1])))
         while self._history and self._history[0][0] < stamp - self.params.history_s:
             self._history.popleft()

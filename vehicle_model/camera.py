@@ -11,8 +11,8 @@ of the image and y down.
 Defaults (assumed, not measured): ZED at its 672 x 376 (VGA) mode, 340 px
 focal length (about 89 deg horizontal field of view), baseline 0.12 m as the
 ZED's data sheet gives it, mounted 0.35 m high at the front of the car,
-pitched up 0.15 rad so that a pedestrian's hips stay in view down to
-about 0.8 m.
+pitched up 0.15 rad so that a walking pedestrian fills the upper image
+at the target gap and stays in view down to the minimum depth of 0.5 m.
 """
 
 from __future__ import annotations

@@ -138,8 +138,8 @@ class ActuatorParams:
     drag_quadratic_per_m: float = 0.2
     esc_time_constant_s: float = 0.10
     throttle_deadband_rc: float = 2.0
-    brake_decel_mps2: float = 1.5
-    emergency_brake_decel_mps2: float = 4.0
+    brake_decel_mps2: float = 2.5
+    emergency_brake_decel_mps2: float = 5.0
     brake_speed_scale_mps: float = 0.05
 
     def __post_init__(self) -> None:

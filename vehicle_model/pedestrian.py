@@ -37,8 +37,13 @@ class Appearance:
 
     @property
     def detection_height_m(self) -> float:
-        """Height of the hips above the ground, m: the point the detector must see."""
-        return 0.5 * self.height_m
+        """Height of the point the detector must see (upper thigh, 0.4 of the height), m.
+
+        Low enough that a pedestrian is seen down to the stereo camera's
+        minimum range: a person detector still finds the legs and hips when
+        the head and shoulders have left the top of the image.
+        """
+        return 0.4 * self.height_m
 
 
 APPEARANCES: dict[str, Appearance] = {

@@ -69,9 +69,15 @@ def test_not_yet_seen_is_not_a_loss():
 def test_collisions_count_contact_onsets_with_the_body():
     # body half-length 0.375 m, pedestrian radius 0.25 m: contact when the centre is < 0.625 m ahead
     ahead = np.array([2.0, 0.7, 0.6, 0.5, 0.7, 2.0, 0.55, 2.0])
-    traj = make_traj(ahead, np.zeros(8))
+    traj = make_traj(ahead, np.zeros(8), vehicle_speed=np.full(8, 0.5))
     assert metrics.collisions(traj) == 2
     assert not metrics.success(traj)
+
+
+def test_a_pedestrian_walking_into_the_parked_car_is_not_a_collision():
+    ahead = np.array([2.0, 0.7, 0.6, 0.5, 0.7, 2.0, 0.55, 2.0])
+    speed = np.array([0.5, 0.5, 0.0, 0.0, 0.0, 0.0, 0.3, 0.3])
+    assert metrics.collisions(make_traj(ahead, np.zeros(8), vehicle_speed=speed)) == 1
 
 
 def test_absent_pedestrian_gives_nan_not_an_error():

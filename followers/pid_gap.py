@@ -1,0 +1,70 @@
+"""``pid-gap-v1``: a PID distance keeper with proportional bearing steering.
+
+In the spirit of Baarath et al. 2017 ("Kinect-based person following",
+the paper's ref. [Kinect]): their robot kept a 1 m distance to the person
+with a distance-error controller and turned in proportion to the person's
+angle in the depth image.  Here the same two loops run on the Kalman track
+of the stereo detections: throttle (RC) is a PID of the gap error with
+conditional-integration anti-windup, steering (RC) is proportional to the
+bearing.  Departures: the measurements come from the tracker rather than
+raw depth pixels, the derivative is the tracker's range rate rather than a
+differenced measurement, and there is no model of the person's motion in the
+law itself (no feed-forward of the walking speed: the integral supplies it).
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+from followers.classical import ClassicalFollower
+from followers.tracking import TargetView
+from vehicle_model.actuators import Command
+from vehicle_model.sensors import Observation
+from vehicle_model.validation import require_non_negative, require_positive
+
+
+class PidGapFollower(ClassicalFollower):
+    """PID on the gap, P on the bearing.
+
+    Parameters
+    ----------
+    kp_rc_per_m, ki_rc_per_m_s, kd_rc_s_per_m
+        PID gains from the gap error (m) to throttle (RC).
+    bearing_gain_rc_per_rad
+        Steering per radian of bearing, RC/rad.
+    min_gap_m
+        Gap below which the car brakes, m.
+    max_throttle_rc
+        Throttle ceiling, RC (45 gives about 1.8 m/s: a walking-pace robot).
+    **kwargs
+        Passed to :class:`ClassicalFollower` (``target_gap_m`` defaults to 1 m
+        in the registered version, as in Baarath et al.).
+    """
+
+    def __init__(self, *, kp_rc_per_m: float = 30.0, ki_rc_per_m_s: float = 12.0, kd_rc_s_per_m: float = 12.0,
+                 bearing_gain_rc_per_rad: float = 130.0, min_gap_m: float = 0.6, max_throttle_rc: float = 45.0,
+                 **kwargs: Any) -> None:
+        super().__init__(**kwargs)
+        self.kp_rc_per_m, self.ki_rc_per_m_s, self.kd_rc_s_per_m = kp_rc_per_m, ki_rc_per_m_s, kd_rc_s_per_m
+        self.bearing_gain_rc_per_rad = bearing_gain_rc_per_rad
+        self.min_gap_m = min_gap_m
+        self.max_throttle_rc = max_throttle_rc
+        require_non_negative(self, "kp_rc_per_m", "ki_rc_per_m_s", "kd_rc_s_per_m")
+        require_positive(self, "bearing_gain_rc_per_rad", "min_gap_m", "max_throttle_rc")
+        self._reset_law()
+
+    def _reset_law(self) -> None:
+        self._integral = 0.0
+
+    def _follow(self, obs: Observation, target: TargetView) -> Command:
+        steering = self.bearing_gain_rc_per_rad * target.bearing_rad
+        if target.range_m < self.min_gap_m:
+            return Command(steering, 0.0)
+        error = target.range_m - self.target_gap_m
+        rate = self.gap_rate(target, max(obs.odometry.speed_mps, 0.0))
+        unclipped = self.kp_rc_per_m * error + self.ki_rc_per_m_s * self._integral + self.kd_rc_s_per_m * rate
+        # conditional integration: do not wind up against a saturated throttle
+        ceiling = self.max_throttle_rc
+        if 0.0 < unclipped < ceiling or (unclipped <= 0.0 < error) or (unclipped >= ceiling and error < 0.0):
+            self._integral += error * self.control_period_s
+        return Command(steering, min(unclipped, ceiling))
