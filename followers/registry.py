@@ -126,5 +126,9 @@ for _builtin in (
                  {"target_gap_m": 1.0}),
     FollowerSpec("l-psi-v1", "followers.l_psi:LPsiFollower",
                  "separation-bearing formation control (Desai et al. 2001; Das et al. 2002) on a car"),
+    FollowerSpec("klancar-v1", "followers.klancar:KlancarFollower",
+                 "reference on a fitted leader path + Kanayama tracking law (Klancar et al. 2009)"),
+    FollowerSpec("mpc-v1", "followers.mpc:MpcFollower",
+                 "casadi MPC on the simulator's kinematic bicycle, 2 s horizon, tracker forecast"),
 ):
     register(_builtin)

@@ -1,0 +1,170 @@
+"""``klancar-v1``: platoon following on a fitted leader path with a Kanayama-type law.
+
+Klancar, Matko & Blazic, "Wheeled mobile robots control in a linear
+platoon", J. Intell. Robot. Syst. 54, 2009 (the paper's ref. [laser]): the
+follower estimates the leader's path from its recent positions, takes as its
+reference the pose on that path a safety distance behind the leader, with
+the reference's speed and yaw rate from the path's derivatives as
+feed-forward, and tracks it with the law of Kanayama et al. (ICRA 1990):
+``v = v_r cos e_th + k_x e_x``,
+``omega = omega_r + v_r (k_y e_y + k_th sin e_th)``,
+with the errors in the follower's frame.
+
+Here the path is a least-squares polynomial fit, per coordinate and in
+time, of the tracker's estimates over the last ``window_s``; the reference
+lies ``target_gap`` plus the rear-axle-to-camera distance behind the
+pedestrian along the fitted path, so the camera keeps the target gap.
+Departures: the leader's positions come from the stereo track rather than a
+laser range finder; when the pedestrian stands or the fit lacks points, the
+reference is the point on the line of sight at the gap, with zero speed;
+``v_r`` in the bracket of the yaw-rate law is floored at ``min_ref_speed_mps``
+so that the follower still turns toward a standing pedestrian; the yaw rate
+becomes steering through the kinematic bicycle with a low-speed guard.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+
+from followers.classical import ClassicalFollower, steering_rc_for_yaw_rate
+from followers.tracking import TargetView
+from vehicle_model.actuators import Command
+from vehicle_model.geometry import wrap_angle
+from vehicle_model.sensors import Observation
+from vehicle_model.validation import require_positive
+
+
+@dataclass(frozen=True)
+class Reference:
+    """A reference pose for the rear axle: position (m), heading (rad), speed (m/s), yaw rate (rad/s)."""
+
+    x: float
+    y: float
+    heading: float
+    speed: float
+    yaw_rate: float
+
+
+def reference_on_path(times: np.ndarray, xs: np.ndarray, ys: np.ndarray, now: float, distance_m: float,
+                      degree: int = 2, step_s: float = 0.02) -> Reference | None:
+    """The pose ``distance_m`` behind the newest point along a polynomial fit of the path.
+
+    The pose's heading and curvature are the fitted path's there; its speed is
+    the leader's speed now, since a point a fixed arc length behind the leader
+    moves along the path as fast as the leader does.
+
+    Parameters
+    ----------
+    times, xs, ys
+        Path samples, oldest first (s, m, m).
+    now
+        Time of the newest point, s.
+    distance_m
+        Arc length back along the fitted path, m.
+    degree
+        Degree of the least-squares polynomials ``x(t)`` and ``y(t)``.
+    step_s
+        Time step of the arc-length search, s.
+
+    Returns
+    -------
+    Reference or None
+        ``None`` when there are too few samples or the fitted path is shorter
+        than ``distance_m`` within the sampled time span.
+    """
+    if len(times) < degree + 2:
+        return None
+    t0 = times[0]
+    px, py = np.polyfit(times - t0, xs, degree), np.polyfit(times - t0, ys, degree)
+    grid = np.arange(now - t0, 0.0, -step_s)
+    if len(grid) < 2:
+        return None
+    pts = np.stack([np.polyval(px, grid), np.polyval(py, grid)], axis=1)
+    arc = np.concatenate([[0.0], np.cumsum(np.hypot(*np.diff(pts, axis=0).T))])
+    if arc[-1] < distance_m:
+        return None
+    i = int(np.searchsorted(arc, distance_m))
+    t = grid[i]
+    dx, dy = np.polyval(np.polyder(px), t), np.polyval(np.polyder(py), t)
+    ddx, ddy = np.polyval(np.polyder(px, 2), t), np.polyval(np.polyder(py, 2), t)
+    curvature = float((dx * ddy - dy * ddx) / max(dx * dx + dy * dy, 1e-6) ** 1.5)
+    # a point a fixed arc length behind the leader moves along the path at the leader's speed now
+    speed = float(np.hypot(np.polyval(np.polyder(px), now - t0), np.polyval(np.polyder(py), now - t0)))
+    return Reference(float(pts[i, 0]), float(pts[i, 1]), math.atan2(dy, dx), speed, speed * curvature)
+
+
+class KlancarFollower(ClassicalFollower):
+    """Reference on the fitted leader path, Kanayama tracking law.
+
+    Parameters
+    ----------
+    window_s
+        Length of path history fitted, s.
+    degree
+        Polynomial degree of the fit.
+    k_x, k_y, k_theta
+        Kanayama gains: 1/s, 1/m^2, 1/m.
+    min_ref_speed_mps
+        Floor of ``v_r`` in the yaw-rate law, m/s.
+    guard_speed_mps
+        Low-speed guard of the yaw-rate-to-steering map, m/s.
+    max_speed_mps
+        Highest speed the law may ask for, m/s.
+    min_gap_m
+        Gap below which the car brakes, m.
+    **kwargs
+        Passed to :class:`ClassicalFollower`.
+    """
+
+    def __init__(self, *, window_s: float = 3.0, degree: int = 2, k_x: float = 1.0, k_y: float = 4.0,
+                 k_theta: float = 3.0, min_ref_speed_mps: float = 0.5, guard_speed_mps: float = 0.5,
+                 max_speed_mps: float = 2.5, min_gap_m: float = 0.8, **kwargs: Any) -> None:
+        super().__init__(**kwargs)
+        self.window_s, self.degree = window_s, degree
+        self.k_x, self.k_y, self.k_theta = k_x, k_y, k_theta
+        self.min_ref_speed_mps = min_ref_speed_mps
+        self.guard_speed_mps = guard_speed_mps
+        self.max_speed_mps = max_speed_mps
+        self.min_gap_m = min_gap_m
+        require_positive(self, "window_s", "degree", "k_x", "k_y", "k_theta", "min_ref_speed_mps",
+                         "guard_speed_mps", "max_speed_mps", "min_gap_m")
+
+    @property
+    def axle_to_camera_m(self) -> float:
+        """Rear axle to camera mount, m."""
+        return self.vehicle.cog_to_rear_m + self.camera.forward_offset_m
+
+    def reference(self, t_s: float, target: TargetView) -> Reference:
+        """The rear axle's reference pose now."""
+        path = self.tracker.path()
+        recent = path[path[:, 0] >= t_s - self.window_s]
+        times = np.append(recent[:, 0], t_s)
+        xs, ys = np.append(recent[:, 1], target.position[0]), np.append(recent[:, 2], target.position[1])
+        distance = self.target_gap_m + self.axle_to_camera_m
+        ref = reference_on_path(times, xs, ys, t_s, distance, self.degree)
+        if ref is not None:
+            return ref
+        rear = self.rear_axle()
+        los = target.position - rear
+        heading = math.atan2(los[1], los[0])
+        point = target.position - distance * np.array([math.cos(heading), math.sin(heading)])
+        return Reference(float(point[0]), float(point[1]), heading, 0.0, 0.0)
+
+    def _follow(self, obs: Observation, target: TargetView) -> Command:
+        ref = self.reference(obs.t_s, target)
+        rear, yaw = self.rear_axle(), self.tracker.odometry.yaw
+        dx, dy = ref.x - rear[0], ref.y - rear[1]
+        e_x = math.cos(yaw) * dx + math.sin(yaw) * dy
+        e_y = -math.sin(yaw) * dx + math.cos(yaw) * dy
+        e_th = wrap_angle(ref.heading - yaw)
+        v = ref.speed * math.cos(e_th) + self.k_x * e_x
+        omega = ref.yaw_rate + max(ref.speed, self.min_ref_speed_mps) * (self.k_y * e_y + self.k_theta * math.sin(e_th))
+        v = min(max(v, 0.0), self.max_speed_mps)
+        steering = steering_rc_for_yaw_rate(omega, v, self.guard_speed_mps, self)
+        if target.range_m < self.min_gap_m:
+            return Command(steering, 0.0)
+        return Command(steering, self.throttle_for(v, max(obs.odometry.speed_mps, 0.0)))

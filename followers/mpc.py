@@ -1,0 +1,384 @@
+"""``mpc-v1``: model predictive following with casadi.
+
+The prediction model is the simulator's own kinematic bicycle
+(:func:`vehicle_model.dynamics.kinematic_bicycle`, the same function the
+world integrates) with one RK4 step per interval, in multiple-shooting form
+over ``N`` intervals of ``dt`` (default 20 x 0.1 s = 2 s).  The tracker's
+constant-velocity forecast of the pedestrian enters as a parameter, and from
+it the point the target gap behind the pedestrian (along its direction of
+walking, or along the line of sight when it stands).
+
+Cost per step: squared distance of the car to that point, squared lateral
+offset of the pedestrian from the camera's optical axis (to keep it in view),
+control effort and control rate.  Constraints: wheel angle, servo rate,
+speed in ``[0, v_max]``, acceleration bounds, and a minimum camera-to-
+pedestrian distance (softened by a heavily weighted slack so the problem
+stays feasible when the pedestrian walks up to the car).
+
+The NLP is built once, expanded to SX and solved each step by casadi's
+``sqpmethod`` with the ``qrqp`` QP solver (``ipopt`` selectable), warm-started
+from the previous solution shifted by one step.  A failed or late solve
+never stops the loop: the follower applies the previous plan shifted by the
+steps since it was made (mode ``plan-fallback``) and, once that is used up,
+brakes (mode ``safe-brake``); both are recorded in the trajectory.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from dataclasses import dataclass, field
+from typing import Any, Callable, ClassVar
+
+import numpy as np
+
+from followers.classical import ClassicalFollower
+from followers.lost_target import MODES
+from followers.tracking import TargetView
+from vehicle_model.actuators import Command, rc_from_steering_angle, throttle_for_acceleration
+from vehicle_model.dynamics import kinematic_bicycle
+from vehicle_model.errors import ConfigError
+from vehicle_model.integrators import rk4_step
+from vehicle_model.params import ActuatorParams, VehicleParams
+from vehicle_model.sensors import Observation
+from vehicle_model.validation import require_choice, require_non_negative, require_positive
+
+SOLVERS = ("sqp", "ipopt")
+
+
+@dataclass(frozen=True)
+class MpcSettings:
+    """Horizon, weights and limits of the MPC.
+
+    Attributes
+    ----------
+    horizon_steps, step_s
+        ``N`` and ``dt`` of the prediction, - and s.
+    w_position
+        Weight on the squared distance to the point behind the pedestrian, 1/m^2.
+    w_view
+        Weight on the pedestrian's squared offset from the optical axis, 1/m^2.
+    w_steer, w_accel
+        Weights on the squared wheel angle (1/rad^2) and acceleration (s^4/m^2).
+    w_steer_rate, w_accel_rate
+        Weights on the squared change of each per step.
+    w_slack
+        Weight on the minimum-distance slack, 1/m^4.
+    max_speed_mps
+        Speed bound, m/s.
+    min_accel_mps2, max_accel_mps2
+        Acceleration bounds, m/s^2.
+    min_distance_m
+        Minimum camera-to-pedestrian distance, m.
+    solver
+        ``"sqp"`` (sqpmethod + qrqp) or ``"ipopt"``.
+    max_sqp_iter
+        Iteration cap of sqpmethod per control step.
+    deadline_s
+        A solve slower than this counts as late and its result is not used, s.
+    """
+
+    horizon_steps: int = 20
+    step_s: float = 0.1
+    w_position: float = 1.0
+    w_view: float = 2.0
+    w_steer: float = 0.1
+    w_accel: float = 0.05
+    w_steer_rate: float = 5.0
+    w_accel_rate: float = 0.5
+    w_slack: float = 1000.0
+    max_speed_mps: float = 2.5
+    min_accel_mps2: float = -2.5
+    max_accel_mps2: float = 2.0
+    min_distance_m: float = 0.9
+    solver: str = "sqp"
+    max_sqp_iter: int = 8
+    deadline_s: float = 0.05
+
+    def __post_init__(self) -> None:
+        require_positive(self, "horizon_steps", "step_s", "max_speed_mps", "max_accel_mps2",
+                         "min_distance_m", "max_sqp_iter", "deadline_s")
+        require_non_negative(self, "w_position", "w_view", "w_steer", "w_accel", "w_steer_rate",
+                             "w_accel_rate", "w_slack")
+        require_choice(self, "solver", SOLVERS)
+        if self.min_accel_mps2 >= 0:
+            raise ConfigError(f"MpcSettings.min_accel_mps2 must be < 0, got {self.min_accel_mps2!r}")
+
+
+@dataclass
+class MpcProblem:
+    """Symbols, cost and constraints of one MPC problem (built with casadi).
+
+    ``variables`` stacks the states ``X`` (4 x N+1), controls ``U`` (2 x N)
+    and slacks ``S`` (N); ``parameters`` stacks the initial state (4), the
+    pedestrian forecast (2 x N+1), the points behind it (2 x N+1) and the
+    previous control (2).
+    """
+
+    settings: MpcSettings
+    vehicle: VehicleParams
+    actuators: ActuatorParams
+    camera_offset_m: float
+    variables: Any = field(init=False)
+    parameters: Any = field(init=False)
+
+    @property
+    def n(self) -> int:
+        """Horizon length ``N``."""
+        return self.settings.horizon_steps
+
+    @property
+    def n_variables(self) -> int:
+        """Length of the decision vector."""
+        return 4 * (self.n + 1) + 2 * self.n + self.n
+
+    @property
+    def n_parameters(self) -> int:
+        """Length of the parameter vector."""
+        return 4 + 4 * (self.n + 1) + 2
+
+    def unpack(self, w: Any) -> tuple[Any, Any, Any]:
+        """Split a decision vector into ``X``, ``U``, ``S``."""
+        import casadi as ca
+
+        n = self.n
+        x = ca.reshape(w[: 4 * (n + 1)], 4, n + 1)
+        u = ca.reshape(w[4 * (n + 1): 4 * (n + 1) + 2 * n], 2, n)
+        return x, u, w[4 * (n + 1) + 2 * n:]
+
+    def formulate(self, w: Any, p: Any) -> tuple[Any, list[tuple[Any, Any, Any]]]:
+        """Cost residuals and ``(expression, lower, upper)`` constraints on ``w`` and ``p``.
+
+        The cost is the sum of squares of the residuals (each already scaled
+        by the square root of its weight).  One formulation serves the
+        built-once ``nlpsol`` and the rebuilt ``Opti`` of the benchmark.
+        """
+        import casadi as ca
+
+        s, n = self.settings, self.n
+        x, u, slack = self.unpack(w)
+        x0 = p[0:4]
+        ped = ca.reshape(p[4: 4 + 2 * (n + 1)], 2, n + 1)
+        goal = ca.reshape(p[4 + 2 * (n + 1): 4 + 4 * (n + 1)], 2, n + 1)
+        u_prev = p[4 + 4 * (n + 1):]
+        vp = self.vehicle
+
+        def rhs(state: tuple, inputs: tuple) -> tuple:
+            return kinematic_bicycle(state, inputs, vp)
+
+        sq = {name: math.sqrt(getattr(s, name)) for name in (
+            "w_position", "w_view", "w_steer", "w_accel", "w_steer_rate", "w_accel_rate", "w_slack")}
+        residuals: list[Any] = []
+        cons: list[tuple[Any, Any, Any]] = [(x[:, 0] - x0, 0.0, 0.0)]
+        max_rate = self.actuators.servo_rate_radps * s.step_s
+        for k in range(n):
+            state = tuple(x[i, k] for i in range(4))
+            nxt = rk4_step(rhs, state, (u[0, k], u[1, k]), s.step_s)
+            cons.append((x[:, k + 1] - ca.vertcat(*nxt), 0.0, 0.0))
+            before = u_prev if k == 0 else u[:, k - 1]
+            cons.append((u[0, k] - before[0], -max_rate, max_rate))
+            d_u = u[:, k] - before
+            residuals += [sq["w_steer"] * u[0, k], sq["w_accel"] * u[1, k],
+                          sq["w_steer_rate"] * d_u[0], sq["w_accel_rate"] * d_u[1]]
+        for k in range(1, n + 1):
+            px, py, yaw = x[0, k], x[1, k], x[2, k]
+            mx, my = px + self.camera_offset_m * ca.cos(yaw), py + self.camera_offset_m * ca.sin(yaw)
+            rel_x, rel_y = ped[0, k] - mx, ped[1, k] - my
+            lateral = -ca.sin(yaw) * rel_x + ca.cos(yaw) * rel_y
+            residuals += [sq["w_position"] * (px - goal[0, k]), sq["w_position"] * (py - goal[1, k]),
+                          sq["w_view"] * lateral, sq["w_slack"] * slack[k - 1]]
+            cons.append((rel_x ** 2 + rel_y ** 2 + slack[k - 1], s.min_distance_m ** 2, ca.inf))
+        return ca.vertcat(*residuals), cons
+
+    def bounds(self) -> tuple[np.ndarray, np.ndarray]:
+        """Lower and upper bounds of the decision vector."""
+        s, n = self.settings, self.n
+        lx = np.tile([-np.inf, -np.inf, -np.inf, 0.0], n + 1)
+        ux = np.tile([np.inf, np.inf, np.inf, s.max_speed_mps], n + 1)
+        steer = self.actuators.max_steer_rad
+        lu = np.tile([-steer, s.min_accel_mps2], n)
+        uu = np.tile([steer, s.max_accel_mps2], n)
+        return np.concatenate([lx, lu, np.zeros(n)]), np.concatenate([ux, uu, np.full(n, np.inf)])
+
+
+IPOPT_OPTIONS = {"print_time": False, "error_on_fail": False,
+                 "ipopt": {"print_level": 0, "sb": "yes", "max_iter": 100}}
+
+
+def solver_options(settings: MpcSettings, gauss_newton_hessian: Any = None) -> tuple[str, dict[str, Any]]:
+    """casadi plugin name and silent options for the chosen solver.
+
+    sqpmethod gets the Gauss-Newton Hessian of the least-squares cost (always
+    positive semi-definite, so qrqp needs no convexification; constraint
+    curvature is left out, as in real-time iteration schemes); ipopt uses the
+    exact Hessian.
+    """
+    if settings.solver == "ipopt":
+        return "ipopt", {"expand": True, **IPOPT_OPTIONS}
+    return "sqpmethod", {
+        "expand": True, "qpsol": "qrqp", "max_iter": settings.max_sqp_iter, "error_on_fail": False,
+        "print_header": False, "print_iteration": False, "print_status": False, "print_time": False,
+        "hess_lag": gauss_newton_hessian,
+        "qpsol_options": {"print_iter": False, "print_header": False, "print_info": False,
+                          "error_on_fail": False},
+    }
+
+
+def gauss_newton_hessian(residuals: Any, w: Any, p: Any, n_constraints: int) -> Any:
+    """casadi Function of the Lagrangian's Hessian as sqpmethod calls it, approximated by 2 J'J."""
+    import casadi as ca
+
+    jac = ca.jacobian(residuals, w)
+    lam_f, lam_g = ca.SX.sym("lam_f"), ca.SX.sym("lam_g", n_constraints)
+    return ca.Function("nlp_hess_l", [w, p, lam_f, lam_g], [2.0 * lam_f * ca.mtimes(jac.T, jac)],
+                       ["x", "p", "lam_f", "lam_g"], ["hess_gamma_x_x"])
+
+
+@dataclass(frozen=True)
+class MpcSolution:
+    """One solve: states ``(4, N+1)``, controls ``(2, N)``, usable, wall time (s), status.
+
+    ``success`` is true for a converged solve and for one stopped by the
+    iteration cap at a point that satisfies every constraint within
+    ``FEASIBILITY_TOL`` (the usual real-time compromise: feasible, nearly
+    optimal, on time).
+    """
+
+    states: np.ndarray
+    controls: np.ndarray
+    success: bool
+    solve_s: float
+    status: str
+    iterate: np.ndarray
+
+
+FEASIBILITY_TOL = 1e-4
+
+
+class MpcSolver:
+    """The MPC problem built once; :meth:`solve` takes numbers and returns numbers."""
+
+    def __init__(self, problem: MpcProblem) -> None:
+        import casadi as ca
+
+        self.problem = problem
+        w = ca.SX.sym("w", problem.n_variables)
+        p = ca.SX.sym("p", problem.n_parameters)
+        residuals, cons = problem.formulate(w, p)
+        g = ca.vertcat(*[c[0] for c in cons])
+        self.lbg = np.concatenate([np.full(c[0].numel(), c[1]) for c in cons])
+        self.ubg = np.concatenate([np.full(c[0].numel(), c[2]) for c in cons])
+        self.lbx, self.ubx = problem.bounds()
+        hessian = gauss_newton_hessian(residuals, w, p, g.numel())
+        plugin, options = solver_options(problem.settings, hessian)
+        self.solver: Callable[..., dict] = ca.nlpsol(
+            "mpc", plugin, {"x": w, "p": p, "f": ca.sumsqr(residuals), "g": g}, options)
+
+    def solve(self, parameters: np.ndarray, guess: np.ndarray) -> MpcSolution:
+        """Solve for one parameter vector from an initial guess of the decision vector."""
+        started = time.perf_counter()
+        out = self.solver(x0=guess, p=parameters, lbx=self.lbx, ubx=self.ubx, lbg=self.lbg, ubg=self.ubg)
+        elapsed = time.perf_counter() - started
+        w, g = np.asarray(out["x"]).ravel(), np.asarray(out["g"]).ravel()
+        n = self.problem.n
+        states = w[: 4 * (n + 1)].reshape(n + 1, 4).T
+        controls = w[4 * (n + 1): 4 * (n + 1) + 2 * n].reshape(n, 2).T
+        stats = self.solver.stats()
+        status = str(stats.get("return_status", "unknown"))
+        feasible = bool(np.all(np.isfinite(w)) and np.all(np.isfinite(g))
+                        and np.all(g >= self.lbg - FEASIBILITY_TOL) and np.all(g <= self.ubg + FEASIBILITY_TOL)
+                        and np.all(w >= self.lbx - FEASIBILITY_TOL) and np.all(w <= self.ubx + FEASIBILITY_TOL))
+        ok = feasible and (bool(stats.get("success", False)) or status == "Maximum_Iterations_Exceeded")
+        return MpcSolution(states, controls, ok, elapsed, status, w)
+
+
+def pack_parameters(x0: np.ndarray, pedestrian: np.ndarray, goal: np.ndarray, u_prev: np.ndarray) -> np.ndarray:
+    """Parameter vector: x0 (4,), forecast and goal points (N+1, 2) each, previous control (2,)."""
+    return np.concatenate([x0, pedestrian.ravel(), goal.ravel(), u_prev])
+
+
+def pack_guess(states: np.ndarray, controls: np.ndarray, slack: np.ndarray) -> np.ndarray:
+    """Decision vector from states (4, N+1), controls (2, N) and slacks (N,)."""
+    return np.concatenate([states.T.ravel(), controls.T.ravel(), slack])
+
+
+def goal_points(pedestrian: np.ndarray, velocity: np.ndarray, car_xy: np.ndarray, distance_m: float,
+                min_walking_speed_mps: float = 0.3) -> np.ndarray:
+    """Points ``distance_m`` behind each forecast position, along the walking direction.
+
+    When the pedestrian walks slower than ``min_walking_speed_mps`` the
+    direction is the line of sight from the car instead.
+    """
+    speed = float(np.hypot(*velocity))
+    if speed >= min_walking_speed_mps:
+        direction = np.broadcast_to(velocity / speed, pedestrian.shape)
+    else:
+        los = pedestrian - car_xy
+        direction = los / np.maximum(np.hypot(los[:, 0], los[:, 1]), 1e-6)[:, None]
+    return pedestrian - distance_m * direction
+
+
+class MpcFollower(ClassicalFollower):
+    """Model predictive follower.
+
+    Parameters
+    ----------
+    settings
+        Horizon, weights, limits and solver.
+    **kwargs
+        Passed to :class:`ClassicalFollower`.
+    """
+
+    modes: ClassVar[tuple[str, ...]] = MODES + ("plan-fallback", "safe-brake")
+
+    def __init__(self, *, settings: MpcSettings | None = None, **kwargs: Any) -> None:
+        super().__init__(**kwargs)
+        self.settings = settings or MpcSettings()
+        self.problem = MpcProblem(self.settings, self.vehicle, self.actuators, self.camera.forward_offset_m)
+        self.mpc = MpcSolver(self.problem)
+        self._reset_law()
+
+    def _reset_law(self) -> None:
+        self._plan: MpcSolution | None = None
+        self._last: MpcSolution | None = None
+        self._plan_age = 0
+        self._u_prev = np.zeros(2)
+
+    def _initial_guess(self, x0: np.ndarray) -> np.ndarray:
+        """The last iterate shifted by one step (even an unusable one is a good start), else a rollout."""
+        n, dt = self.problem.n, self.settings.step_s
+        if self._last is not None and np.all(np.isfinite(self._last.iterate)):
+            x = np.hstack([self._last.states[:, 1:], self._last.states[:, -1:]])
+            u = np.hstack([self._last.controls[:, 1:], self._last.controls[:, -1:]])
+            x[:, 0] = x0
+        else:
+            t = np.arange(n + 1) * dt
+            x = np.vstack([x0[0] + x0[3] * t * math.cos(x0[2]), x0[1] + x0[3] * t * math.sin(x0[2]),
+                           np.full(n + 1, x0[2]), np.full(n + 1, x0[3])])
+            u = np.zeros((2, n))
+        return pack_guess(x, u, np.zeros(n))
+
+    def _follow(self, obs: Observation, target: TargetView) -> Command:
+        odo, s = self.tracker.odometry, self.settings
+        speed = max(obs.odometry.speed_mps, 0.0)
+        x0 = np.array([odo.x, odo.y, odo.yaw, speed])
+        ratio = self.control_period_s / s.step_s
+        forecast = self.tracker.forecast(obs.t_s, self.problem.n, s.step_s)
+        goal = goal_points(forecast, target.velocity, x0[:2], self.target_gap_m + self.camera.forward_offset_m)
+        solution = self.mpc.solve(pack_parameters(x0, forecast, goal, self._u_prev), self._initial_guess(x0))
+        self._last = solution
+        if solution.success and solution.solve_s <= s.deadline_s:
+            self._plan, self._plan_age = solution, 0
+            delta, accel = solution.controls[:, 0]
+        else:
+            self._plan_age += 1
+            index = int(self._plan_age * ratio)
+            if self._plan is None or index >= self.problem.n:
+                self.mode = "safe-brake"
+                self._u_prev = np.zeros(2)
+                return Command(0.0, 0.0)
+            self.mode = "plan-fallback"
+            delta, accel = self._plan.controls[:, index]
+        self._u_prev = np.array([delta, accel])
+        return Command(rc_from_steering_angle(float(delta), self.actuators),
+                       throttle_for_acceleration(float(accel), speed, self.actuators))
