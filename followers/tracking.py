@@ -84,15 +84,21 @@ class DeadReckoning:
         self._poses.clear()
 
     def update(self, t_s: float, speed_mps: float, yaw_rate_radps: float) -> None:
-        """Integrate to ``t_s`` with the trapezoid of the previous and the new reading."""
+        """Integrate to ``t_s`` along the arc of the mean of the previous and the new reading.
+
+        The arc is exact for constant speed and yaw rate.
+        """
         if self._last is not None:
             t0, v0, w0 = self._last
             dt = t_s - t0
             v, w = 0.5 * (v0 + speed_mps), 0.5 * (w0 + yaw_rate_radps)
-            mid = self.yaw + 0.5 * w * dt
-            self.x += v * math.cos(mid) * dt
-            self.y += v * math.sin(mid) * dt
-            self.yaw += w * dt
+            turn = w * dt
+            # chord of the arc: length v dt sinc(turn/2), along the mean heading
+            chord = v * dt * (math.sin(turn / 2) / (turn / 2) if abs(turn) > 1e-9 else 1.0)
+            mid = self.yaw + 0.5 * turn
+            self.x += chord * math.cos(mid)
+            self.y += chord * math.sin(mid)
+            self.yaw += turn
         self._last = (t_s, speed_mps, yaw_rate_radps)
         self._poses.append((t_s, self.x, self.y, self.yaw))
 

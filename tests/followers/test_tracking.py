@@ -1,0 +1,117 @@
+"""The pedestrian tracker on synthetic tracks, and the follower's dead reckoning."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from followers.tracking import DeadReckoning, PedestrianTracker, TrackerParams
+from vehicle_model.pedestrian import PedestrianState
+from vehicle_model.sensors import Detection, Observation, Odometry, SensorParams, VehicleTruth, measure_detection
+
+DT = 1 / 15
+SENSORS = SensorParams(dropout_prob=0.0, latency_s=0.0)
+PARKED = VehicleTruth(0.0, 0.0, 0.0, 0.0, 0.0, 0.0)
+
+
+def walking(t: float) -> PedestrianState:
+    """Walks across in front of a parked car: from (4, -2) north-east at 1 m/s."""
+    return PedestrianState(4.0 + 0.6 * t, -2.0 + 0.8 * t, math.atan2(0.8, 0.6), 1.0, True)
+
+
+def feed(tracker: PedestrianTracker, steps: int, rng: np.random.Generator, *, t0: float = 0.0,
+         detect: bool = True) -> list[tuple[float, np.ndarray]]:
+    """Observations of the walking pedestrian from the parked car; returns (t, estimate error)."""
+    errors = []
+    for k in range(steps):
+        t = t0 + k * DT
+        det = measure_detection(SENSORS, PARKED, walking(t), 0.7, t, rng) if detect else None
+        tracker.update(Observation(t, Odometry(0.0, 0.0), det))
+        if tracker.initialised:
+            truth = walking(t)
+            errors.append((t, tracker.view(t).position - np.array([truth.x, truth.y])))
+    return errors
+
+
+def test_estimate_converges_below_the_measurement_noise():
+    tracker = PedestrianTracker(sensors=SENSORS)
+    errors = feed(tracker, 120, np.random.default_rng(3))  # 8 s, the pedestrian stays within 10 m
+    settled = np.array([e for t, e in errors if t > 3.0])
+    rms = math.sqrt(np.mean(np.sum(settled ** 2, axis=1)))
+    # the detections themselves, converted to points, over the same steps
+    raw = []
+    for t, _ in errors:
+        if t > 3.0:
+            det = measure_detection(SENSORS, PARKED, walking(t), 0.7, t, np.random.default_rng(int(t * 1e3)))
+            point, _ = tracker.measurement(det)
+            raw.append(point - np.array([walking(t).x, walking(t).y]))
+    raw_rms = math.sqrt(np.mean(np.sum(np.array(raw) ** 2, axis=1)))
+    assert rms < raw_rms  # measured: 0.30 m against 0.45 m
+    assert tracker.view(119 * DT).velocity == pytest.approx([0.6, 0.8], abs=0.1)
+
+
+def test_coasting_grows_the_covariance_until_the_track_is_lost():
+    tracker = PedestrianTracker(sensors=SENSORS)
+    rng = np.random.default_rng(4)
+    feed(tracker, 60, rng)
+    t_last = 59 * DT
+    stds = [tracker.view(t_last + k * DT).position_std_m for k in range(1, 30)]
+    assert all(b > a for a, b in zip(stds, stds[1:]))
+    assert not tracker.lost(t_last + 0.5 * tracker.params.lost_after_s)
+    assert tracker.lost(t_last + 1.01 * tracker.params.lost_after_s)
+
+
+def test_gating_rejects_an_injected_outlier():
+    tracker = PedestrianTracker(sensors=SENSORS)
+    rng = np.random.default_rng(5)
+    feed(tracker, 60, rng)
+    t = 60 * DT
+    before = tracker.view(t).position
+    true = walking(t)
+    rng_m, bearing = math.hypot(true.x - 0.3, true.y) + 3.0, math.atan2(true.y, true.x - 0.3) + 0.3
+    tracker.update(Observation(t, Odometry(0.0, 0.0), Detection(rng_m, bearing, t)))
+    assert tracker.stats.rejected == 1
+    assert np.hypot(*(tracker.view(t).position - before)) < 0.1
+
+
+def test_repeated_consistent_jumps_reinitialise_the_track():
+    params = TrackerParams()
+    tracker = PedestrianTracker(params, SENSORS)
+    feed(tracker, 45, np.random.default_rng(6))
+    t0 = 45 * DT
+    for k in range(params.reinit_after_rejections):
+        tracker.update(Observation(t0 + k * DT, Odometry(0.0, 0.0), Detection(6.0, 0.5, t0 + k * DT)))
+    assert tracker.stats.initialisations == 2
+    assert tracker.view(t0 + 4 * DT).bearing_rad == pytest.approx(0.5, abs=0.05)
+
+
+def test_forecast_is_constant_velocity():
+    tracker = PedestrianTracker(sensors=SENSORS)
+    feed(tracker, 90, np.random.default_rng(7))
+    now = 89 * DT
+    path = tracker.forecast(now, 20, 0.1)
+    state, _ = tracker.predicted(now)
+    np.testing.assert_allclose(np.diff(path, axis=0), np.tile(state[2:] * 0.1, (20, 1)), atol=1e-12)
+
+
+def test_dead_reckoning_follows_a_circle_exactly_at_constant_speed_and_yaw_rate():
+    odo = DeadReckoning()
+    v, w = 1.2, 0.4
+    for k in range(100):
+        odo.update(k * DT, v, w)
+    t = 99 * DT
+    radius = v / w
+    assert odo.yaw == pytest.approx(w * t)
+    assert (odo.x, odo.y) == pytest.approx((radius * math.sin(w * t), radius * (1 - math.cos(w * t))), abs=1e-9)
+
+
+def test_detections_are_placed_with_the_pose_of_their_frame_time():
+    tracker = PedestrianTracker(sensors=SENSORS)
+    for k in range(10):  # drive north-east at 1 m/s, no turning
+        tracker.update(Observation(k * DT, Odometry(1.0, 0.0), None))
+    stamp = 4 * DT
+    point, _ = tracker.measurement(Detection(2.0, 0.0, stamp))
+    x_then = 1.0 * stamp  # trapezoid of constant readings: exact
+    assert point == pytest.approx([x_then + SENSORS.camera.forward_offset_m + 2.0, 0.0])
