@@ -22,34 +22,37 @@ def walking(t: float) -> PedestrianState:
 
 
 def feed(tracker: PedestrianTracker, steps: int, rng: np.random.Generator, *, t0: float = 0.0,
-         detect: bool = True) -> list[tuple[float, np.ndarray]]:
-    """Observations of the walking pedestrian from the parked car; returns (t, estimate error)."""
-    errors = []
+         detect: bool = True) -> list[tuple[float, np.ndarray, np.ndarray]]:
+    """Observations of the walking pedestrian from the parked car; returns (t, position error, velocity)."""
+    out = []
     for k in range(steps):
         t = t0 + k * DT
         det = measure_detection(SENSORS, PARKED, walking(t), 0.7, t, rng) if detect else None
         tracker.update(Observation(t, Odometry(0.0, 0.0), det))
         if tracker.initialised:
-            truth = walking(t)
-            errors.append((t, tracker.view(t).position - np.array([truth.x, truth.y])))
-    return errors
+            truth, view = walking(t), tracker.view(t)
+            out.append((t, view.position - np.array([truth.x, truth.y]), view.velocity))
+    return out
 
 
 def test_estimate_converges_below_the_measurement_noise():
     tracker = PedestrianTracker(sensors=SENSORS)
     errors = feed(tracker, 120, np.random.default_rng(3))  # 8 s, the pedestrian stays within 10 m
-    settled = np.array([e for t, e in errors if t > 3.0])
+    settled = np.array([e for t, e, _ in errors if t > 3.0])
     rms = math.sqrt(np.mean(np.sum(settled ** 2, axis=1)))
     # the detections themselves, converted to points, over the same steps
     raw = []
-    for t, _ in errors:
+    for t, _, _ in errors:
         if t > 3.0:
             det = measure_detection(SENSORS, PARKED, walking(t), 0.7, t, np.random.default_rng(int(t * 1e3)))
             point, _ = tracker.measurement(det)
             raw.append(point - np.array([walking(t).x, walking(t).y]))
     raw_rms = math.sqrt(np.mean(np.sum(np.array(raw) ** 2, axis=1)))
     assert rms < raw_rms  # measured: 0.30 m against 0.45 m
-    assert tracker.view(119 * DT).velocity == pytest.approx([0.6, 0.8], abs=0.1)
+    # the velocity is unbiased: its mean over a fresh run's settled part is the true one
+    velocities = [v for t, _, v in feed(PedestrianTracker(sensors=SENSORS), 120, np.random.default_rng(8))
+                  if t > 3.0]
+    assert np.mean(velocities, axis=0) == pytest.approx([0.6, 0.8], abs=0.08)
 
 
 def test_coasting_grows_the_covariance_until_the_track_is_lost():
