@@ -46,7 +46,7 @@ class LostTargetParams:
 
     forecast_s: float = 1.0
     timeout_s: float = 10.0
-    search_speed_mps: float = 0.6
+    search_speed_mps: float = 1.0
     search_steering_rc: float = 100.0
     near_range_m: float = 1.2
     near_bearing_rad: float = 0.4

@@ -56,6 +56,9 @@ class MpcSettings:
         ``N`` and ``dt`` of the prediction, - and s.
     w_position
         Weight on the squared distance to the point behind the pedestrian, 1/m^2.
+    w_speed
+        Weight on the squared difference between the car's speed and the
+        pedestrian's, s^2/m^2 (damps the approach from far away).
     w_view
         Weight on the pedestrian's squared offset from the optical axis, 1/m^2.
     w_steer, w_accel
@@ -81,13 +84,14 @@ class MpcSettings:
     horizon_steps: int = 20
     step_s: float = 0.1
     w_position: float = 1.0
+    w_speed: float = 0.5
     w_view: float = 2.0
     w_steer: float = 0.1
     w_accel: float = 0.05
     w_steer_rate: float = 5.0
     w_accel_rate: float = 0.5
     w_slack: float = 1000.0
-    max_speed_mps: float = 2.5
+    max_speed_mps: float = 2.0
     min_accel_mps2: float = -2.5
     max_accel_mps2: float = 2.0
     min_distance_m: float = 0.9
@@ -98,7 +102,7 @@ class MpcSettings:
     def __post_init__(self) -> None:
         require_positive(self, "horizon_steps", "step_s", "max_speed_mps", "max_accel_mps2",
                          "min_distance_m", "max_sqp_iter", "deadline_s")
-        require_non_negative(self, "w_position", "w_view", "w_steer", "w_accel", "w_steer_rate",
+        require_non_negative(self, "w_position", "w_speed", "w_view", "w_steer", "w_accel", "w_steer_rate",
                              "w_accel_rate", "w_slack")
         require_choice(self, "solver", SOLVERS)
         if self.min_accel_mps2 >= 0:
@@ -111,8 +115,8 @@ class MpcProblem:
 
     ``variables`` stacks the states ``X`` (4 x N+1), controls ``U`` (2 x N)
     and slacks ``S`` (N); ``parameters`` stacks the initial state (4), the
-    pedestrian forecast (2 x N+1), the points behind it (2 x N+1) and the
-    previous control (2).
+    pedestrian forecast (2 x N+1), the points behind it (2 x N+1), the
+    previous control (2) and the pedestrian's speed (1).
     """
 
     settings: MpcSettings
@@ -135,7 +139,7 @@ class MpcProblem:
     @property
     def n_parameters(self) -> int:
         """Length of the parameter vector."""
-        return 4 + 4 * (self.n + 1) + 2
+        return 4 + 4 * (self.n + 1) + 3
 
     def unpack(self, w: Any) -> tuple[Any, Any, Any]:
         """Split a decision vector into ``X``, ``U``, ``S``."""
@@ -160,14 +164,15 @@ class MpcProblem:
         x0 = p[0:4]
         ped = ca.reshape(p[4: 4 + 2 * (n + 1)], 2, n + 1)
         goal = ca.reshape(p[4 + 2 * (n + 1): 4 + 4 * (n + 1)], 2, n + 1)
-        u_prev = p[4 + 4 * (n + 1):]
+        u_prev = p[4 + 4 * (n + 1): 4 + 4 * (n + 1) + 2]
+        ped_speed = p[4 + 4 * (n + 1) + 2]
         vp = self.vehicle
 
         def rhs(state: tuple, inputs: tuple) -> tuple:
             return kinematic_bicycle(state, inputs, vp)
 
         sq = {name: math.sqrt(getattr(s, name)) for name in (
-            "w_position", "w_view", "w_steer", "w_accel", "w_steer_rate", "w_accel_rate", "w_slack")}
+            "w_position", "w_speed", "w_view", "w_steer", "w_accel", "w_steer_rate", "w_accel_rate", "w_slack")}
         residuals: list[Any] = []
         cons: list[tuple[Any, Any, Any]] = [(x[:, 0] - x0, 0.0, 0.0)]
         max_rate = self.actuators.servo_rate_radps * s.step_s
@@ -186,7 +191,8 @@ class MpcProblem:
             rel_x, rel_y = ped[0, k] - mx, ped[1, k] - my
             lateral = -ca.sin(yaw) * rel_x + ca.cos(yaw) * rel_y
             residuals += [sq["w_position"] * (px - goal[0, k]), sq["w_position"] * (py - goal[1, k]),
-                          sq["w_view"] * lateral, sq["w_slack"] * slack[k - 1]]
+                          sq["w_speed"] * (x[3, k] - ped_speed), sq["w_view"] * lateral,
+                          sq["w_slack"] * slack[k - 1]]
             cons.append((rel_x ** 2 + rel_y ** 2 + slack[k - 1], s.min_distance_m ** 2, ca.inf))
         return ca.vertcat(*residuals), cons
 
@@ -292,9 +298,10 @@ class MpcSolver:
         return MpcSolution(states, controls, ok, elapsed, status, w)
 
 
-def pack_parameters(x0: np.ndarray, pedestrian: np.ndarray, goal: np.ndarray, u_prev: np.ndarray) -> np.ndarray:
-    """Parameter vector: x0 (4,), forecast and goal points (N+1, 2) each, previous control (2,)."""
-    return np.concatenate([x0, pedestrian.ravel(), goal.ravel(), u_prev])
+def pack_parameters(x0: np.ndarray, pedestrian: np.ndarray, goal: np.ndarray, u_prev: np.ndarray,
+                    pedestrian_speed: float) -> np.ndarray:
+    """Parameter vector: x0 (4,), forecast and goal points (N+1, 2) each, previous control (2,), speed."""
+    return np.concatenate([x0, pedestrian.ravel(), goal.ravel(), u_prev, [pedestrian_speed]])
 
 
 def pack_guess(states: np.ndarray, controls: np.ndarray, slack: np.ndarray) -> np.ndarray:
@@ -365,7 +372,8 @@ class MpcFollower(ClassicalFollower):
         ratio = self.control_period_s / s.step_s
         forecast = self.tracker.forecast(obs.t_s, self.problem.n, s.step_s)
         goal = goal_points(forecast, target.velocity, x0[:2], self.target_gap_m + self.camera.forward_offset_m)
-        solution = self.mpc.solve(pack_parameters(x0, forecast, goal, self._u_prev), self._initial_guess(x0))
+        parameters = pack_parameters(x0, forecast, goal, self._u_prev, target.speed_mps)
+        solution = self.mpc.solve(parameters, self._initial_guess(x0))
         self._last = solution
         if solution.success and solution.solve_s <= s.deadline_s:
             self._plan, self._plan_age = solution, 0

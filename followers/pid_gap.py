@@ -8,8 +8,12 @@ of the stereo detections: throttle (RC) is a PID of the gap error with
 conditional-integration anti-windup, steering (RC) is proportional to the
 bearing.  Departures: the measurements come from the tracker rather than
 raw depth pixels, the derivative is the tracker's range rate rather than a
-differenced measurement, and there is no model of the person's motion in the
-law itself (no feed-forward of the walking speed: the integral supplies it).
+differenced measurement, there is no model of the person's motion in the
+law itself (no feed-forward of the walking speed: the integral supplies it),
+and the gap grows with speed by a 0.3 s time headway (1 m at rest, as in
+the source): without it, at 1 m and walking pace, the car cannot stop in the
+room it has when the pedestrian halts, and it hit the pedestrian in 4 of 40
+measured episodes.
 """
 
 from __future__ import annotations
@@ -36,20 +40,24 @@ class PidGapFollower(ClassicalFollower):
         Gap below which the car brakes, m.
     max_throttle_rc
         Throttle ceiling, RC (45 gives about 1.8 m/s: a walking-pace robot).
+    headway_s
+        Time headway added to the gap at speed, s: the gap kept is
+        ``target_gap_m + headway_s * v``.
     **kwargs
         Passed to :class:`ClassicalFollower` (``target_gap_m`` defaults to 1 m
         in the registered version, as in Baarath et al.).
     """
 
-    def __init__(self, *, kp_rc_per_m: float = 30.0, ki_rc_per_m_s: float = 12.0, kd_rc_s_per_m: float = 12.0,
-                 bearing_gain_rc_per_rad: float = 130.0, min_gap_m: float = 0.6, max_throttle_rc: float = 45.0,
-                 **kwargs: Any) -> None:
+    def __init__(self, *, kp_rc_per_m: float = 30.0, ki_rc_per_m_s: float = 6.0, kd_rc_s_per_m: float = 30.0,
+                 bearing_gain_rc_per_rad: float = 160.0, min_gap_m: float = 0.8, max_throttle_rc: float = 45.0,
+                 headway_s: float = 0.3, **kwargs: Any) -> None:
         super().__init__(**kwargs)
         self.kp_rc_per_m, self.ki_rc_per_m_s, self.kd_rc_s_per_m = kp_rc_per_m, ki_rc_per_m_s, kd_rc_s_per_m
         self.bearing_gain_rc_per_rad = bearing_gain_rc_per_rad
         self.min_gap_m = min_gap_m
         self.max_throttle_rc = max_throttle_rc
-        require_non_negative(self, "kp_rc_per_m", "ki_rc_per_m_s", "kd_rc_s_per_m")
+        self.headway_s = headway_s
+        require_non_negative(self, "kp_rc_per_m", "ki_rc_per_m_s", "kd_rc_s_per_m", "headway_s")
         require_positive(self, "bearing_gain_rc_per_rad", "min_gap_m", "max_throttle_rc")
         self._reset_law()
 
@@ -60,8 +68,9 @@ class PidGapFollower(ClassicalFollower):
         steering = self.bearing_gain_rc_per_rad * target.bearing_rad
         if target.range_m < self.min_gap_m:
             return Command(steering, 0.0)
-        error = target.range_m - self.target_gap_m
-        rate = self.gap_rate(target, max(obs.odometry.speed_mps, 0.0))
+        speed = max(obs.odometry.speed_mps, 0.0)
+        error = target.range_m - (self.target_gap_m + self.headway_s * speed)
+        rate = self.gap_rate(target, speed)
         unclipped = self.kp_rc_per_m * error + self.ki_rc_per_m_s * self._integral + self.kd_rc_s_per_m * rate
         # conditional integration: do not wind up against a saturated throttle
         ceiling = self.max_throttle_rc
