@@ -54,8 +54,8 @@ def reference_on_path(times: np.ndarray, xs: np.ndarray, ys: np.ndarray, now: fl
     """The pose ``distance_m`` behind the newest point along a polynomial fit of the path.
 
     The pose's heading and curvature are the fitted path's there; its speed is
-    the leader's speed now, since a point a fixed arc length behind the leader
-    moves along the path as fast as the leader does.
+    the leader's mean speed over that last stretch, since a point a fixed arc
+    length behind the leader moves along the path as fast as the leader does.
 
     Parameters
     ----------
@@ -92,8 +92,10 @@ def reference_on_path(times: np.ndarray, xs: np.ndarray, ys: np.ndarray, now: fl
     dx, dy = np.polyval(np.polyder(px), t), np.polyval(np.polyder(py), t)
     ddx, ddy = np.polyval(np.polyder(px, 2), t), np.polyval(np.polyder(py, 2), t)
     curvature = float((dx * ddy - dy * ddx) / max(dx * dx + dy * dy, 1e-6) ** 1.5)
-    # a point a fixed arc length behind the leader moves along the path at the leader's speed now
-    speed = float(np.hypot(np.polyval(np.polyder(px), now - t0), np.polyval(np.polyder(py), now - t0)))
+    # a point a fixed arc length behind the leader moves along the path at the leader's speed;
+    # the mean speed over the last distance_m is the robust estimate of it (a polynomial's
+    # derivative at the end of its window is not)
+    speed = float(arc[i]) / max(now - t0 - t, 1e-6)
     return Reference(float(pts[i, 0]), float(pts[i, 1]), math.atan2(dy, dx), speed, speed * curvature)
 
 
