@@ -173,13 +173,15 @@ class WalkPlan:
 
 @dataclass(frozen=True)
 class PedestrianState:
-    """Pedestrian at one instant: position (m), heading (rad), speed (m/s), presence."""
+    """Pedestrian at one instant: position (m), heading (rad), speed (m/s), presence,
+    and the distance walked so far (m; it drives the gait of the rendered figure)."""
 
     x: float
     y: float
     heading: float
     speed: float
     present: bool
+    distance_m: float = 0.0
 
 
 class Walker:
@@ -190,6 +192,7 @@ class Walker:
         self._times = plan.times_s.tolist()
         self._xs, self._ys = plan.xs_m.tolist(), plan.ys_m.tolist()
         self._headings, self._speeds = plan.headings_rad.tolist(), plan.speeds_mps.tolist()
+        self._walked = np.concatenate([[0.0], np.cumsum(np.hypot(np.diff(plan.xs_m), np.diff(plan.ys_m)))]).tolist()
         self._k = 0
 
     def at(self, t: float) -> PedestrianState:
@@ -200,11 +203,12 @@ class Walker:
         self._k = k
         present = t < self.plan.vanish_at_s
         if k == last:
-            return PedestrianState(self._xs[k], self._ys[k], self._headings[k], 0.0, present)
+            return PedestrianState(self._xs[k], self._ys[k], self._headings[k], 0.0, present, self._walked[k])
         frac = (t - times[k]) / (times[k + 1] - times[k])
         x = self._xs[k] + frac * (self._xs[k + 1] - self._xs[k])
         y = self._ys[k] + frac * (self._ys[k + 1] - self._ys[k])
-        return PedestrianState(x, y, self._headings[k], self._speeds[k], present)
+        walked = self._walked[k] + frac * (self._walked[k + 1] - self._walked[k])
+        return PedestrianState(x, y, self._headings[k], self._speeds[k], present, walked)
 
 
 class BatchWalker:

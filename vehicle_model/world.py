@@ -142,6 +142,7 @@ class World:
         Returns the first observation, holding the given ``sensors``.
         """
         plan_rng, self._sensor_rng = seed_streams(seed, 2)
+        self.seed = int(seed)
         plan = self._plan_source(plan_rng) if callable(self._plan_source) else self._plan_source
         if not isinstance(plan, WalkPlan):
             raise ConfigError(f"the plan source must give a WalkPlan, got {type(plan).__name__}")
