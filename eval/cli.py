@@ -82,6 +82,57 @@ def _cmd_run(args: argparse.Namespace, console: Console) -> int:
     return 0
 
 
+def _cmd_show(args: argparse.Namespace, console: Console) -> int:
+    from eval.drive_log import read_drive_log
+    from eval.show import contact_sheet, drive_gif
+
+    log = read_drive_log(args.log)
+    out = Path(args.out) if args.out else Path(args.log).parent
+    stem = Path(args.log).name.split(".h5")[0]
+    sheet = contact_sheet(log, out / f"{stem}.contact.png")
+    gif = drive_gif(log, out / f"{stem}.gif")
+    console.print(f"{len(log)} frames{'' if log.complete else ' (incomplete log)'}\ncontact sheet: {sheet}\n"
+                  f"animation:     {gif}")
+    return 0
+
+
+def _cmd_record(args: argparse.Namespace, console: Console) -> int:
+    from rich.progress import Progress
+
+    from eval.record import PAPER_COUNTS, paper_protocol, record_protocol
+    from vehicle_model.render import RenderSettings
+
+    if args.workers < 1:
+        raise FtlError(f"--workers must be >= 1, got {args.workers}")
+    plans = paper_protocol(args.scale)
+    settings = RenderSettings.preset(args.resolution)
+    out = Path(args.out)
+    console.print(f"{len(plans)} logs, {sum(p.frames for p in plans):,} frames at {settings.height_px}x"
+                  f"{settings.width_px} into {out}")
+    with Progress(console=console) as progress:
+        task = progress.add_task("logs", total=len(plans))
+
+        def done(name: str, skipped: bool) -> None:
+            progress.advance(task)
+            if skipped:
+                progress.console.print(f"  {name}: already complete, skipped")
+
+        manifest = record_protocol(out, plans, settings, args.workers, done)
+    t = manifest["totals"]
+    table = Table(title=f"recorded at scale {args.scale:g} (the paper's counts are at scale 1)")
+    for column in ("set", "logs", "frames", "paper logs", "paper frames"):
+        table.add_column(column, justify="right")
+    table.add_row("regression train", str(t["regression_train_logs"]), f"{t['regression_train_frames']:,}",
+                  str(PAPER_COUNTS["regression_train_logs"]), f"{PAPER_COUNTS['regression_train_frames']:,}")
+    table.add_row("classifier train", str(t["classifier_train_logs"]), f"{t['classifier_train_frames']:,}",
+                  str(PAPER_COUNTS["classifier_train_logs"]), f"{PAPER_COUNTS['classifier_train_frames']:,}")
+    table.add_row("regression test", str(t["regression_test_logs"]), f"{t['regression_test_frames']:,}", "", "")
+    table.add_row("classifier test", str(t["classifier_test_logs"]), f"{t['classifier_test_frames']:,}", "", "")
+    console.print(table)
+    console.print(f"manifest: {out / 'manifest.json'}")
+    return 0
+
+
 def build_parser() -> argparse.ArgumentParser:
     """The argument parser of ``ftl``."""
     parser = argparse.ArgumentParser(prog="ftl", description="follow-the-leader: compare follower strategies")
@@ -96,6 +147,17 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--json", action="store_true", help="print the metrics as one JSON object")
     p.add_argument("--out", default="runs", help="folder for the trajectory, plot and metrics (default runs/)")
     p.set_defaults(handler=_cmd_run)
+    p = sub.add_parser("show", help="contact sheet PNG and animated GIF of a drive log")
+    p.add_argument("log", help="drive log (.h5 or .h5.partial)")
+    p.add_argument("--out", default=None, help="folder for the pictures (default: beside the log)")
+    p.set_defaults(handler=_cmd_show)
+    p = sub.add_parser("record", help="record drive logs of the paper's data protocol with expert-v1")
+    p.add_argument("--protocol", choices=["paper"], required=True, help="the protocol (only 'paper')")
+    p.add_argument("--out", required=True, help="output folder (re-running skips complete logs)")
+    p.add_argument("--scale", type=float, default=1.0, help="multiplies every log's frame count (1: the paper's)")
+    p.add_argument("--workers", type=int, default=1, help="worker processes (default 1)")
+    p.add_argument("--resolution", default="small", help="renderer preset: small, medium, large, native")
+    p.set_defaults(handler=_cmd_record)
     return parser
 
 

@@ -20,6 +20,7 @@ Success kinds (see :mod:`eval.metrics`):
 
 from __future__ import annotations
 
+import dataclasses
 import math
 import re
 from dataclasses import dataclass, field
@@ -32,6 +33,8 @@ import yaml
 from vehicle_model.errors import ConfigError
 from vehicle_model.params import VehicleParams
 from vehicle_model.pedestrian import APPEARANCES, Leg, Pause, WalkPlan, Waypoint
+from vehicle_model.render import RenderSettings, StereoRenderer
+from vehicle_model.scene import Clutter
 from vehicle_model.sensors import SensorParams
 from vehicle_model.validation import replace_strict, require_positive
 from vehicle_model.world import PlanSource, Pose, Renderer, World, WorldConfig
@@ -68,6 +71,8 @@ class Scenario:
         Fields replaced in :class:`SensorParams` and :class:`VehicleParams`.
     speed_scale
         Factor on the pedestrian's speeds (a sweep condition).
+    clutter
+        Static objects the camera sees (the detector and the physics ignore them).
     source
         ``"built-in"`` or the YAML file it came from.
     """
@@ -83,6 +88,7 @@ class Scenario:
     sensor_overrides: Mapping[str, Any] = field(default_factory=dict)
     vehicle_overrides: Mapping[str, Any] = field(default_factory=dict)
     speed_scale: float = 1.0
+    clutter: tuple[Clutter, ...] = ()
     source: str = "built-in"
 
     def __post_init__(self) -> None:
@@ -114,6 +120,10 @@ class Scenario:
     def make_world(self, base: WorldConfig | None = None, renderer: Renderer | None = None) -> World:
         """A :class:`World` running this scenario (call ``reset(seed)`` on it)."""
         return World(self.world_config(base), self.plan_source(), renderer)
+
+    def renderer(self, settings: RenderSettings | None = None, base: WorldConfig | None = None) -> StereoRenderer:
+        """A stereo renderer of this scenario's scene (its clutter, the world's camera)."""
+        return StereoRenderer(self.world_config(base).sensors.camera, settings, self.clutter)
 
 
 # -- built-in walks ------------------------------------------------------
@@ -183,6 +193,18 @@ def _vanish(rng: np.random.Generator, speed_scale: float, pedestrian_id: str) ->
                               vanish_at_s=probe.duration_s, pedestrian_id=pedestrian_id)
 
 
+#: What the camera sees around the lap circle in every built-in scenario.
+DEFAULT_CLUTTER: tuple[Clutter, ...] = (
+    Clutter("pole", 1.0, 4.5, 2.2, 0.06, rgb=(230, 210, 40)),
+    Clutter("pole", 9.5, -4.5, 2.2, 0.06, rgb=(230, 210, 40)),
+    Clutter("pole", 10.5, 4.0, 2.5, 0.08, rgb=(200, 200, 205)),
+    Clutter("cone", 3.5, -4.2, 0.5, 0.16, rgb=(245, 120, 20)),
+    Clutter("cone", 7.5, 4.3, 0.5, 0.16, rgb=(245, 120, 20)),
+    Clutter("wall", 13.0, -7.0, 2.5, x1=13.0, y1=7.0, rgb=(150, 95, 80)),
+    Clutter("wall", -3.0, 8.0, 2.0, x1=13.0, y1=8.0, rgb=(120, 130, 150)),
+)
+
+
 def _builtins() -> dict[str, Scenario]:
     out: list[Scenario] = []
     for direction, clockwise in (("cw", True), ("ccw", False)):
@@ -202,7 +224,7 @@ def _builtins() -> dict[str, Scenario]:
         Scenario("vanish", 1, "walks ahead, turns and leaves for good: search, then stop", 30.0, _vanish,
                  success="controlled_stop"),
     ]
-    return {s.id: s for s in out}
+    return {s.id: dataclasses.replace(s, clutter=DEFAULT_CLUTTER) for s in out}
 
 
 SCENARIOS: dict[str, Scenario] = _builtins()
@@ -278,6 +300,26 @@ def _legs(items: Any, where: str) -> list[Leg]:
     return legs
 
 
+def _clutter(items: Any, where: str) -> tuple[Clutter, ...]:
+    if not isinstance(items, list):
+        raise ConfigError(f"{where} must be a list of objects")
+    out = []
+    for i, item in enumerate(items):
+        here = f"{where}[{i}]"
+        _keys(item, here, {"kind", "at", "height"}, {"radius", "to", "rgb"})
+        x, y = _point(item["at"], f"{here}.at")
+        x1, y1 = _point(item["to"], f"{here}.to") if "to" in item else (0.0, 0.0)
+        if item["kind"] == "wall" and "to" not in item:
+            raise ConfigError(f"{here}: a wall needs 'to', its other end")
+        try:
+            out.append(Clutter(item["kind"], x, y, _number(item["height"], f"{here}.height", positive=True),
+                               _number(item.get("radius", 0.05), f"{here}.radius", positive=True), x1, y1,
+                               tuple(item.get("rgb", (200, 200, 200)))))
+        except ConfigError as err:
+            raise ConfigError(f"{here}: {err}") from None
+    return tuple(out)
+
+
 def load_scenario(path: Path) -> Scenario:
     """Read a custom scenario from a YAML file (schema in the README).
 
@@ -296,7 +338,7 @@ def load_scenario(path: Path) -> Scenario:
         raise ConfigError(f"{where}: not valid YAML ({err})") from None
     doc = _keys(doc, where, {"name", "duration_s", "walk"},
                 {"version", "description", "start", "pedestrian", "success", "sensors", "vehicle",
-                 "conditions"})
+                 "conditions", "clutter"})
     name = doc["name"]
     if not isinstance(name, str) or not re.match(r"^[a-z0-9][a-z0-9-]*$", name):
         raise ConfigError(f"{where}: name must be lower-case letters, digits and '-', got {name!r}")
@@ -316,6 +358,7 @@ def load_scenario(path: Path) -> Scenario:
     conditions = _keys(doc.get("conditions", {}), f"{where}: conditions", set(), {"pedestrian_speed_scale"})
     speed_scale = _number(conditions.get("pedestrian_speed_scale", 1.0),
                           f"{where}: conditions.pedestrian_speed_scale", positive=True)
+    clutter = _clutter(doc.get("clutter", []), f"{where}: clutter")
     sensors = doc.get("sensors", {}) or {}
     vehicle = doc.get("vehicle", {}) or {}
     replace_strict(SensorParams(), sensors, f"{where}: sensors")
@@ -329,4 +372,4 @@ def load_scenario(path: Path) -> Scenario:
         name, version, str(doc.get("description", "")), _number(doc["duration_s"], f"{where}: duration_s",
                                                                positive=True),
         build, pose, str(doc.get("pedestrian", "A")), str(doc.get("success", "follow")),
-        sensors, vehicle, speed_scale, where)
+        sensors, vehicle, speed_scale, clutter, where)

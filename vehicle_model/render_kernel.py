@@ -30,35 +30,46 @@ def _splitmix(x: np.uint64) -> np.uint64:
 
 @nb.njit(cache=True)
 def _project_box(lo, hi, eye, axes, fx, fy, cx, cy, width, height, out):
-    """Pixel bounding box (u0, u1, v0, v1) of an axis-aligned box; the whole image if it
-    reaches behind the eye, an empty box if it lies entirely behind."""
-    umin, umax, vmin, vmax = 1e30, -1e30, 1e30, -1e30
-    behind, near = 0, 0
+    """Pixel bounding box ``(u0, u1, v0, v1)`` of the part of an axis-aligned box in front of the eye.
+
+    The box is clipped at the near plane: corners in front are projected, and
+    so are the points where the box's edges cross the near plane, which
+    bounds the visible part tightly even when the box reaches behind the
+    camera.  A box entirely behind gives an empty range (u0 > u1).
+    """
+    cam = np.empty((8, 3))
     for i in range(8):
         px = lo[0] if (i & 1) == 0 else hi[0]
         py = lo[1] if (i & 2) == 0 else hi[1]
         pz = lo[2] if (i & 4) == 0 else hi[2]
         dx, dy, dz = px - eye[0], py - eye[1], pz - eye[2]
-        xc = axes[0, 0] * dx + axes[0, 1] * dy + axes[0, 2] * dz
-        yc = axes[1, 0] * dx + axes[1, 1] * dy + axes[1, 2] * dz
-        zc = axes[2, 0] * dx + axes[2, 1] * dy + axes[2, 2] * dz
-        if zc <= _NEAR:
-            near += 1
-            if zc <= 0.0:
-                behind += 1
-            continue
-        u, v = cx + fx * xc / zc, cy + fy * yc / zc
-        umin, umax = min(umin, u), max(umax, u)
-        vmin, vmax = min(vmin, v), max(vmax, v)
-    if behind == 8:
+        for k in range(3):
+            cam[i, k] = axes[k, 0] * dx + axes[k, 1] * dy + axes[k, 2] * dz
+    umin, umax, vmin, vmax = 1e30, -1e30, 1e30, -1e30
+    seen = False
+    for i in range(8):
+        if cam[i, 2] > _NEAR:
+            u, v = cx + fx * cam[i, 0] / cam[i, 2], cy + fy * cam[i, 1] / cam[i, 2]
+            umin, umax, vmin, vmax = min(umin, u), max(umax, u), min(vmin, v), max(vmax, v)
+            seen = True
+        for bit in (1, 2, 4):  # the three edges from corner i to corners with one more bit set
+            j = i | bit
+            if j == i:
+                continue
+            zi, zj = cam[i, 2], cam[j, 2]
+            if (zi > _NEAR) != (zj > _NEAR):
+                w = (_NEAR - zi) / (zj - zi)
+                x = cam[i, 0] + w * (cam[j, 0] - cam[i, 0])
+                y = cam[i, 1] + w * (cam[j, 1] - cam[i, 1])
+                u, v = cx + fx * x / _NEAR, cy + fy * y / _NEAR
+                umin, umax, vmin, vmax = min(umin, u), max(umax, u), min(vmin, v), max(vmax, v)
+    if not seen:
         out[0], out[1], out[2], out[3] = 1, 0, 1, 0
-    elif near > 0:
-        out[0], out[1], out[2], out[3] = 0, width - 1, 0, height - 1
-    else:
-        out[0] = max(int(math.floor(umin)) - 1, 0)
-        out[1] = min(int(math.ceil(umax)) + 1, width - 1)
-        out[2] = max(int(math.floor(vmin)) - 1, 0)
-        out[3] = min(int(math.ceil(vmax)) + 1, height - 1)
+        return
+    out[0] = max(int(math.floor(max(umin, -1e6))) - 1, 0)
+    out[1] = min(int(math.ceil(min(umax, 1e6))) + 1, width - 1)
+    out[2] = max(int(math.floor(max(vmin, -1e6))) - 1, 0)
+    out[3] = min(int(math.ceil(min(vmax, 1e6))) + 1, height - 1)
 
 
 @nb.njit(cache=True, inline="always")
@@ -134,24 +145,6 @@ def _cone(ox, oy, oz, dx, dy, dz, c):
 
 
 @nb.njit(cache=True, inline="always")
-def _wall(ox, oy, oz, dx, dy, dz, c):
-    """Distance to an upright panel from ``(x0, y0)`` to ``(x1, y1)`` of height ``c[4]``, or -1."""
-    sx, sy = c[2] - c[0], c[3] - c[1]
-    nx, ny = -sy, sx
-    den = dx * nx + dy * ny
-    if abs(den) < 1e-12:
-        return -1.0
-    t = ((c[0] - ox) * nx + (c[1] - oy) * ny) / den
-    if t <= 0.0:
-        return -1.0
-    px, py, pz = ox + t * dx, oy + t * dy, oz + t * dz
-    s = ((px - c[0]) * sx + (py - c[1]) * sy) / (sx * sx + sy * sy)
-    if 0.0 <= s <= 1.0 and 0.0 <= pz <= c[4]:
-        return t
-    return -1.0
-
-
-@nb.njit(cache=True, inline="always")
 def _shade(rgb, nx, ny, nz, sun, ambient):
     light = ambient + (1.0 - ambient) * max(nx * sun[0] + ny * sun[1] + nz * sun[2], 0.0)
     return rgb[0] * light, rgb[1] * light, rgb[2] * light
@@ -160,7 +153,7 @@ def _shade(rgb, nx, ny, nz, sun, ambient):
 @nb.njit(cache=True)
 def ray_table(height, width, fx, fy, cx, cy):
     """Unit ray directions of every pixel in the optical frame, (H, W, 3)."""
-    table = np.empty((height, width, 3))
+    table = np.empty((height, width, 3), dtype=np.float32)
     for v in range(height):
         for u in range(width):
             x, y = (u + 0.5 - cx) / fx, (v + 0.5 - cy) / fy
@@ -226,9 +219,8 @@ def render_kernel(eyes, axes, rays, fx, fy, cx, cy, caps, caps_rgb, cones, cones
         ax = axes[f]
         k_haze, tables = haze[f], background_transmit[haze_index[f]]
         hr, hg, hb = haze_rgb[0], haze_rgb[1], haze_rgb[2]
-        depth = np.empty((height, width))
-        colour = np.empty((height, width, 3))
-        world = np.empty((height, width, 3))
+        depth = np.empty((height, width), dtype=np.float32)
+        colour = np.empty((height, width, 3), dtype=np.float32)
         # pass 1: sky and ground
         for v in range(height):
             for u in range(width):
@@ -236,7 +228,6 @@ def render_kernel(eyes, axes, rays, fx, fy, cx, cy, caps, caps_rgb, cones, cones
                 dx = ax[0, 0] * rx + ax[1, 0] * ry + ax[2, 0] * rz
                 dy = ax[0, 1] * rx + ax[1, 1] * ry + ax[2, 1] * rz
                 dz = ax[0, 2] * rx + ax[1, 2] * ry + ax[2, 2] * rz
-                world[v, u, 0], world[v, u, 1], world[v, u, 2] = dx, dy, dz
                 if dz < -1e-6:
                     t = -ez / dz
                     px, py = ex + t * dx, ey + t * dy
@@ -281,15 +272,32 @@ def render_kernel(eyes, axes, rays, fx, fy, cx, cy, caps, caps_rgb, cones, cones
                     lo[0], lo[1], lo[2] = min(c[0], c[2]), min(c[1], c[3]), 0.0
                     hi[0], hi[1], hi[2] = max(c[0], c[2]), max(c[1], c[3]), c[4]
                 _project_box(lo, hi, eyes[f, eye], ax, fx, fy, cx, cy, width, height, box)
+                if kind == 2:
+                    # per-panel constants: t = num / (d . n) on the panel's plane
+                    wsx, wsy = c[2] - c[0], c[3] - c[1]
+                    wnx, wny = -wsy, wsx
+                    wnum = (c[0] - ex) * wnx + (c[1] - ey) * wny
+                    winv = 1.0 / (wsx * wsx + wsy * wsy)
                 for v in range(box[2], box[3] + 1):
                     for u in range(box[0], box[1] + 1):
-                        dx, dy, dz = world[v, u, 0], world[v, u, 1], world[v, u, 2]
+                        rx, ry, rz = rays[v, u, 0], rays[v, u, 1], rays[v, u, 2]
+                        dx = ax[0, 0] * rx + ax[1, 0] * ry + ax[2, 0] * rz
+                        dy = ax[0, 1] * rx + ax[1, 1] * ry + ax[2, 1] * rz
+                        dz = ax[0, 2] * rx + ax[1, 2] * ry + ax[2, 2] * rz
                         if kind == 0:
                             t = _capsule(ex, ey, ez, dx, dy, dz, c)
                         elif kind == 1:
                             t = _cone(ex, ey, ez, dx, dy, dz, c)
                         else:
-                            t = _wall(ex, ey, ez, dx, dy, dz, c)
+                            den = dx * wnx + dy * wny
+                            t = -1.0
+                            if den * den > 1e-24:
+                                tt = wnum / den
+                                if tt > 0.0:
+                                    pz = ez + tt * dz
+                                    sw = ((ex + tt * dx - c[0]) * wsx + (ey + tt * dy - c[1]) * wsy) * winv
+                                    if 0.0 <= sw <= 1.0 and 0.0 <= pz <= c[4]:
+                                        t = tt
                         if t <= 0.0 or t >= depth[v, u]:
                             continue
                         depth[v, u] = t
