@@ -38,6 +38,10 @@ from vehicle_model.sensors import Observation
 from vehicle_model.validation import require_positive
 
 
+#: Shortest stretch of path history worth fitting, s.
+MIN_FIT_SPAN_S = 0.5
+
+
 @dataclass(frozen=True)
 class Reference:
     """A reference pose for the rear axle: position (m), heading (rad), speed (m/s), yaw rate (rad/s)."""
@@ -73,10 +77,11 @@ def reference_on_path(times: np.ndarray, xs: np.ndarray, ys: np.ndarray, now: fl
     Returns
     -------
     Reference or None
-        ``None`` when there are too few samples or the fitted path is shorter
+        ``None`` when there are too few distinct samples, they span less than
+        :data:`MIN_FIT_SPAN_S`, or the fitted path is shorter
         than ``distance_m`` within the sampled time span.
     """
-    if len(times) < degree + 2:
+    if len(np.unique(times)) < degree + 2 or times[-1] - times[0] < MIN_FIT_SPAN_S:
         return None
     t0 = times[0]
     px, py = np.polyfit(times - t0, xs, degree), np.polyfit(times - t0, ys, degree)
