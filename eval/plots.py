@@ -16,6 +16,15 @@ from eval.trajectory import Trajectory  # noqa: E402
 from vehicle_model.backend import NUMPY  # noqa: E402
 
 
+def save_figure(fig: plt.Figure, path: str | Path, dpi: int = 110) -> Path:
+    """Write a figure as PNG (creating the folder) and close it."""
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fig.savefig(path, dpi=dpi)
+    plt.close(fig)
+    return path
+
+
 def _shade(ax: plt.Axes, t: np.ndarray, mask: np.ndarray, colour: str, label: str) -> None:
     edges = np.flatnonzero(np.diff(np.concatenate([[0], mask.astype(np.int8), [0]])))
     for i, (a, b) in enumerate(zip(edges[::2], edges[1::2])):
@@ -75,8 +84,4 @@ def plot_episode(traj: Trajectory, path: str | Path, *, wedge_every_s: float = 3
     dist.legend(loc="upper right", fontsize=8)
     dist.grid(alpha=0.3)
     fig.tight_layout()
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
-    return path
+    return save_figure(fig, path)

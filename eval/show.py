@@ -12,6 +12,7 @@ import numpy as np  # noqa: E402
 from PIL import Image, ImageDraw  # noqa: E402
 
 from eval.drive_log import DriveLog  # noqa: E402
+from eval.plots import save_figure  # noqa: E402
 
 
 def stereo_pair(frame: np.ndarray) -> np.ndarray:
@@ -38,11 +39,7 @@ def contact_sheet(log: DriveLog, path: str | Path, tiles: int = 12) -> Path:
     fig.suptitle(f"{log.path.name}: {log.meta.scenario_id}, pedestrian {log.meta.pedestrian_id}, seed "
                  f"{log.meta.seed}{'' if log.complete else ' (INCOMPLETE)'}  (left | right)", fontsize=9)
     fig.tight_layout()
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fig.savefig(path, dpi=100)
-    plt.close(fig)
-    return path
+    return save_figure(fig, path, dpi=100)
 
 
 def drive_gif(log: DriveLog, path: str | Path, max_frames: int = 150, scale: int = 2) -> Path:
