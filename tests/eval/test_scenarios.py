@@ -78,6 +78,9 @@ walk:
 sensors: {dropout_prob: 0.2}
 vehicle: {model: single_track}
 conditions: {pedestrian_speed_scale: 1.5}
+clutter:
+  - {kind: pole, at: [4.0, 2.0], height: 2.0, radius: 0.06, rgb: [230, 210, 40]}
+  - {kind: wall, at: [12.0, -5.0], to: [12.0, 5.0], height: 2.5}
 """
 
 
@@ -97,6 +100,9 @@ def test_a_custom_scenario_file_builds_the_world_it_describes(tmp_path):
     assert (world.config.start.x, world.config.start.y, world.config.start.yaw) == (-1.0, 0.5, 0.1)
     # 6 m at 1.2 * 1.5 m/s after a 1 s delay
     assert world.plan.times_s[2] == pytest.approx(1.0 + 6.0 / 1.8)
+    assert [c.kind for c in scenario.clutter] == ["pole", "wall"]
+    assert scenario.clutter[1].x1 == 12.0 and scenario.clutter[1].y1 == 5.0
+    assert scenario.renderer().clutter == scenario.clutter
 
 
 @pytest.mark.parametrize("change, message", [
@@ -113,6 +119,9 @@ def test_a_custom_scenario_file_builds_the_world_it_describes(tmp_path):
     (("pedestrian: B", "pedestrian: C"), r"pedestrian must be one of \['A', 'B'\]"),
     (("[2.0, 0.0]", "[2.0]"), r"walk.start must be a pair"),
     (("yaw: 0.1", "yaw: .inf"), r"start.yaw must be a finite number"),
+    (("{kind: pole,", "{kind: tree,"), r"clutter\[0\]: Clutter.kind must be one of"),
+    (("to: [12.0, 5.0], ", ""), r"clutter\[1\]: a wall needs 'to'"),
+    (("height: 2.5}", "height: -2.5}"), r"clutter\[1\].height must be > 0"),
 ])
 def test_bad_scenario_files_name_the_key_and_the_file(tmp_path, change, message):
     old, new = change
