@@ -33,14 +33,13 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Callable, Iterable
 
-import numpy as np
 
 import followers
 from eval.drive_log import DriveLogError, DriveLogMeta, DriveLogWriter, log_info
-from eval.scenarios import CLOCK_ANGLES, DEFAULT_CLUTTER, Scenario, _lap_walk, _lateral_exit, _stand_walk
+from eval.scenarios import DEFAULT_CLUTTER, Scenario, _lap_walk, _lateral_exit, _stand_walk
 from vehicle_model.backend import MATH
 from vehicle_model.errors import ConfigError
-from vehicle_model.pedestrian import WalkPlan, appearance
+from vehicle_model.pedestrian import appearance
 from vehicle_model.render import FrameSpec, RenderSettings
 
 PAPER_COUNTS = {"regression_train_frames": 31_440, "regression_train_logs": 18,

@@ -14,7 +14,7 @@ resolution; output frames are ``(6, H, W)`` uint8, left RGB then right RGB.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from typing import Sequence
 
 import numpy as np

@@ -10,7 +10,6 @@ equations on arrays for many worlds.
 from __future__ import annotations
 
 import collections
-import math
 from dataclasses import dataclass, field
 from typing import Callable, Collection
 
@@ -30,7 +29,7 @@ from vehicle_model.dynamics import dynamics_for, initial_state, yaw_rate_of
 from vehicle_model.errors import ConfigError
 from vehicle_model.integrators import rk4_step, substeps
 from vehicle_model.params import ActuatorParams, VehicleParams
-from vehicle_model.pedestrian import PedestrianState, WalkPlan, Walker
+from vehicle_model.pedestrian import WalkPlan, Walker
 from vehicle_model.sensors import (
     Observation,
     Sensor,

@@ -8,7 +8,6 @@ import signal
 import subprocess
 import sys
 import textwrap
-import time
 from pathlib import Path
 
 import h5py
@@ -17,7 +16,7 @@ import pytest
 
 from eval.cli import main
 from eval.drive_log import DriveLogError, DriveLogMeta, DriveLogWriter, read_drive_log
-from eval.record import PAPER_COUNTS, paper_protocol, record_protocol
+from eval.record import PAPER_COUNTS, paper_protocol
 from vehicle_model.camera import StereoCamera
 from vehicle_model.render import RenderSettings
 
