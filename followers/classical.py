@@ -41,31 +41,6 @@ def steering_rc_for_yaw_rate(yaw_rate_radps: float, speed_mps: float, guard_spee
                                      follower.vehicle.wheelbase_m, follower)
 
 
-def point_behind(path_xy: np.ndarray, distance_m: float) -> np.ndarray | None:
-    """The point ``distance_m`` behind the path's last point, measured along the path.
-
-    Parameters
-    ----------
-    path_xy
-        Positions oldest first, shape ``(K, 2)``, m.
-    distance_m
-        Arc length back from the newest point, m.
-
-    Returns
-    -------
-    numpy.ndarray or None
-        The point, or ``None`` when the path is shorter than ``distance_m``.
-    """
-    remaining = distance_m
-    for k in range(len(path_xy) - 1, 0, -1):
-        seg = path_xy[k - 1] - path_xy[k]
-        length = float(np.hypot(*seg))
-        if length >= remaining and length > 0:
-            return path_xy[k] + seg * (remaining / length)
-        remaining -= length
-    return None
-
-
 class ClassicalFollower(BaseFollower):
     """Base of the tracker-based followers.
 

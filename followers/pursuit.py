@@ -6,7 +6,10 @@ point where a circle of look-ahead radius ``L_d = max(L_min, k v)`` meets the
 pedestrian's recent path (as the tracker estimated it), so the car follows
 where the pedestrian walked rather than cutting corners toward where the
 pedestrian is; when the path never comes within ``L_d`` the pedestrian
-itself is the aim point.
+itself is the aim point.  This aim point lies on the stretch of path behind
+the pedestrian; steering at the point exactly the target gap behind it
+instead would put the aim under the camera whenever the gap is right, too
+close to steer toward smoothly, so keeping the gap is left to the LQR loop.
 
 Distance keeping is an LQR design made with python-control on the
 longitudinal error dynamics of the camera-to-pedestrian gap
