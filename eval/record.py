@@ -12,9 +12,10 @@ The paper's data (DESIGN.md, "Data protocol"), reproduced by
 - Regression set: the pedestrian walks circular laps from the four clock
   positions while the expert drives.  Training: per pedestrian, four laps
   clockwise and four counter-clockwise (one log per start position) = 16
-  logs, plus one lateral-exit drive per pedestrian so the set, like the
-  paper's, holds 18 logs and teaches recovery when the pedestrian leaves the
-  view sideways; 1,747 frames each (31,446; the paper: 31,440 from 18 logs).
+  logs, plus one drive of repeated lateral exits per pedestrian
+  (:func:`exit_drills`) so the set, like the paper's, holds 18 logs and
+  teaches recovery when the pedestrian leaves the view sideways; 1,747
+  frames each (31,446; the paper: 31,440 from 18 logs).
   Held out: two laps per direction per pedestrian (starting at 12 and at 6
   o'clock) = 8 logs.
 
@@ -33,13 +34,15 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Callable, Iterable
 
+import numpy as np
+
 
 import followers
 from eval.drive_log import DriveLogError, DriveLogMeta, DriveLogWriter, log_info
-from eval.scenarios import DEFAULT_CLUTTER, Scenario, _lap_walk, _lateral_exit, _stand_walk
+from eval.scenarios import DEFAULT_CLUTTER, Scenario, _lap_walk, _stand_walk
 from vehicle_model.backend import MATH
 from vehicle_model.errors import ConfigError
-from vehicle_model.pedestrian import appearance
+from vehicle_model.pedestrian import WalkPlan, Waypoint, appearance
 from vehicle_model.render import FrameSpec, RenderSettings
 
 PAPER_COUNTS = {"regression_train_frames": 31_440, "regression_train_logs": 18,
@@ -98,13 +101,38 @@ class LogPlan:
                 return dataclasses.replace(plan, vanish_at_s=0.8 * duration)
             kind = "no_collision"
         elif self.direction == "lateral-exit":
-            walk, kind = _lateral_exit, "follow"
+            walk, kind = exit_drills(duration), "follow"
         else:
             lap_s = 2 * math.pi * 3.0 / 1.2
             walk, kind = _lap_walk(self.clock, self.direction == "cw", laps=int(duration / lap_s) + 2), "follow"
         return Scenario(f"record-{self.dataset}-{self.direction}-{self.clock}", 1, f"protocol log {self.name}",
                         duration, walk, pedestrian_id=self.pedestrian_id, success=kind, sensor_overrides=sensors,
                         clutter=DEFAULT_CLUTTER)
+
+
+def exit_drills(duration_s: float):
+    """A walk of repeated quick sidesteps out of view, back and forth, lasting ``duration_s``.
+
+    Walks ahead 5-7 m, steps 3 m aside at 2.2 m/s, walks on, turns round and
+    does the same on the way back, so a long log keeps teaching recovery
+    instead of ending with a pedestrian who stands still.
+    """
+    def build(rng: np.random.Generator, speed_scale: float, pedestrian_id: str) -> WalkPlan:
+        x, y, direction, legs, t = 2.5, 0.0, 1.0, [], 0.0
+        while t < duration_s:
+            ahead = float(rng.uniform(5.0, 7.0))
+            side = 3.0 if rng.random() < 0.5 else -3.0
+            target_y = side if abs(y - side) > 1.0 else -side
+            stops = [(x + direction * ahead, y, 1.2), (x + direction * (ahead + 0.5), target_y, 2.2),
+                     (x + direction * (ahead + 4.0), target_y, 1.2)]
+            for px, py, speed in stops:
+                t += math.hypot(px - x, py - y) / (speed * speed_scale)
+                legs.append(Waypoint(px, py, speed))
+                x, y = px, py
+            direction = -direction
+        return WalkPlan.from_legs((2.5, 0.0), legs, start_delay_s=1.0, speed_scale=speed_scale,
+                                  pedestrian_id=pedestrian_id)
+    return build
 
 
 def paper_protocol(scale: float = 1.0) -> list[LogPlan]:

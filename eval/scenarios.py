@@ -193,15 +193,16 @@ def _vanish(rng: np.random.Generator, speed_scale: float, pedestrian_id: str) ->
                               vanish_at_s=probe.duration_s, pedestrian_id=pedestrian_id)
 
 
-#: What the camera sees around the lap circle in every built-in scenario.
+#: What the camera sees around the lap circle in every built-in scenario (visual only).
 DEFAULT_CLUTTER: tuple[Clutter, ...] = (
     Clutter("pole", 1.0, 4.5, 2.2, 0.06, rgb=(230, 210, 40)),
     Clutter("pole", 9.5, -4.5, 2.2, 0.06, rgb=(230, 210, 40)),
     Clutter("pole", 10.5, 4.0, 2.5, 0.08, rgb=(200, 200, 205)),
     Clutter("cone", 3.5, -4.2, 0.5, 0.16, rgb=(245, 120, 20)),
     Clutter("cone", 7.5, 4.3, 0.5, 0.16, rgb=(245, 120, 20)),
-    Clutter("wall", 13.0, -7.0, 2.5, x1=13.0, y1=7.0, rgb=(150, 95, 80)),
-    Clutter("wall", -3.0, 8.0, 2.0, x1=13.0, y1=8.0, rgb=(120, 130, 150)),
+    # walls far enough out that the scripted walks (which do not know about them) stay inside
+    Clutter("wall", 25.0, -14.0, 3.0, x1=25.0, y1=14.0, rgb=(150, 95, 80)),
+    Clutter("wall", -5.0, 16.0, 3.0, x1=25.0, y1=16.0, rgb=(120, 130, 150)),
 )
 
 
