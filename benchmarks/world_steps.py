@@ -66,7 +66,7 @@ def main() -> None:
             f"{args.repeats} runs.\n\n| case | time | world-steps per second |\n|---|---:|---:|\n"
             + "\n".join(rows))
     print(body)
-    write_section("World steps", "python -m benchmarks.world_steps", body)
+    write_section("World steps", f"python -m benchmarks.world_steps --repeats {args.repeats}", body)
 
 
 if __name__ == "__main__":
