@@ -1,0 +1,102 @@
+"""The paper's supervisory loop over the MCN's verdict and the RN's commands (plain Python, no torch).
+
+Each control step (DESIGN.md, "Control loop"):
+
+- MCN says the pedestrian is in view -> ``track``: the RN drives.
+- MCN says not in view and ``|RN steering| > steering_threshold_rc`` ->
+  ``rn-search``: still follow the RN (its LSTM remembers where the
+  pedestrian left).
+- otherwise -> ``sweep``: a continuous circle, ``sweep_steering_rc`` toward
+  the side of the last steering command, at ``sweep_throttle_rc``.
+- after ``sweep_timeout_s`` of sweeping without the MCN seeing the pedestrian
+  -> ``stop``: emergency stop, held until the MCN sees the pedestrian again.
+
+The sweep clock counts sweeping time since the pedestrian was last in view,
+so bouncing between ``rn-search`` and ``sweep`` does not restart it.  The
+throttle sent is the moving average of the last ``throttle_window`` throttle
+values the modes asked for (the paper's 10 frames); the stop clears it.
+"""
+
+from __future__ import annotations
+
+import collections
+import math
+from dataclasses import dataclass
+
+from vehicle_model.actuators import Command
+from vehicle_model.validation import require_in_range, require_positive
+
+MODES = ("track", "rn-search", "sweep", "stop")
+
+
+@dataclass(frozen=True)
+class SupervisorParams:
+    """Thresholds and the sweep manoeuvre.
+
+    Attributes
+    ----------
+    steering_threshold_rc
+        Above this |RN steering| a lost pedestrian is followed on the RN, RC units.
+    sweep_steering_rc
+        Steering of the sweep circle, RC units (its sign is the last steering's).
+    sweep_throttle_rc
+        Throttle of the sweep circle, RC units.
+    sweep_timeout_s
+        Sweeping time before the emergency stop, s (10: the paper's).
+    throttle_window
+        Frames of the throttle moving average (10: the paper's).
+    """
+
+    steering_threshold_rc: float = 30.0
+    sweep_steering_rc: float = 100.0
+    sweep_throttle_rc: float = 14.0
+    sweep_timeout_s: float = 10.0
+    throttle_window: int = 10
+
+    def __post_init__(self) -> None:
+        require_in_range(self, "steering_threshold_rc", 0.0, 100.0)
+        require_in_range(self, "sweep_steering_rc", 0.0, 100.0)
+        require_in_range(self, "sweep_throttle_rc", 0.0, 100.0)
+        require_positive(self, "sweep_timeout_s", "throttle_window")
+
+
+class Supervisor:
+    """Turns (MCN in view?, RN steering, RN throttle) into a command and a mode, step by step."""
+
+    def __init__(self, params: SupervisorParams | None = None) -> None:
+        self.params = params or SupervisorParams()
+        self.reset()
+
+    def reset(self) -> None:
+        """Start an episode: tracking, no sweep time, an empty throttle window."""
+        self.mode = MODES[0]
+        self.sweep_time_s = 0.0
+        self.last_direction = 1.0
+        self._throttle: collections.deque[float] = collections.deque(maxlen=self.params.throttle_window)
+
+    def step(self, in_view: bool, rn_steering: float, rn_throttle: float, dt_s: float) -> Command:
+        """The command for one control period of length ``dt_s`` s."""
+        p = self.params
+        if in_view:
+            self.sweep_time_s = 0.0
+            self.mode = "track"
+        elif self.mode == "stop":
+            pass
+        elif abs(rn_steering) > p.steering_threshold_rc:
+            self.mode = "rn-search"
+        elif self.sweep_time_s >= p.sweep_timeout_s:
+            self.mode = "stop"
+        else:
+            self.mode = "sweep"
+            self.sweep_time_s += dt_s
+        if self.mode == "stop":
+            self._throttle.clear()
+            return Command(0.0, 0.0, emergency_stop=True)
+        if self.mode == "sweep":
+            steering, throttle = math.copysign(p.sweep_steering_rc, self.last_direction), p.sweep_throttle_rc
+        else:
+            steering, throttle = rn_steering, rn_throttle
+        if steering != 0.0:
+            self.last_direction = math.copysign(1.0, steering)
+        self._throttle.append(throttle)
+        return Command(steering, sum(self._throttle) / len(self._throttle))

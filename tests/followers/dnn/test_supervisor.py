@@ -1,0 +1,79 @@
+"""The paper's supervisory loop, driven by scripted MCN verdicts and RN commands."""
+
+from __future__ import annotations
+
+import pytest
+
+from followers.dnn.supervisor import Supervisor, SupervisorParams
+from vehicle_model.errors import ConfigError
+
+DT = 1.0 / 15.0
+
+
+def test_in_view_the_rn_drives():
+    sup = Supervisor()
+    cmd = sup.step(True, -42.0, 20.0, DT)
+    assert sup.mode == "track"
+    assert (cmd.steering, cmd.throttle, cmd.emergency_stop) == (-42.0, 20.0, False)
+
+
+def test_lost_with_hard_rn_steering_follows_the_rn():
+    sup = Supervisor(SupervisorParams(steering_threshold_rc=30.0))
+    sup.step(True, 0.0, 10.0, DT)
+    cmd = sup.step(False, 55.0, 10.0, DT)
+    assert sup.mode == "rn-search"
+    assert cmd.steering == 55.0
+
+
+def test_lost_with_small_rn_steering_sweeps_toward_the_last_steering_side():
+    params = SupervisorParams(steering_threshold_rc=30.0, sweep_steering_rc=80.0, sweep_throttle_rc=12.0)
+    sup = Supervisor(params)
+    sup.step(True, -20.0, 12.0, DT)     # last steering to the right
+    cmd = sup.step(False, 5.0, 12.0, DT)  # RN now steers slightly left, below the threshold
+    assert sup.mode == "sweep"
+    assert cmd.steering == -80.0
+    assert cmd.throttle == pytest.approx(12.0)
+
+
+def test_ten_seconds_of_sweeping_end_in_an_emergency_stop_held_until_reacquired():
+    sup = Supervisor()
+    sup.step(True, 10.0, 10.0, DT)
+    sweep_steps = 0
+    while True:
+        cmd = sup.step(False, 0.0, 10.0, DT)
+        if sup.mode != "sweep":
+            break
+        sweep_steps += 1
+    assert sup.mode == "stop" and cmd.emergency_stop and cmd.throttle == 0.0
+    assert sweep_steps == pytest.approx(10.0 / DT, abs=1)
+    # Stopped: a hard RN steering does not restart the car, only the MCN does.
+    assert sup.step(False, 90.0, 30.0, DT).emergency_stop
+    cmd = sup.step(True, 15.0, 30.0, DT)
+    assert sup.mode == "track" and not cmd.emergency_stop and cmd.steering == 15.0
+
+
+def test_the_sweep_clock_survives_rn_search_and_restarts_on_reacquisition():
+    sup = Supervisor(SupervisorParams(sweep_timeout_s=1.0))
+    for _ in range(10):                      # 10 of the 15 sweep steps the timeout allows
+        sup.step(False, 0.0, 10.0, DT)
+    sup.step(False, 60.0, 10.0, DT)          # rn-search does not reset the clock
+    assert sup.mode == "rn-search"
+    assert sup.sweep_time_s == pytest.approx(10 * DT)
+    sup.step(True, 0.0, 10.0, DT)
+    assert sup.sweep_time_s == 0.0
+
+
+def test_throttle_is_the_moving_average_of_the_last_ten_frames():
+    sup = Supervisor()
+    asked = [float(v) for v in range(0, 60, 4)]  # 15 values
+    sent = [sup.step(True, 0.0, value, DT).throttle for value in asked]
+    for k, value in enumerate(sent):
+        window = asked[max(0, k - 9):k + 1]
+        assert value == pytest.approx(sum(window) / len(window))
+
+
+def test_bad_parameters_name_the_field():
+    with pytest.raises(ConfigError, match="steering_threshold_rc"):
+        SupervisorParams(steering_threshold_rc=150.0)
+    with pytest.raises(ConfigError, match="sweep_timeout_s"):
+        SupervisorParams(sweep_timeout_s=0.0)
