@@ -11,3 +11,14 @@ from vehicle_model.pedestrian import Pause, WalkPlan, Waypoint
 def straight_plan() -> WalkPlan:
     """A pedestrian 3 m ahead walking east at 1.2 m/s, with a pause."""
     return WalkPlan.from_legs((3.0, 0.0), [Waypoint(9.0, 0.0, 1.2), Pause(2.0), Waypoint(9.0, 4.0, 1.0)])
+
+
+@pytest.fixture(scope="session")
+def tiny_protocol(tmp_path_factory):
+    """The paper's protocol recorded at scale 0.02 (every log 17-35 frames at 64x128), once per session."""
+    from eval.record import paper_protocol, record_protocol
+    from vehicle_model.render import RenderSettings
+
+    out = tmp_path_factory.mktemp("protocol")
+    record_protocol(out, paper_protocol(0.02), RenderSettings(), workers=2)
+    return out
