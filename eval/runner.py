@@ -12,6 +12,7 @@ from eval.scenarios import Scenario
 from eval.trajectory import COLUMNS, Trajectory
 from followers.contract import Follower
 from vehicle_model.errors import ConfigError
+from vehicle_model.sensors import Sensor
 from vehicle_model.world import Renderer, WorldConfig
 
 
@@ -31,10 +32,14 @@ def run_episode(follower: Follower, scenario: Scenario, seed: int, *,
     base_config
         World parameters the scenario's overrides apply to.
     renderer
-        Stereo frame renderer, for followers that declare the camera.
+        Stereo frame renderer, for followers that declare the camera; by
+        default the scenario's renderer at the follower's ``render_settings``
+        (its networks' input resolution) or the default resolution.
     on_step
         Called as ``on_step(k, n_steps)`` after each step (progress bars).
     """
+    if renderer is None and Sensor.STEREO_CAMERA in frozenset(follower.sensors):
+        renderer = scenario.renderer(getattr(follower, "render_settings", None), base_config)
     world = scenario.make_world(base_config, renderer)
     config = world.config
     follower_rate = getattr(follower, "control_rate_hz", config.control_rate_hz)

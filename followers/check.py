@@ -95,7 +95,8 @@ def check_follower(follower: Follower, *, seed: int = 0, steps: int = 150,
     steps
         Observations per phase.
     camera
-        Camera geometry for frame shapes and ranges (defaults to the default camera).
+        Camera geometry for frame shapes and ranges (defaults to the default
+        camera, scaled to the follower's ``render_settings`` when it has them).
 
     Raises
     ------
@@ -103,6 +104,9 @@ def check_follower(follower: Follower, *, seed: int = 0, steps: int = 150,
         Describing the first breach found.
     """
     camera = camera or StereoCamera()
+    settings = getattr(follower, "render_settings", None)
+    if settings is not None:
+        camera = camera.scaled(settings.width_px, settings.height_px)
     if not isinstance(follower, Follower):
         raise FollowerCheckError(f"{follower!r} does not satisfy the Follower protocol "
                                  "(id, sensors, modes, mode, target_gap_m, reset, act)")

@@ -102,6 +102,11 @@ def make(follower_id: str, **overrides: Any):
     return follower
 
 
+def parameters(follower_id: str) -> set[str]:
+    """Constructor parameters the follower registered as ``follower_id`` accepts (imports its module)."""
+    return _accepted_arguments(spec(follower_id).load())
+
+
 def _accepted_arguments(cls: type) -> set[str]:
     names: set[str] = set()
     for klass in cls.__mro__:
@@ -130,5 +135,7 @@ for _builtin in (
                  "reference on a fitted leader path + Kanayama tracking law (Klancar et al. 2009)"),
     FollowerSpec("mpc-v1", "followers.mpc:MpcFollower",
                  "casadi MPC on the simulator's kinematic bicycle, 2 s horizon, tracker forecast"),
+    FollowerSpec("dnn-hierarchy-v1", "followers.dnn.follower:DnnHierarchyFollower",
+                 "the paper's hierarchy: MCN gate + CNN-LSTM RN on stereo frames, sweep search (shipped compact weights)"),
 ):
     register(_builtin)

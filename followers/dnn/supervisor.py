@@ -5,7 +5,13 @@ Each control step (DESIGN.md, "Control loop"):
 - MCN says the pedestrian is in view -> ``track``: the RN drives.
 - MCN says not in view and ``|RN steering| > steering_threshold_rc`` ->
   ``rn-search``: still follow the RN (its LSTM remembers where the
-  pedestrian left).
+  pedestrian left) -- for at most ``rn_search_max_s`` after the MCN last saw
+  the pedestrian.  The paper gives no limit; ours exists because the RN sees
+  only the last 5 frames (0.33 s at 15 Hz): once they are all empty its
+  output no longer remembers anything, and on an empty scene the RN trained
+  on the paper's laps steers hard (out of view always meant "beside the
+  car" in its data), which without a limit would search forever and never
+  reach the sweep or the stop.
 - otherwise -> ``sweep``: a continuous circle, ``sweep_steering_rc`` toward
   the side of the last steering command, at ``sweep_throttle_rc``.
 - after ``sweep_timeout_s`` of sweeping without the MCN seeing the pedestrian
@@ -24,7 +30,7 @@ import math
 from dataclasses import dataclass
 
 from vehicle_model.actuators import Command
-from vehicle_model.validation import require_in_range, require_positive
+from vehicle_model.validation import require_in_range, require_non_negative, require_positive
 
 MODES = ("track", "rn-search", "sweep", "stop")
 
@@ -43,6 +49,9 @@ class SupervisorParams:
         Throttle of the sweep circle, RC units.
     sweep_timeout_s
         Sweeping time before the emergency stop, s (10: the paper's).
+    rn_search_max_s
+        Longest time after the MCN last saw the pedestrian that the RN may
+        still steer the search, s (ours; see the module docstring).
     throttle_window
         Frames of the throttle moving average (10: the paper's).
     """
@@ -52,12 +61,14 @@ class SupervisorParams:
     sweep_throttle_rc: float = 14.0
     sweep_timeout_s: float = 10.0
     throttle_window: int = 10
+    rn_search_max_s: float = 1.0
 
     def __post_init__(self) -> None:
         require_in_range(self, "steering_threshold_rc", 0.0, 100.0)
         require_in_range(self, "sweep_steering_rc", 0.0, 100.0)
         require_in_range(self, "sweep_throttle_rc", 0.0, 100.0)
         require_positive(self, "sweep_timeout_s", "throttle_window")
+        require_non_negative(self, "rn_search_max_s")
 
 
 class Supervisor:
@@ -71,6 +82,7 @@ class Supervisor:
         """Start an episode: tracking, no sweep time, an empty throttle window."""
         self.mode = MODES[0]
         self.sweep_time_s = 0.0
+        self.unseen_s = 0.0
         self.last_direction = 1.0
         self._throttle: collections.deque[float] = collections.deque(maxlen=self.params.throttle_window)
 
@@ -78,17 +90,19 @@ class Supervisor:
         """The command for one control period of length ``dt_s`` s."""
         p = self.params
         if in_view:
-            self.sweep_time_s = 0.0
+            self.sweep_time_s = self.unseen_s = 0.0
             self.mode = "track"
         elif self.mode == "stop":
             pass
-        elif abs(rn_steering) > p.steering_threshold_rc:
+        elif abs(rn_steering) > p.steering_threshold_rc and self.unseen_s < p.rn_search_max_s:
             self.mode = "rn-search"
+            self.unseen_s += dt_s
         elif self.sweep_time_s >= p.sweep_timeout_s:
             self.mode = "stop"
         else:
             self.mode = "sweep"
             self.sweep_time_s += dt_s
+            self.unseen_s += dt_s
         if self.mode == "stop":
             self._throttle.clear()
             return Command(0.0, 0.0, emergency_stop=True)

@@ -37,7 +37,7 @@ angle = st.floats(min_value=-4.0, max_value=4.0, allow_nan=False)
 
 
 @st.composite
-def observations(draw, sensors: frozenset[Sensor]):
+def observations(draw, sensors: frozenset[Sensor], frame_hw: tuple[int, int] | None = None):
     t = draw(st.floats(min_value=0.0, max_value=600.0))
     odometry = Odometry(draw(finite), draw(finite))
     detection = None
@@ -50,7 +50,11 @@ def observations(draw, sensors: frozenset[Sensor]):
                                    draw(finite), draw(st.floats(-0.6, 0.6))),
                       PedestrianState(draw(finite), draw(finite), draw(angle), draw(st.floats(0.0, 3.0)),
                                       draw(st.booleans())))
-    return Observation(t, odometry, detection, None, truth)
+    frame = None
+    if Sensor.STEREO_CAMERA in sensors:
+        seed = draw(st.integers(0, 2**32 - 1))
+        frame = np.random.default_rng(seed).integers(0, 256, (6, *frame_hw), dtype=np.uint8)
+    return Observation(t, odometry, detection, frame, truth)
 
 
 @pytest.mark.parametrize("follower_id", FOLLOWER_IDS)
@@ -59,7 +63,9 @@ def observations(draw, sensors: frozenset[Sensor]):
 def test_commands_are_finite_and_in_range_for_any_observation(follower_id, data):
     follower = followers.make(follower_id)
     follower.reset(data.draw(st.integers(0, 2**32 - 1)))
-    for obs in data.draw(st.lists(observations(frozenset(follower.sensors)), min_size=1, max_size=12)):
+    settings = getattr(follower, "render_settings", None)
+    frame_hw = (settings.height_px, settings.width_px) if settings else None
+    for obs in data.draw(st.lists(observations(frozenset(follower.sensors), frame_hw), min_size=1, max_size=12)):
         cmd = follower.act(obs)
         assert math.isfinite(cmd.steering) and -100 <= cmd.steering <= 100
         assert math.isfinite(cmd.throttle) and 0 <= cmd.throttle <= 100

@@ -77,3 +77,12 @@ def test_bad_parameters_name_the_field():
         SupervisorParams(steering_threshold_rc=150.0)
     with pytest.raises(ConfigError, match="sweep_timeout_s"):
         SupervisorParams(sweep_timeout_s=0.0)
+
+
+def test_rn_search_lasts_at_most_rn_search_max_s_then_sweeps():
+    sup = Supervisor(SupervisorParams(rn_search_max_s=0.5))
+    sup.step(True, 10.0, 10.0, DT)
+    modes = [sup.step(False, 90.0, 10.0, DT) and sup.mode for _ in range(20)]
+    searched = modes.count("rn-search")
+    assert searched == pytest.approx(0.5 / DT, abs=1)
+    assert modes[:searched] == ["rn-search"] * searched and set(modes[searched:]) == {"sweep"}

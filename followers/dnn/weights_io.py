@@ -1,0 +1,70 @@
+"""Network files: a network's configuration, weights and provenance in one torch file.
+
+A file holds ``{"format": "ftl-dnn", "version": 1, "network": "mcn"|"rn",
+"config": {...}, "state_dict": {...}, "meta": {...}}`` and is read with
+``torch.load(weights_only=True)``, so loading runs no pickled code.
+"""
+
+from __future__ import annotations
+
+import os
+from pathlib import Path
+from typing import Any
+
+import torch
+
+from followers.dnn.config import McnConfig, RnConfig
+from followers.dnn.nets import ClassifierNet, RegressionNet
+from vehicle_model.errors import ConfigError
+
+FORMAT, VERSION = "ftl-dnn", 1
+WEIGHTS_DIR = Path(__file__).with_name("weights")
+
+
+def shipped(network: str, size: str = "compact") -> Path:
+    """Path of a shipped network file, e.g. ``shipped("mcn")``."""
+    return WEIGHTS_DIR / f"{network}-{size}.pt"
+
+
+def save_network(path: str | Path, net: ClassifierNet | RegressionNet, meta: dict[str, Any] | None = None) -> Path:
+    """Write ``net`` with its configuration atomically (``.partial`` then rename)."""
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    kind = "mcn" if isinstance(net, ClassifierNet) else "rn"
+    payload = {"format": FORMAT, "version": VERSION, "network": kind, "config": net.config.to_dict(),
+               "state_dict": net.state_dict(), "meta": dict(meta or {})}
+    tmp = path.with_name(path.name + ".partial")
+    torch.save(payload, tmp)
+    os.replace(tmp, path)
+    return path
+
+
+def _config(kind: str, fields: dict[str, Any]) -> McnConfig | RnConfig:
+    fields = {k: tuple(v) if isinstance(v, list) else v for k, v in fields.items()}
+    return McnConfig(**fields) if kind == "mcn" else RnConfig(**fields)
+
+
+def load_network(path: str | Path, expect: str | None = None) -> tuple[ClassifierNet | RegressionNet, dict]:
+    """Read a network file; returns the network in eval mode and its ``meta``.
+
+    Raises
+    ------
+    ConfigError
+        If the file is missing, not a network file, or not the ``expect``-ed network.
+    """
+    path = Path(path)
+    if not path.is_file():
+        raise ConfigError(f"network file {path} does not exist")
+    try:
+        payload = torch.load(path, map_location="cpu", weights_only=True)
+    except Exception as err:  # torch raises many types for a foreign or truncated file
+        raise ConfigError(f"{path} is not a readable network file ({type(err).__name__})") from None
+    if not isinstance(payload, dict) or payload.get("format") != FORMAT:
+        raise ConfigError(f"{path} is not an ftl network file")
+    kind = payload["network"]
+    if expect is not None and kind != expect:
+        raise ConfigError(f"{path} holds an {kind.upper()}, expected an {expect.upper()}")
+    config = _config(kind, payload["config"])
+    net = ClassifierNet(config) if kind == "mcn" else RegressionNet(config)
+    net.load_state_dict(payload["state_dict"])
+    return net.eval(), dict(payload.get("meta", {}))

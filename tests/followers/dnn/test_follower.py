@@ -1,0 +1,97 @@
+"""dnn-hierarchy-v1 with its shipped networks: closed loop, mode recording, the ONNX backend and export."""
+
+from __future__ import annotations
+
+import json
+
+import numpy as np
+import pytest
+
+import followers
+from eval.drive_log import read_drive_log
+from eval.runner import run_episode
+from eval.scenarios import get_scenario
+from followers.dnn.backends import OnnxHierarchy, TorchHierarchy
+from followers.dnn.export import export_hierarchy
+from followers.dnn.weights_io import WEIGHTS_DIR, load_network, shipped
+from vehicle_model.errors import ConfigError
+
+
+def test_shipped_networks_load_with_their_provenance():
+    for kind in ("mcn", "rn"):
+        net, meta = load_network(shipped(kind), kind)
+        assert net.config.input_hw == (64, 128)
+        assert meta["epochs"] >= 1 and "data" in meta
+    assert (WEIGHTS_DIR / "MODEL_CARD.md").is_file()
+
+
+def test_a_network_file_of_the_wrong_kind_or_format_is_refused(tmp_path):
+    with pytest.raises(ConfigError, match="holds an MCN, expected an RN"):
+        load_network(shipped("mcn"), "rn")
+    bad = tmp_path / "bad.pt"
+    bad.write_bytes(b"not a network")
+    with pytest.raises(ConfigError, match="not a readable network file"):
+        load_network(bad)
+
+
+def test_the_follower_drives_a_lap_and_records_its_modes():
+    follower = followers.make("dnn-hierarchy-v1")
+    traj = run_episode(follower, get_scenario("lap-ccw-12"), seed=0)
+    assert traj.modes == ("track", "rn-search", "sweep", "stop")
+    assert np.all(np.isfinite(traj.columns["cmd_steering"]))
+    assert (traj.columns["mode"] == 0).mean() > 0.5  # the MCN sees the pedestrian most of a lap
+
+
+def test_after_the_pedestrian_vanishes_the_follower_sweeps_and_stops():
+    follower = followers.make("dnn-hierarchy-v1", sweep_timeout_s=2.0)
+    traj = run_episode(follower, get_scenario("vanish"), seed=0)
+    gone = ~traj.ped_present
+    modes = np.array(traj.modes)[traj.columns["mode"]]
+    assert gone.any() and set(modes[gone]) >= {"sweep", "stop"}
+    assert traj.columns["cmd_estop"][modes == "stop"].all()
+
+
+@pytest.fixture(scope="module")
+def recorded_frames(tiny_protocol):
+    return read_drive_log(tiny_protocol / "test-regression-cw-12-A.h5").frames
+
+
+def test_onnx_export_matches_torch_on_recorded_frames(tmp_path, recorded_frames):
+    worst = export_hierarchy(shipped("mcn"), shipped("rn"), tmp_path, recorded_frames)
+    assert max(worst.values()) < 1e-4
+    info = json.loads((tmp_path / "export.json").read_text())
+    assert info["input_hw"] == [64, 128] and info["sequence_frames"] == 5
+    torch_net, onnx_net = TorchHierarchy(shipped("mcn"), shipped("rn")), OnnxHierarchy(tmp_path)
+    for frame in recorded_frames:
+        a, b = torch_net.infer(frame), onnx_net.infer(frame)
+        assert a[0] == b[0]
+        assert abs(a[1] - b[1]) < 1e-2 and abs(a[2] - b[2]) < 1e-2  # RC units
+
+
+def test_the_shipped_onnx_export_is_current(recorded_frames):
+    onnx_net = OnnxHierarchy(WEIGHTS_DIR / "onnx-compact")
+    torch_net = TorchHierarchy(shipped("mcn"), shipped("rn"))
+    for frame in recorded_frames[:10]:
+        a, b = torch_net.infer(frame), onnx_net.infer(frame)
+        assert a[0] == b[0] and abs(a[1] - b[1]) < 1e-2 and abs(a[2] - b[2]) < 1e-2
+
+
+def test_the_onnx_backend_drives_the_same_episode():
+    scenario = get_scenario("stop-and-go")
+    a = run_episode(followers.make("dnn-hierarchy-v1"), scenario, seed=1)
+    b = run_episode(followers.make("dnn-hierarchy-v1", backend="onnx"), scenario, seed=1)
+    # Closed loop amplifies the backends' ~1e-5 differences: stop-and-go seed 1 drifts apart
+    # after about 4 s (step 63), so only the first 4 s are compared step by step.
+    steps = 60
+    assert np.allclose(a.columns["cmd_steering"][:steps], b.columns["cmd_steering"][:steps], atol=0.05)
+    assert np.allclose(a.columns["cmd_throttle"][:steps], b.columns["cmd_throttle"][:steps], atol=0.05)
+    assert np.array_equal(a.columns["mode"][:steps], b.columns["mode"][:steps])
+    assert len(b) == len(a) and np.isfinite(b.columns["cmd_steering"]).all()
+
+
+def test_streaming_frames_of_the_wrong_size_are_refused():
+    net = TorchHierarchy(shipped("mcn"), shipped("rn"))
+    with pytest.raises(ConfigError, match=r"frames of shape \(6, 64, 128\)"):
+        net.infer(np.zeros((6, 96, 160), np.uint8))
+    with pytest.raises(ConfigError, match="backend must be one of"):
+        followers.make("dnn-hierarchy-v1", backend="tensorrt")
