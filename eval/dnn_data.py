@@ -15,6 +15,7 @@ import json
 import os
 from dataclasses import dataclass
 from pathlib import Path
+from typing import Sequence
 
 import h5py
 import numpy as np
@@ -91,9 +92,12 @@ class LogSamples:
         return log, int(index - self.offsets[log])
 
 
-def load_samples(folder: str | Path, dataset: str, split: str, input_hw: tuple[int, int], *,
-                 memory_limit_bytes: int = DEFAULT_MEMORY_LIMIT_BYTES) -> LogSamples:
+def load_samples(folder: str | Path | Sequence[str | Path], dataset: str, split: str, input_hw: tuple[int, int],
+                 *, memory_limit_bytes: int = DEFAULT_MEMORY_LIMIT_BYTES) -> LogSamples:
     """Labels of a split, and its frames in memory if they fit.
+
+    ``folder`` may be several record folders (e.g. the expert's logs and a
+    DAgger round's); their logs are concatenated.
 
     Raises
     ------
@@ -101,9 +105,12 @@ def load_samples(folder: str | Path, dataset: str, split: str, input_hw: tuple[i
         Naming the log whose frames do not have the networks' input size, or
         a missing or unreadable log.
     """
-    folder = Path(folder)
-    entries = manifest_logs(folder, dataset, split)
-    paths = [folder / entry["file"] for entry in entries]
+    folders = [Path(folder)] if isinstance(folder, (str, Path)) else [Path(f) for f in folder]
+    entries, paths = [], []
+    for here in folders:
+        chosen = manifest_logs(here, dataset, split)
+        entries += chosen
+        paths += [here / entry["file"] for entry in chosen]
     targets, visible, lengths, shape = [], [], [], None
     for path in paths:
         log = read_drive_log(path, frames=False)

@@ -44,6 +44,7 @@ from vehicle_model.backend import MATH
 from vehicle_model.errors import ConfigError
 from vehicle_model.pedestrian import WalkPlan, Waypoint, appearance
 from vehicle_model.render import FrameSpec, RenderSettings
+from vehicle_model.sensors import Sensor
 
 PAPER_COUNTS = {"regression_train_frames": 31_440, "regression_train_logs": 18,
                 "classifier_train_frames": 13_639, "classifier_train_logs": 16}
@@ -168,31 +169,43 @@ def paper_protocol(scale: float = 1.0) -> list[LogPlan]:
 
 
 def record_drive(path: Path, scenario: Scenario, seed: int, frames: int, settings: RenderSettings,
-                 follower_id: str = "expert-v1") -> Path:
-    """Drive ``follower_id`` through ``scenario`` for ``frames`` steps and log every frame.
+                 follower_id: str = "expert-v1", driver_id: str | None = None) -> Path:
+    """Drive through ``scenario`` for ``frames`` steps and log every frame with ``follower_id``'s commands.
 
-    The drive runs first (the expert reads the true state, not the frames),
-    then its frames are rendered in batches and appended.
+    The drive runs first, then its frames are rendered in batches and
+    appended.  With ``driver_id`` (DAgger: Ross et al. 2011) that follower
+    drives the car while ``follower_id`` (the expert) labels every visited
+    state with the command it would have given; the log's ``follower_id``
+    attribute then reads ``"<driver>/<labeller>"``.
     """
-    follower = followers.make(follower_id)
-    world = scenario.make_world()
+    labeller = followers.make(follower_id)
+    driver = followers.make(driver_id) if driver_id else labeller
     renderer = scenario.renderer(settings)
+    sensors = frozenset(labeller.sensors) | frozenset(driver.sensors)
+    live = None
+    if Sensor.STEREO_CAMERA in driver.sensors:
+        live = scenario.renderer(getattr(driver, "render_settings", settings))
+    world = scenario.make_world(renderer=live)
     camera = world.config.sensors.camera
     height = appearance(scenario.pedestrian_id).detection_height_m
-    follower.reset(seed)
-    obs = world.reset(seed, follower.sensors)
+    labeller.reset(seed)
+    if driver is not labeller:
+        driver.reset(seed)
+    obs = world.reset(seed, sensors)
     rows: list[tuple] = []
     specs: list[FrameSpec] = []
     for _ in range(frames):
-        command = follower.act(obs)
+        label = labeller.act(obs)
+        command = label if driver is labeller else driver.act(obs)
         car, ped = world.vehicle_truth(), world.pedestrian
         fwd, left = camera.relative(car.x, car.y, car.yaw, ped.x, ped.y, MATH)
         visible = bool(ped.present and camera.in_view(fwd, left, height, MATH))
         specs.append(renderer.frame_of(world))
-        rows.append((command.steering, command.throttle, visible, world.t_s, (car.x, car.y, car.yaw), car.speed,
+        rows.append((label.steering, label.throttle, visible, world.t_s, (car.x, car.y, car.yaw), car.speed,
                      (ped.x, ped.y, ped.heading), ped.present))
-        obs = world.step(command, follower.sensors)
-    meta = DriveLogMeta(scenario.id, seed, scenario.pedestrian_id, follower_id, world.config.control_rate_hz)
+        obs = world.step(command, sensors)
+    who = follower_id if driver is labeller else f"{driver_id}/{follower_id}"
+    meta = DriveLogMeta(scenario.id, seed, scenario.pedestrian_id, who, world.config.control_rate_hz)
     with DriveLogWriter(path, renderer.camera, settings, meta) as writer:
         for start in range(0, frames, RENDER_BATCH):
             images = renderer.render(specs[start:start + RENDER_BATCH])
@@ -209,14 +222,15 @@ def _is_done(path: Path, frames: int) -> bool:
     return info["complete"] and info["frames"] == frames
 
 
-def _record_one(job: tuple[LogPlan, str, RenderSettings]) -> str:
-    plan, out, settings = job
-    record_drive(Path(out) / f"{plan.name}.h5", plan.scenario(), plan.seed, plan.frames, settings)
+def _record_one(job: tuple[LogPlan, str, RenderSettings, str | None]) -> str:
+    plan, out, settings, driver_id = job
+    record_drive(Path(out) / f"{plan.name}.h5", plan.scenario(), plan.seed, plan.frames, settings,
+                 driver_id=driver_id)
     return plan.name
 
 
 def record_protocol(out: Path, plans: list[LogPlan], settings: RenderSettings, workers: int = 1,
-                    on_done: Callable[[str, bool], None] | None = None) -> dict:
+                    on_done: Callable[[str, bool], None] | None = None, driver_id: str | None = None) -> dict:
     """Record every log not already complete, then write and return the manifest.
 
     Parameters
@@ -231,6 +245,8 @@ def record_protocol(out: Path, plans: list[LogPlan], settings: RenderSettings, w
         Worker processes (logs run in parallel).
     on_done
         Called as ``on_done(name, skipped)`` for every log as it is finished.
+    driver_id
+        A follower that drives while ``expert-v1`` labels (DAgger); None: the expert drives.
     """
     out.mkdir(parents=True, exist_ok=True)
     todo = []
@@ -239,7 +255,7 @@ def record_protocol(out: Path, plans: list[LogPlan], settings: RenderSettings, w
             if on_done:
                 on_done(plan.name, True)
         else:
-            todo.append((plan, str(out), settings))
+            todo.append((plan, str(out), settings, driver_id))
     if workers > 1 and len(todo) > 1:
         with multiprocessing.get_context("spawn").Pool(workers) as pool:
             for name in pool.imap_unordered(_record_one, todo):

@@ -29,10 +29,10 @@ from typing import Callable, Iterator
 import numpy as np
 import torch
 
-from eval.dnn_data import DEFAULT_MEMORY_LIMIT_BYTES, LogSamples, StreamedWindows, gather, load_samples
+from eval.dnn_data import DEFAULT_MEMORY_LIMIT_BYTES, StreamedWindows, gather, load_samples
 from followers.dnn.config import preset
 from followers.dnn.nets import ClassifierNet, RegressionNet
-from followers.dnn.weights_io import save_network
+from followers.dnn.weights_io import load_network, save_network
 from vehicle_model.errors import ConfigError
 
 PAPER_DEFAULTS = {"mcn": {"batch_size": 8, "epochs": 100}, "rn": {"batch_size": 1, "epochs": 500}}
@@ -48,7 +48,8 @@ class TrainSettings:
     network
         ``"mcn"`` or ``"rn"``.
     data
-        Folder of ``ftl record`` (drive logs and ``manifest.json``).
+        Folders of ``ftl record`` (drive logs and ``manifest.json``); their
+        training logs are pooled.
     size
         ``"compact"`` or ``"paper"``.
     groups
@@ -67,10 +68,13 @@ class TrainSettings:
         DataLoader worker processes when the frames are streamed from disk.
     memory_limit_bytes
         Frames larger than this are streamed instead of loaded.
+    init
+        A network file to start from instead of random weights (fine-tuning,
+        e.g. after a DAgger round); its configuration must match.
     """
 
     network: str
-    data: str
+    data: tuple[str, ...]
     size: str = "compact"
     groups: int = 4
     epochs: int | None = None
@@ -81,8 +85,13 @@ class TrainSettings:
     samples_per_epoch: int | None = None
     loader_workers: int = 0
     memory_limit_bytes: int = DEFAULT_MEMORY_LIMIT_BYTES
+    init: str | None = None
 
     def __post_init__(self) -> None:
+        folders = (self.data,) if isinstance(self.data, (str, Path)) else self.data
+        object.__setattr__(self, "data", tuple(str(f) for f in folders))
+        if not self.data:
+            raise ConfigError("give at least one --data folder")
         if self.network not in PAPER_DEFAULTS:
             raise ConfigError(f"network must be mcn or rn, got {self.network!r}")
         for name, value in (("epochs", self.epochs), ("batch_size", self.batch_size),
@@ -108,7 +117,14 @@ class TrainSettings:
         """A freshly initialised network (seeded)."""
         torch.manual_seed(self.seed)
         mcn, rn = preset(self.size, groups=self.groups)
-        return ClassifierNet(mcn) if self.network == "mcn" else RegressionNet(rn)
+        net = ClassifierNet(mcn) if self.network == "mcn" else RegressionNet(rn)
+        if self.init:
+            start, _ = load_network(self.init, self.network)
+            if start.config != net.config:
+                raise ConfigError(f"--init {self.init} is a {self.network.upper()} of another size or groups "
+                                  f"({start.config}) than --size {self.size} --groups {self.groups}")
+            net.load_state_dict(start.state_dict())
+        return net
 
 
 def loss_of(net: torch.nn.Module, inputs: torch.Tensor, labels: torch.Tensor) -> torch.Tensor:
@@ -239,7 +255,7 @@ class Trainer:
         tmp = self.checkpoint_path.with_name("checkpoint.pt.partial")
         torch.save(state, tmp)
         os.replace(tmp, self.checkpoint_path)
-        meta = {"data": str(self.settings.data), "epochs": self.epoch, "seed": self.settings.seed,
+        meta = {"data": list(self.settings.data), "init": self.settings.init, "epochs": self.epoch, "seed": self.settings.seed,
                 "batch_size": self.settings.resolved_batch_size, "learning_rate": self.settings.learning_rate,
                 "momentum": self.settings.momentum, "train_samples": int(len(self.ends)),
                 "samples_per_epoch": self.settings.samples_per_epoch}

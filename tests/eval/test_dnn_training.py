@@ -43,9 +43,10 @@ def test_frames_of_the_wrong_size_name_the_log(tiny_protocol):
 
 @pytest.mark.parametrize("network", ["mcn", "rn"])
 def test_a_few_steps_lower_the_loss(tiny_protocol, tmp_path, network):
-    epochs = 4 if network == "mcn" else 10  # the RN leaves its initial plateau later
-    settings = TrainSettings(network, str(tiny_protocol), batch_size=8, learning_rate=0.05, momentum=0.9,
-                             samples_per_epoch=96, epochs=epochs)
+    # The RN sits on a plateau (predicting the mean command) for ~150 steps before it learns.
+    epochs, rate, per_epoch = (4, 0.05, 96) if network == "mcn" else (10, 0.02, 200)
+    settings = TrainSettings(network, str(tiny_protocol), batch_size=8, learning_rate=rate, momentum=0.9,
+                             samples_per_epoch=per_epoch, epochs=epochs)
     trainer = Trainer(settings, tmp_path)
     fixed = [batch for _, batch in zip(range(4), trainer.batches(99))]
 
