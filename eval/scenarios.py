@@ -321,6 +321,19 @@ def _clutter(items: Any, where: str) -> tuple[Clutter, ...]:
     return tuple(out)
 
 
+def read_yaml(path: Path, what: str) -> Any:
+    """The parsed content of a YAML file; a missing or malformed file is a :class:`ConfigError` naming it.
+
+    ``what`` names the file's role in the message (``"scenario file"``, ``"sweep spec"``).
+    """
+    try:
+        return yaml.safe_load(Path(path).read_text())
+    except FileNotFoundError:
+        raise ConfigError(f"{path}: no such {what}") from None
+    except yaml.YAMLError as err:
+        raise ConfigError(f"{path}: not valid YAML ({err})") from None
+
+
 def load_scenario(path: Path) -> Scenario:
     """Read a custom scenario from a YAML file (schema in the README).
 
@@ -331,12 +344,7 @@ def load_scenario(path: Path) -> Scenario:
         impossible values.
     """
     where = str(path)
-    try:
-        doc = yaml.safe_load(path.read_text())
-    except FileNotFoundError:
-        raise ConfigError(f"{where}: no such scenario file") from None
-    except yaml.YAMLError as err:
-        raise ConfigError(f"{where}: not valid YAML ({err})") from None
+    doc = read_yaml(path, "scenario file")
     doc = _keys(doc, where, {"name", "duration_s", "walk"},
                 {"version", "description", "start", "pedestrian", "success", "sensors", "vehicle",
                  "conditions", "clutter"})

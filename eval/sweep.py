@@ -178,7 +178,8 @@ class SweepProgress:
 
 def run_sweep(spec: SweepSpec, out: str | Path, *, workers: int = 1, scheduler: str | None = None,
               on_cell: Callable[[dict[str, Any], SweepProgress], None] | None = None,
-              on_start: Callable[[SweepProgress], None] | None = None) -> SweepProgress:
+              on_start: Callable[[SweepProgress], None] | None = None,
+              connect_timeout_s: float = 20.0) -> SweepProgress:
     """Run every cell of ``spec`` not yet finished in ``out``.
 
     Parameters
@@ -196,6 +197,8 @@ def run_sweep(spec: SweepSpec, out: str | Path, *, workers: int = 1, scheduler: 
         Called after every finished cell with its row and the counts so far.
     on_start
         Called once with the counts before the first cell runs.
+    connect_timeout_s
+        How long to try reaching ``scheduler``, s.
     """
     if workers < 1:
         raise ConfigError(f"--workers must be >= 1, got {workers}")
@@ -217,7 +220,7 @@ def run_sweep(spec: SweepSpec, out: str | Path, *, workers: int = 1, scheduler: 
     if not todo:
         return progress
     if scheduler:
-        _run_on_dask(todo, scheduler, record)
+        _run_on_dask(todo, scheduler, record, connect_timeout_s)
     elif workers == 1:
         for cell in todo:
             record(*run_cell(cell))
@@ -238,11 +241,11 @@ def _result_or_failure(future, cell: dict[str, Any]) -> tuple[dict[str, Any], by
         return dict(_cell_row(cell), status="failed", error=f"worker lost: {type(err).__name__}: {err}"), None
 
 
-def _run_on_dask(todo: list[dict[str, Any]], scheduler: str, record) -> None:
+def _run_on_dask(todo: list[dict[str, Any]], scheduler: str, record, timeout_s: float) -> None:
     from dask.distributed import Client, as_completed
 
     try:
-        client = Client(scheduler, timeout="20s")
+        client = Client(scheduler, timeout=f"{timeout_s}s")
     except (OSError, TimeoutError) as err:
         raise ConfigError(f"cannot reach the Dask scheduler at {scheduler!r} ({err})") from None
     with client:

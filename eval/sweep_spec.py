@@ -33,10 +33,8 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
-import yaml
-
 import followers
-from eval.scenarios import get_scenario
+from eval.scenarios import get_scenario, read_yaml
 from followers.registry import parameters
 from vehicle_model.errors import ConfigError
 
@@ -216,10 +214,4 @@ def load_spec(path: str | Path) -> SweepSpec:
         Naming the file and the bad key or value.
     """
     path = Path(path)
-    try:
-        doc = yaml.safe_load(path.read_text())
-    except FileNotFoundError:
-        raise ConfigError(f"{path}: no such sweep spec") from None
-    except yaml.YAMLError as err:
-        raise ConfigError(f"{path}: not valid YAML ({err})") from None
-    return parse_spec(doc, str(path), path.parent)
+    return parse_spec(read_yaml(path, "sweep spec"), str(path), path.parent)

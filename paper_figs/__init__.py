@@ -1,5 +1,6 @@
-"""Scripts that rebuild the paper's tables and figures from eval/ outputs.
+"""Scripts that rebuild the paper's figures in the paper's own layout (none yet).
 
-Nothing here yet: the paper's figures need the DNN follower and the sweep
-report, which later issues build.
+Today the paper's parameter/FLOP table comes from ``ftl nets summary``, its
+confusion matrix and RMSE figures from ``ftl evaluate``, and the comparison
+with the baselines from ``ftl sweep`` + ``ftl report``.
 """

@@ -141,7 +141,7 @@ def test_a_dask_local_cluster_gives_the_local_metrics(tmp_path):
 def test_an_unreachable_scheduler_is_a_clear_error(tmp_path):
     spec = load_spec(write_spec(tmp_path, TINY.replace("seeds: [0, 1]", "seeds: [0]")))
     with pytest.raises(ConfigError, match="cannot reach the Dask scheduler"):
-        run_sweep(spec, tmp_path / "out", scheduler="tcp://127.0.0.1:1")
+        run_sweep(spec, tmp_path / "out", scheduler="tcp://127.0.0.1:1", connect_timeout_s=2.0)
 
 
 def test_report_writes_the_files_it_promises(tmp_path):
