@@ -248,7 +248,7 @@ def _pedestrian_distance(traj: Trajectory) -> np.ndarray:
     return np.cumsum(steps)
 
 
-def episode_gif(out: Path, row: dict, path: Path, max_frames: int = 120, scale: int = 2) -> Path | None:
+def episode_gif(out: Path, row: dict, path: Path, max_frames: int = 90, scale: int = 1) -> Path | None:
     """Top-down view beside the camera frames (re-rendered from the recorded states) of one episode."""
     from eval.show import stereo_pair
     from eval.sweep import cell_scenario
@@ -273,7 +273,7 @@ def episode_gif(out: Path, row: dict, path: Path, max_frames: int = 120, scale: 
                                            bool(traj.ped_present[k]), walked[k]), traj.pedestrian_id, haze, seed=k)
                  for k in picks]
         frames = renderer.render(specs)
-    size = 200
+    size = 160
     xs = np.concatenate([traj.vehicle_x, traj.ped_x[traj.ped_present]])
     ys = np.concatenate([traj.vehicle_y, traj.ped_y[traj.ped_present]])
     cx, cy = (xs.max() + xs.min()) / 2, (ys.max() + ys.min()) / 2
