@@ -168,3 +168,13 @@ def test_mean_ci_is_students_t_interval():
 def test_report_of_an_empty_folder_is_a_clear_error(tmp_path, capsys):
     assert main(["report", str(tmp_path)]) == 2
     assert "holds no sweep results" in capsys.readouterr().err
+
+
+def test_the_shipped_specs_parse_and_the_demo_copy_is_the_packaged_one():
+    demo = REPO / "eval" / "specs" / "demo.yaml"
+    assert (REPO / "examples" / "demo.yaml").read_text() == demo.read_text()
+    spec = load_spec(demo)
+    import followers
+    assert {f.id for f in spec.followers} == {s.id for s in followers.registered()}
+    assert {"lap-cw-12-v1", "vanish-v1"} <= {s + "-v1" if not s.endswith("-v1") else s for s in spec.scenarios}
+    assert len(load_spec(REPO / "examples" / "sweep-small.yaml").cells()) == 16
