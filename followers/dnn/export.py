@@ -73,9 +73,9 @@ def export_hierarchy(mcn_path: str | Path, rn_path: str | Path, out: str | Path,
     ConfigError
         If onnxruntime disagrees with PyTorch by more than ``tolerance``.
     """
+    ref = TorchHierarchy(mcn_path, rn_path)
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
-    ref = TorchHierarchy(mcn_path, rn_path)
     h, w = ref.input_hw
     frame = torch.zeros(1, 6, h, w, dtype=torch.uint8)
     _export(ref.mcn, (frame,), out / ONNX_FILES["mcn"], ["frames"], ["logits"])

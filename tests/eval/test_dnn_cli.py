@@ -1,0 +1,32 @@
+"""The DNN commands of the CLI: user mistakes exit 2 with one line; nets summary prints the paper's figures."""
+
+from __future__ import annotations
+
+import json
+
+import pytest
+
+from eval.cli import main
+
+
+@pytest.mark.parametrize("args, message", [
+    (["train", "mcn", "--data", "/nonexistent", "--out", "OUT"], "manifest.json not found"),
+    (["train", "rn", "--data", "DATA", "--out", "OUT", "--learning-rate", "-1"], "--learning-rate must be > 0"),
+    (["nets", "summary", "--resolution", "tall"], "--resolution must look like 96x160"),
+    (["evaluate", "--data", "DATA"], "nothing to evaluate"),
+    (["export", "--mcn", "/nonexistent.pt", "--out", "OUT"], "network file /nonexistent.pt does not exist"),
+])
+def test_user_errors_exit_2_with_one_line(tmp_path, capsys, args, message):
+    args = [a.replace("OUT", str(tmp_path / "out")).replace("DATA", str(tmp_path)) for a in args]
+    assert main(args) == 2
+    err = capsys.readouterr().err
+    assert message in err and "Traceback" not in err and err.count("\n") == 1
+    assert not (tmp_path / "out").exists()
+
+
+def test_nets_summary_json_has_both_sizes_and_the_papers_figures(capsys):
+    assert main(["nets", "summary", "--json"]) == 0
+    rows = json.loads(capsys.readouterr().out)
+    assert {(r["network"], r["size"]) for r in rows} == {(n, s) for n in ("MCN", "RN") for s in ("compact", "paper")}
+    assert all(r["params_grouped"] < r["params_standard"] for r in rows)
+    assert {r["paper_params_pct"] for r in rows if r["network"] == "RN"} == {-19.84}
