@@ -53,7 +53,7 @@ class DnnHierarchyFollower(BaseFollower):
                  **kwargs: Any) -> None:
         super().__init__(**kwargs)
         from followers.dnn.backends import OnnxHierarchy, TorchHierarchy
-        from followers.dnn.weights_io import WEIGHTS_DIR, shipped
+        from followers.dnn.shipped import ONNX_DIR, shipped
 
         if backend not in BACKENDS:
             raise ConfigError(f"backend must be one of {', '.join(BACKENDS)}, got {backend!r}")
@@ -68,7 +68,7 @@ class DnnHierarchyFollower(BaseFollower):
             torch.set_num_threads(threads)
             self.net = TorchHierarchy(Path(mcn_weights or shipped("mcn")), Path(rn_weights or shipped("rn")))
         else:
-            self.net = OnnxHierarchy(Path(onnx_dir or WEIGHTS_DIR / "onnx-compact"), threads)
+            self.net = OnnxHierarchy(Path(onnx_dir or ONNX_DIR), threads)
         h, w = self.net.input_hw
         self.render_settings = RenderSettings(height_px=h, width_px=w)
         self.supervisor = Supervisor(self.params)

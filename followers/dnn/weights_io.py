@@ -15,15 +15,10 @@ import torch
 
 from followers.dnn.config import McnConfig, RnConfig
 from followers.dnn.nets import ClassifierNet, RegressionNet
+from followers.dnn.shipped import WEIGHTS_DIR, shipped  # noqa: F401 - re-exported
 from vehicle_model.errors import ConfigError
 
 FORMAT, VERSION = "ftl-dnn", 1
-WEIGHTS_DIR = Path(__file__).with_name("weights")
-
-
-def shipped(network: str, size: str = "compact") -> Path:
-    """Path of a shipped network file, e.g. ``shipped("mcn")``."""
-    return WEIGHTS_DIR / f"{network}-{size}.pt"
 
 
 def save_network(path: str | Path, net: ClassifierNet | RegressionNet, meta: dict[str, Any] | None = None) -> Path:

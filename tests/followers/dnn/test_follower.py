@@ -3,6 +3,8 @@
 from __future__ import annotations
 
 import json
+import subprocess
+import sys
 
 import numpy as np
 import pytest
@@ -95,3 +97,14 @@ def test_streaming_frames_of_the_wrong_size_are_refused():
         net.infer(np.zeros((6, 96, 160), np.uint8))
     with pytest.raises(ConfigError, match="backend must be one of"):
         followers.make("dnn-hierarchy-v1", backend="tensorrt")
+
+
+def test_the_onnx_backend_runs_without_importing_torch():
+    code = ("import sys, numpy as np, followers; from followers.check import random_observation; "
+            "from vehicle_model.camera import StereoCamera; "
+            "f = followers.make('dnn-hierarchy-v1', backend='onnx'); f.reset(0); "
+            "cam = StereoCamera().scaled(128, 64); rng = np.random.default_rng(0); "
+            "[f.act(random_observation(rng, k / 15, f.sensors, cam)) for k in range(5)]; "
+            "print('torch' in sys.modules)")
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
+    assert out.stdout.strip() == "False"
