@@ -23,7 +23,7 @@ import torch
 from benchmarks.results import write_section
 from eval.dnn_data import StreamedWindows, gather, load_samples
 from eval.record import paper_protocol, record_protocol
-from eval.train import loss_of
+from eval.train import sgd_step
 from followers.dnn.nets import RegressionNet
 from vehicle_model.render import RenderSettings
 
@@ -60,9 +60,7 @@ def main() -> None:
         labels = torch.zeros(args.batch, 2)
 
         def step() -> None:
-            optimizer.zero_grad()
-            loss_of(net, inputs, labels).backward()
-            optimizer.step()
+            sgd_step(net, optimizer, inputs, labels)
 
         step()
         rows = {"gather from memory": median_ms(lambda: gather(held, pick(), 5), args.batches),

@@ -1,8 +1,8 @@
 """Inference latency of one control step of the whole hierarchy: torch vs. onnxruntime, compact vs. paper.
 
-One step = MCN on the new frame + the RN's features of the new frame + the
-LSTM over the kept 5-frame window + the supervisor, exactly what
-``dnn-hierarchy-v1`` does per frame.  Compact uses the shipped networks;
+One step = one ``act`` of ``dnn-hierarchy-v1``: MCN on the new frame + the
+RN's features of the new frame + the LSTM over the kept 5-frame window + the
+supervisor (and the contract's observation checks).  Compact uses the shipped networks;
 paper uses freshly initialised ones (latency does not depend on the
 weights), exported to ONNX in a temporary folder.  Targets (issue 5):
 compact under 5 ms on one thread; paper under 66 ms (15 Hz) on two threads.
@@ -21,12 +21,13 @@ import numpy as np
 import torch
 
 from benchmarks.results import write_section
-from followers.dnn.backends import OnnxHierarchy, TorchHierarchy
+import followers
 from followers.dnn.config import preset
 from followers.dnn.export import export_hierarchy
 from followers.dnn.nets import ClassifierNet, RegressionNet
-from followers.dnn.supervisor import Supervisor
-from followers.dnn.weights_io import save_network, shipped
+from followers.dnn.shipped import shipped
+from followers.dnn.weights_io import save_network
+from vehicle_model.sensors import Observation, Odometry
 
 
 def paper_networks(folder: Path) -> tuple[Path, Path]:
@@ -36,17 +37,16 @@ def paper_networks(folder: Path) -> tuple[Path, Path]:
             save_network(folder / "rn-paper.pt", RegressionNet(rn_cfg)))
 
 
-def step_times(net, steps: int) -> np.ndarray:
-    """Seconds per control step over ``steps`` random frames after 20 warm-up steps."""
+def step_times(follower, steps: int) -> np.ndarray:
+    """Seconds per ``act`` over ``steps`` random frames after 20 warm-up steps."""
     rng = np.random.default_rng(0)
-    frames = rng.integers(0, 256, (32, 6, *net.input_hw), dtype=np.uint8)
-    supervisor = Supervisor()
-    net.reset()
+    frames = rng.integers(0, 256, (32, 6, *follower.net.input_hw), dtype=np.uint8)
+    follower.reset(0)
     times = []
     for k in range(steps + 20):
+        obs = Observation(k / 15, Odometry(0.0, 0.0), None, frames[k % 32])
         start = time.perf_counter()
-        in_view, steering, throttle = net.infer(frames[k % 32])
-        supervisor.step(in_view, steering, throttle, 1 / 15)
+        follower.act(obs)
         times.append(time.perf_counter() - start)
     return np.array(times[20:])
 
@@ -63,11 +63,12 @@ def main() -> None:
             onnx_dir = tmp / f"onnx-{size}"
             export_hierarchy(mcn, rn, onnx_dir)
             for threads in ((1,) if size == "compact" else (1, 2)):
-                torch.set_num_threads(threads)
                 budget = "< 5 ms" if size == "compact" else "< 66 ms (15 Hz)"
-                for backend, net in (("torch", TorchHierarchy(mcn, rn)), ("onnxruntime", OnnxHierarchy(onnx_dir, threads))):
-                    t = step_times(net, args.steps if size == "compact" else max(50, args.steps // 4)) * 1e3
-                    line = (f"| {size} | {threads} | {backend} | {np.median(t):.2f} | {np.percentile(t, 99):.2f} | "
+                for backend, label in (("torch", "torch"), ("onnx", "onnxruntime")):
+                    follower = followers.make("dnn-hierarchy-v1", backend=backend, mcn_weights=str(mcn),
+                                              rn_weights=str(rn), onnx_dir=str(onnx_dir), threads=threads)
+                    t = step_times(follower, args.steps if size == "compact" else max(50, args.steps // 4)) * 1e3
+                    line = (f"| {size} | {threads} | {label} | {np.median(t):.2f} | {np.percentile(t, 99):.2f} | "
                             f"{budget} |")
                     print(line, flush=True)
                     lines.append(line)

@@ -20,7 +20,7 @@ import time
 import torch
 
 from benchmarks.results import write_section
-from eval.train import loss_of
+from eval.train import sgd_step
 from followers.dnn.config import preset
 from followers.dnn.nets import ClassifierNet, RegressionNet
 
@@ -47,9 +47,7 @@ def images_per_second(network: str, size: str, groups: int, device: str, steps: 
     optimizer = torch.optim.SGD(net.parameters(), lr=1e-3)
 
     def step() -> None:
-        optimizer.zero_grad(set_to_none=True)
-        loss_of(net, inputs, labels).backward()
-        optimizer.step()
+        sgd_step(net, optimizer, inputs, labels)
 
     for _ in range(max(3, steps // 4)):
         step()

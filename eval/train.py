@@ -135,6 +135,16 @@ def loss_of(net: torch.nn.Module, inputs: torch.Tensor, labels: torch.Tensor) ->
     return ((outputs - labels) ** 2).sum(dim=-1).mean()
 
 
+def sgd_step(net: torch.nn.Module, optimizer: torch.optim.Optimizer, inputs: torch.Tensor,
+             labels: torch.Tensor) -> float:
+    """One training step (forward, :func:`loss_of`, backward, update); returns the batch's loss."""
+    optimizer.zero_grad(set_to_none=True)
+    loss = loss_of(net, inputs, labels)
+    loss.backward()
+    optimizer.step()
+    return loss.item()
+
+
 class Trainer:
     """Runs :class:`TrainSettings` into an output folder, resumably."""
 
@@ -229,11 +239,7 @@ class Trainer:
         self.net.train()
         started, total, count = time.perf_counter(), 0.0, 0
         for k, (inputs, labels) in enumerate(self.batches(epoch)):
-            self.optimizer.zero_grad(set_to_none=True)
-            loss = loss_of(self.net, inputs, labels)
-            loss.backward()
-            self.optimizer.step()
-            value = loss.item()
+            value = sgd_step(self.net, self.optimizer, inputs, labels)
             total += value * len(labels)
             count += len(labels)
             if on_batch:
