@@ -207,8 +207,11 @@ def _cmd_train(args: argparse.Namespace, console: Console) -> int:
 
 def _cmd_evaluate(args: argparse.Namespace, console: Console) -> int:
     from eval.dnn_eval import evaluate_mcn, evaluate_rn, write_evaluation
-    from followers.dnn.weights_io import load_network, shipped
+    from followers.dnn.shipped import shipped
+    from followers.dnn.weights_io import load_network
 
+    if args.mcn is None and args.rn is None and not args.shipped:
+        raise FtlError("nothing to evaluate: give --mcn FILE and/or --rn FILE, or --shipped")
     out = Path(args.out)
     for kind, path in (("mcn", args.mcn), ("rn", args.rn)):
         if path is None and not args.shipped:
@@ -238,14 +241,12 @@ def _cmd_evaluate(args: argparse.Namespace, console: Console) -> int:
                               f"{panel['throttle_rmse_pct']:.1f}%")
         console.print(table)
         console.print("written: " + ", ".join(str(p) for p in files))
-    if args.mcn is None and args.rn is None and not args.shipped:
-        raise FtlError("nothing to evaluate: give --mcn FILE and/or --rn FILE, or --shipped")
     return 0
 
 
 def _cmd_export(args: argparse.Namespace, console: Console) -> int:
     from followers.dnn.export import export_hierarchy
-    from followers.dnn.weights_io import shipped
+    from followers.dnn.shipped import shipped
 
     frames = None
     if args.check_log:

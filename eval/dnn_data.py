@@ -114,8 +114,7 @@ def load_samples(folder: str | Path | Sequence[str | Path], dataset: str, split:
     targets, visible, lengths, shape = [], [], [], None
     for path in paths:
         log = read_drive_log(path, frames=False)
-        with h5py.File(path, "r") as f:
-            frame_shape = tuple(f["frames"].shape[1:])
+        frame_shape = log.frames.shape[1:]  # (6, H, W) even when the frames are not loaded
         if frame_shape[1:] != tuple(input_hw):
             raise ConfigError(f"{path}: frames are {frame_shape[1]}x{frame_shape[2]} but the network takes "
                               f"{input_hw[0]}x{input_hw[1]} (record with a matching --resolution)")

@@ -95,11 +95,11 @@ class SweepSpec:
         """Every cell, in a fixed order, each with its ``cell_id`` (a hash of what it runs)."""
         names = sorted(self.conditions)
         grid = list(itertools.product(*(self.conditions[n] for n in names))) if names else [()]
+        texts = {s: Path(s).read_text() if s.endswith((".yaml", ".yml")) else None for s in self.scenarios}
         cells = []
         for entry, scenario, seed, values in itertools.product(self.followers, self.scenarios, self.seeds, grid):
-            text = Path(scenario).read_text() if scenario.endswith((".yaml", ".yml")) else None
             cell = {"follower": entry.id, "label": entry.name, "params": dict(entry.params),
-                    "scenario": scenario, "scenario_text": text, "seed": seed,
+                    "scenario": scenario, "scenario_text": texts[scenario], "seed": seed,
                     "conditions": dict(zip(names, values))}
             cell["cell_id"] = cell_id(cell)
             cells.append(cell)

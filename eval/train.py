@@ -205,7 +205,10 @@ class Trainer:
         return {k: v for k, v in fields.items() if k not in ("epochs", "loader_workers", "memory_limit_bytes")}
 
     def _truncate_csv(self, epochs: int) -> None:
-        rows = list(csv.reader(self.csv_path.open())) if self.csv_path.exists() else [list(CSV_FIELDS)]
+        rows = [list(CSV_FIELDS)]
+        if self.csv_path.exists():
+            with self.csv_path.open(newline="") as f:
+                rows = list(csv.reader(f))
         kept = [rows[0]] + [r for r in rows[1:] if r and int(r[0]) <= epochs]
         with self.csv_path.open("w", newline="") as f:
             csv.writer(f).writerows(kept)

@@ -72,14 +72,13 @@ class DnnHierarchyFollower(BaseFollower):
         h, w = self.net.input_hw
         self.render_settings = RenderSettings(height_px=h, width_px=w)
         self.supervisor = Supervisor(self.params)
-        self.last_inference: tuple[bool, float, float] = (False, 0.0, 0.0)
 
     def _reset(self) -> None:
         self.net.reset()
         self.supervisor.reset()
 
     def _act(self, obs: Observation) -> Command:
-        self.last_inference = in_view, steering, throttle = self.net.infer(obs.stereo_frame)
+        in_view, steering, throttle = self.net.infer(obs.stereo_frame)
         command = self.supervisor.step(in_view, steering, throttle, self.control_period_s)
         self.mode = self.supervisor.mode
         return command

@@ -15,7 +15,6 @@ import torch
 
 from followers.dnn.config import McnConfig, RnConfig
 from followers.dnn.nets import ClassifierNet, RegressionNet
-from followers.dnn.shipped import WEIGHTS_DIR, shipped  # noqa: F401 - re-exported
 from vehicle_model.errors import ConfigError
 
 FORMAT, VERSION = "ftl-dnn", 1

@@ -15,7 +15,8 @@ from eval.runner import run_episode
 from eval.scenarios import get_scenario
 from followers.dnn.backends import OnnxHierarchy, TorchHierarchy
 from followers.dnn.export import export_hierarchy
-from followers.dnn.weights_io import WEIGHTS_DIR, load_network, shipped
+from followers.dnn.shipped import WEIGHTS_DIR, shipped
+from followers.dnn.weights_io import load_network
 from vehicle_model.errors import ConfigError
 
 
