@@ -21,7 +21,7 @@ from followers.lost_target import MODES, LostTargetParams, LostTargetPolicy
 from followers.tracking import PedestrianTracker, TargetView, TrackerParams
 from vehicle_model.actuators import Command, rc_from_steering_angle, throttle_for_speed
 from vehicle_model.sensors import Observation, Sensor, SensorParams
-from vehicle_model.validation import require_non_negative
+from vehicle_model.validation import require_non_negative, require_positive
 
 
 def steering_rc_for_curvature(curvature_per_m: float, wheelbase_m: float, follower: BaseFollower) -> float:
@@ -102,6 +102,11 @@ class ClassicalFollower(BaseFollower):
         odo = self.tracker.odometry
         return np.array([odo.x, odo.y]) - self.vehicle.cog_to_rear_m * self.heading()
 
+    @property
+    def axle_to_camera_m(self) -> float:
+        """Rear axle to camera mount, m."""
+        return self.vehicle.cog_to_rear_m + self.camera.forward_offset_m
+
     def gap_rate(self, target: TargetView, speed_mps: float) -> float:
         """Rate of change of the camera-to-pedestrian range, m/s (the pedestrian's line-of-sight
         velocity minus the car's)."""
@@ -117,3 +122,45 @@ class ClassicalFollower(BaseFollower):
     @abc.abstractmethod
     def _follow(self, obs: Observation, target: TargetView) -> Command:
         """The control law on the tracked pedestrian."""
+
+
+class UnicycleLawFollower(ClassicalFollower):
+    """Base of the laws written for a unicycle: they give a speed and a yaw rate, this makes a car command.
+
+    The speed is clipped to ``[0, max_speed_mps]`` (a car here never
+    reverses), the yaw rate becomes steering through the kinematic bicycle
+    with a low-speed guard (:func:`steering_rc_for_yaw_rate`), the speed
+    becomes throttle through :meth:`ClassicalFollower.throttle_for`, and below
+    ``min_gap_m`` the car lets go of the throttle (the ESC brakes).
+
+    Parameters
+    ----------
+    guard_speed_mps
+        Low-speed guard of the yaw-rate-to-steering map, m/s.
+    max_speed_mps
+        Highest speed the law may ask for, m/s.
+    min_gap_m
+        Gap below which the car brakes, m.
+    **kwargs
+        Passed to :class:`ClassicalFollower`.
+    """
+
+    def __init__(self, *, guard_speed_mps: float = 0.5, max_speed_mps: float = 2.5, min_gap_m: float = 0.8,
+                 **kwargs: Any) -> None:
+        super().__init__(**kwargs)
+        self.guard_speed_mps = guard_speed_mps
+        self.max_speed_mps = max_speed_mps
+        self.min_gap_m = min_gap_m
+        require_positive(self, "guard_speed_mps", "max_speed_mps", "min_gap_m")
+
+    def _follow(self, obs: Observation, target: TargetView) -> Command:
+        v, omega = self._unicycle(obs, target)
+        v = min(max(v, 0.0), self.max_speed_mps)
+        steering = steering_rc_for_yaw_rate(omega, v, self.guard_speed_mps, self)
+        if target.range_m < self.min_gap_m:
+            return Command(steering, 0.0)
+        return Command(steering, self.throttle_for(v, max(obs.odometry.speed_mps, 0.0)))
+
+    @abc.abstractmethod
+    def _unicycle(self, obs: Observation, target: TargetView) -> tuple[float, float]:
+        """The law: ``(v, omega)`` for the tracked pedestrian, m/s and rad/s."""

@@ -30,9 +30,8 @@ from typing import Any
 
 import numpy as np
 
-from followers.classical import ClassicalFollower, steering_rc_for_yaw_rate
+from followers.classical import UnicycleLawFollower
 from followers.tracking import TargetView
-from vehicle_model.actuators import Command
 from vehicle_model.geometry import wrap_angle
 from vehicle_model.sensors import Observation
 from vehicle_model.validation import require_positive
@@ -104,7 +103,7 @@ def reference_on_path(times: np.ndarray, xs: np.ndarray, ys: np.ndarray, now: fl
     return Reference(float(pts[i, 0]), float(pts[i, 1]), math.atan2(dy, dx), speed, speed * curvature)
 
 
-class KlancarFollower(ClassicalFollower):
+class KlancarFollower(UnicycleLawFollower):
     """Reference on the fitted leader path, Kanayama tracking law.
 
     Parameters
@@ -117,33 +116,18 @@ class KlancarFollower(ClassicalFollower):
         Kanayama gains: 1/s, 1/m^2, 1/m.
     min_ref_speed_mps
         Floor of ``v_r`` in the yaw-rate law, m/s.
-    guard_speed_mps
-        Low-speed guard of the yaw-rate-to-steering map, m/s.
-    max_speed_mps
-        Highest speed the law may ask for, m/s.
-    min_gap_m
-        Gap below which the car brakes, m.
     **kwargs
-        Passed to :class:`ClassicalFollower`.
+        Passed to :class:`UnicycleLawFollower` (speed cap, low-speed guard,
+        minimum gap) and :class:`ClassicalFollower`.
     """
 
     def __init__(self, *, window_s: float = 3.0, degree: int = 2, k_x: float = 1.0, k_y: float = 4.0,
-                 k_theta: float = 3.0, min_ref_speed_mps: float = 0.5, guard_speed_mps: float = 0.5,
-                 max_speed_mps: float = 2.5, min_gap_m: float = 0.8, **kwargs: Any) -> None:
+                 k_theta: float = 3.0, min_ref_speed_mps: float = 0.5, **kwargs: Any) -> None:
         super().__init__(**kwargs)
         self.window_s, self.degree = window_s, degree
         self.k_x, self.k_y, self.k_theta = k_x, k_y, k_theta
         self.min_ref_speed_mps = min_ref_speed_mps
-        self.guard_speed_mps = guard_speed_mps
-        self.max_speed_mps = max_speed_mps
-        self.min_gap_m = min_gap_m
-        require_positive(self, "window_s", "degree", "k_x", "k_y", "k_theta", "min_ref_speed_mps",
-                         "guard_speed_mps", "max_speed_mps", "min_gap_m")
-
-    @property
-    def axle_to_camera_m(self) -> float:
-        """Rear axle to camera mount, m."""
-        return self.vehicle.cog_to_rear_m + self.camera.forward_offset_m
+        require_positive(self, "window_s", "degree", "k_x", "k_y", "k_theta", "min_ref_speed_mps")
 
     def reference(self, t_s: float, target: TargetView) -> Reference:
         """The rear axle's reference pose now."""
@@ -161,7 +145,7 @@ class KlancarFollower(ClassicalFollower):
         point = target.position - distance * np.array([math.cos(heading), math.sin(heading)])
         return Reference(float(point[0]), float(point[1]), heading, 0.0, 0.0)
 
-    def _follow(self, obs: Observation, target: TargetView) -> Command:
+    def _unicycle(self, obs: Observation, target: TargetView) -> tuple[float, float]:
         ref = self.reference(obs.t_s, target)
         rear, yaw = self.rear_axle(), self.tracker.odometry.yaw
         dx, dy = ref.x - rear[0], ref.y - rear[1]
@@ -170,8 +154,4 @@ class KlancarFollower(ClassicalFollower):
         e_th = wrap_angle(ref.heading - yaw)
         v = ref.speed * math.cos(e_th) + self.k_x * e_x
         omega = ref.yaw_rate + max(ref.speed, self.min_ref_speed_mps) * (self.k_y * e_y + self.k_theta * math.sin(e_th))
-        v = min(max(v, 0.0), self.max_speed_mps)
-        steering = steering_rc_for_yaw_rate(omega, v, self.guard_speed_mps, self)
-        if target.range_m < self.min_gap_m:
-            return Command(steering, 0.0)
-        return Command(steering, self.throttle_for(v, max(obs.odometry.speed_mps, 0.0)))
+        return v, omega

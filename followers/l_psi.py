@@ -28,15 +28,14 @@ from __future__ import annotations
 import math
 from typing import Any
 
-from followers.classical import ClassicalFollower, steering_rc_for_yaw_rate
+from followers.classical import UnicycleLawFollower
 from followers.tracking import TargetView
-from vehicle_model.actuators import Command
 from vehicle_model.geometry import wrap_angle
 from vehicle_model.sensors import Observation
 from vehicle_model.validation import require_positive
 
 
-class LPsiFollower(ClassicalFollower):
+class LPsiFollower(UnicycleLawFollower):
     """Separation-bearing control with the follower straight behind the pedestrian.
 
     Parameters
@@ -48,35 +47,19 @@ class LPsiFollower(ClassicalFollower):
     heading_speed_mps
         Below this walking speed the pedestrian's heading is taken from the
         line of sight, m/s.
-    guard_speed_mps
-        Low-speed guard of the yaw-rate-to-steering map, m/s.
-    max_speed_mps
-        Highest speed the law may ask for, m/s.
-    min_gap_m
-        Gap below which the car brakes, m.
     **kwargs
-        Passed to :class:`ClassicalFollower`.
+        Passed to :class:`UnicycleLawFollower` (speed cap, low-speed guard,
+        minimum gap) and :class:`ClassicalFollower`.
     """
 
     def __init__(self, *, separation_gain_per_s: float = 0.8, bearing_gain_per_s: float = 0.8,
-                 desired_bearing_rad: float = math.pi, heading_speed_mps: float = 0.3,
-                 guard_speed_mps: float = 0.5, max_speed_mps: float = 2.5, min_gap_m: float = 0.8,
-                 **kwargs: Any) -> None:
+                 desired_bearing_rad: float = math.pi, heading_speed_mps: float = 0.3, **kwargs: Any) -> None:
         super().__init__(**kwargs)
         self.separation_gain_per_s = separation_gain_per_s
         self.bearing_gain_per_s = bearing_gain_per_s
         self.desired_bearing_rad = desired_bearing_rad
         self.heading_speed_mps = heading_speed_mps
-        self.guard_speed_mps = guard_speed_mps
-        self.max_speed_mps = max_speed_mps
-        self.min_gap_m = min_gap_m
-        require_positive(self, "separation_gain_per_s", "bearing_gain_per_s", "heading_speed_mps",
-                         "guard_speed_mps", "max_speed_mps", "min_gap_m")
-
-    @property
-    def offset_m(self) -> float:
-        """``d``: rear axle to the camera mount, m."""
-        return self.vehicle.cog_to_rear_m + self.camera.forward_offset_m
+        require_positive(self, "separation_gain_per_s", "bearing_gain_per_s", "heading_speed_mps")
 
     def unicycle_command(self, target: TargetView) -> tuple[float, float]:
         """``(v, omega)`` of the l-psi law for the current track, m/s and rad/s."""
@@ -95,13 +78,8 @@ class LPsiFollower(ClassicalFollower):
         b = (separation * self.bearing_gain_per_s * wrap_angle(self.desired_bearing_rad - psi)
              - v_leader * math.sin(psi))
         v = a * math.cos(beta) + b * math.sin(beta)
-        omega = (b * math.cos(beta) - a * math.sin(beta)) / self.offset_m
+        omega = (b * math.cos(beta) - a * math.sin(beta)) / self.axle_to_camera_m
         return v, omega
 
-    def _follow(self, obs: Observation, target: TargetView) -> Command:
-        v, omega = self.unicycle_command(target)
-        v = min(max(v, 0.0), self.max_speed_mps)
-        steering = steering_rc_for_yaw_rate(omega, v, self.guard_speed_mps, self)
-        if target.range_m < self.min_gap_m:
-            return Command(steering, 0.0)
-        return Command(steering, self.throttle_for(v, max(obs.odometry.speed_mps, 0.0)))
+    def _unicycle(self, obs: Observation, target: TargetView) -> tuple[float, float]:
+        return self.unicycle_command(target)
