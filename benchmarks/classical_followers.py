@@ -20,9 +20,9 @@ from rich.progress import track
 
 import followers
 from benchmarks.results import write_section
-from eval.metrics import compute_metrics
-from eval.runner import run_episode
-from eval.scenarios import get_scenario
+from eval.episode.metrics import compute_metrics
+from eval.episode.runner import run_episode
+from eval.episode.scenarios import get_scenario
 
 FOLLOWERS = ["pursuit-kf-v1", "mpc-v1", "klancar-v1", "l-psi-v1", "pid-gap-v1"]
 LAPS = [f"lap-{d}-{c}" for d in ("cw", "ccw") for c in (12, 3, 6, 9)]

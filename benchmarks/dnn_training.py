@@ -20,7 +20,7 @@ import time
 import torch
 
 from benchmarks.results import write_section
-from eval.train import sgd_step
+from eval.data.train import sgd_step
 from followers.dnn.config import preset
 from followers.dnn.nets import ClassifierNet, RegressionNet
 

@@ -19,8 +19,8 @@ import numpy as np
 
 import followers
 from benchmarks.results import write_section
-from eval.runner import run_episode
-from eval.scenarios import get_scenario
+from eval.episode.runner import run_episode
+from eval.episode.scenarios import get_scenario
 from followers.mpc import IPOPT_OPTIONS, MpcProblem, MpcSettings, MpcSolver
 
 

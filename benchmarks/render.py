@@ -18,7 +18,7 @@ import numba
 import numpy as np
 
 from benchmarks.results import write_section
-from eval.scenarios import DEFAULT_CLUTTER
+from eval.episode.scenarios import DEFAULT_CLUTTER
 from vehicle_model.pedestrian import PedestrianState
 from vehicle_model.render import FrameSpec, RenderSettings, StereoRenderer
 

@@ -19,8 +19,8 @@ import time
 from pathlib import Path
 
 from benchmarks.results import write_section
-from eval.sweep import run_sweep
-from eval.sweep_spec import parse_spec
+from eval.sweep.execution import run_sweep
+from eval.sweep.spec import parse_spec
 
 
 def timed(spec, **how) -> float:

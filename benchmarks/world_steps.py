@@ -14,7 +14,7 @@ import argparse
 import numpy as np
 
 from benchmarks.results import median_seconds, write_section
-from eval.scenarios import get_scenario
+from eval.episode.scenarios import get_scenario
 from vehicle_model.actuators import Command
 from vehicle_model.batch import BatchWorld
 from vehicle_model.params import VehicleParams

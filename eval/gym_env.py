@@ -23,7 +23,7 @@ import gymnasium
 import numpy as np
 from gymnasium import spaces
 
-from eval.scenarios import get_scenario
+from eval.episode.scenarios import get_scenario
 from followers.contract import DEFAULT_TARGET_GAP_M
 from vehicle_model.actuators import Command
 from vehicle_model.geometry import body_clearance

@@ -7,11 +7,11 @@ should pass it before it is compared with the others or put on a car.
 from __future__ import annotations
 
 import math
-from typing import Any, Iterator
+from typing import Any, Callable, Iterable, Iterator
 
 import numpy as np
 
-from followers.contract import Follower
+from followers.contract import BaseFollower, Follower
 from vehicle_model.actuators import STEERING_RANGE_RC, THROTTLE_RANGE_RC, Command
 from vehicle_model.camera import StereoCamera
 from vehicle_model.errors import FollowerCheckError
@@ -65,8 +65,7 @@ def _observations(seed: int, steps: int, sensors: frozenset[Sensor], camera: Ste
 
 def _check_command(follower: Follower, command: Any, where: str) -> Command:
     if not isinstance(command, Command):
-        raise FollowerCheckError(f"{follower.id}: act() returned {type(command).__name__}, "
-                                 f"not a Command ({where})")
+        raise FollowerCheckError(f"{follower.id}: returned {type(command).__name__}, not a Command ({where})")
     for name, (low, high) in (("steering", STEERING_RANGE_RC), ("throttle", THROTTLE_RANGE_RC)):
         value = getattr(command, name)
         if not (isinstance(value, (int, float)) and math.isfinite(value) and low <= value <= high):
@@ -77,14 +76,118 @@ def _check_command(follower: Follower, command: Any, where: str) -> Command:
     return command
 
 
+def _own_command(follower: Follower, obs: Observation) -> Any:
+    """The follower's command before any clipping: for a :class:`BaseFollower` (whose ``act``
+    clips) the ``_act`` output that ``act`` kept in ``raw_command``; ``act``'s otherwise."""
+    command = follower.act(obs)
+    return follower.raw_command if isinstance(follower, BaseFollower) else command
+
+
+def _camera_for(follower: Follower, camera: StereoCamera | None) -> StereoCamera:
+    camera = camera or StereoCamera()
+    settings = follower.render_settings
+    return camera.scaled(settings.width_px, settings.height_px) if settings is not None else camera
+
+
+def _run(follower: Follower, phase_seed: int, steps: int, detection: bool | None,
+         camera: StereoCamera) -> list[tuple[float, float, bool, str]]:
+    follower.reset(phase_seed)
+    period = 1.0 / follower.control_rate_hz
+    out = []
+    for k, obs in enumerate(_observations(phase_seed, steps, frozenset(follower.sensors), camera, period,
+                                          detection)):
+        where = f"phase seed {phase_seed}, step {k}, detection {detection}"
+        cmd = _check_command(follower, _own_command(follower, obs), where)
+        out.append((cmd.steering, cmd.throttle, cmd.emergency_stop, follower.mode))
+    return out
+
+
+def check_attributes(follower: Follower, *, seed: int = 0, steps: int = 150,
+                     camera: StereoCamera | None = None) -> None:
+    """The :class:`~followers.contract.Follower` attributes are there and sensible.
+
+    Raises
+    ------
+    FollowerCheckError
+        Naming the attribute.
+    """
+    if not isinstance(follower, Follower):
+        raise FollowerCheckError(f"{follower!r} does not satisfy the Follower protocol "
+                                 "(id, sensors, modes, mode, target_gap_m, control_rate_hz, render_settings, "
+                                 "deterministic, reset, act)")
+    sensors = frozenset(follower.sensors)
+    if not sensors or not all(isinstance(s, Sensor) for s in sensors):
+        raise FollowerCheckError(f"{follower.id}: sensors must be a non-empty set of Sensor, got {sensors}")
+    for name in ("target_gap_m", "control_rate_hz"):
+        value = getattr(follower, name)
+        if isinstance(value, bool) or not isinstance(value, (int, float)) or not value > 0:
+            raise FollowerCheckError(f"{follower.id}: {name} must be > 0, got {value!r}")
+    if not follower.modes:
+        raise FollowerCheckError(f"{follower.id}: modes must name at least one mode")
+    if not isinstance(follower.deterministic, bool):
+        raise FollowerCheckError(f"{follower.id}: deterministic must be a bool, got {follower.deterministic!r}")
+
+
+def check_command_range(follower: Follower, *, seed: int = 0, steps: int = 150,
+                        camera: StereoCamera | None = None) -> None:
+    """Every command the strategy itself computes (before ``act``'s last clip) is a finite
+    :class:`Command` within the RC ranges, for random and extreme observations.
+
+    Raises
+    ------
+    FollowerCheckError
+        Naming the value and the step.
+    """
+    _run(follower, seed, steps, None, _camera_for(follower, camera))
+
+
+def check_missing_detections(follower: Follower, *, seed: int = 0, steps: int = 150,
+                             camera: StereoCamera | None = None) -> None:
+    """The follower survives a long run without detections, then a long run with one every step.
+
+    Raises
+    ------
+    FollowerCheckError
+        Naming the value and the step.
+    """
+    cam = _camera_for(follower, camera)
+    _run(follower, seed + 1, steps, False, cam)
+    _run(follower, seed + 2, steps, True, cam)
+
+
+def check_determinism(follower: Follower, *, seed: int = 0, steps: int = 150,
+                      camera: StereoCamera | None = None) -> None:
+    """The same seed and observations give the same commands (skipped for ``deterministic = False``).
+
+    Raises
+    ------
+    FollowerCheckError
+        If two runs differ.
+    """
+    if not follower.deterministic:
+        return
+    cam = _camera_for(follower, camera)
+    if _run(follower, seed, steps, None, cam) != _run(follower, seed, steps, None, cam):
+        raise FollowerCheckError(f"{follower.id}: the same seed and observations gave different commands "
+                                 "(set deterministic = False if it is random by design)")
+
+
+#: The named checks, in the order :func:`check_follower` runs them.
+CHECKS: dict[str, Callable[..., None]] = {
+    "attributes": check_attributes,
+    "command_range": check_command_range,
+    "missing_detections": check_missing_detections,
+    "determinism": check_determinism,
+}
+
+
 def check_follower(follower: Follower, *, seed: int = 0, steps: int = 150,
-                   camera: StereoCamera | None = None) -> None:
+                   camera: StereoCamera | None = None, checks: Iterable[str] | None = None) -> None:
     """Check that a follower honours the contract; raise on the first breach.
 
-    Checks: the :class:`~followers.contract.Follower` attributes are there and
-    sensible; every command is a finite :class:`Command` within the RC ranges
-    for random and extreme observations; the follower survives a long run of
-    missing detections; and the same seed gives the same commands.
+    Runs the named :data:`CHECKS` (all by default): the attributes, the range
+    of the strategy's own commands, long runs with and without detections,
+    and determinism.  Each can also be called alone.
 
     Parameters
     ----------
@@ -97,39 +200,18 @@ def check_follower(follower: Follower, *, seed: int = 0, steps: int = 150,
     camera
         Camera geometry for frame shapes and ranges (defaults to the default
         camera, scaled to the follower's ``render_settings`` when it has them).
+    checks
+        Names from :data:`CHECKS` to run (default: all, in order).
 
     Raises
     ------
     FollowerCheckError
         Describing the first breach found.
     """
-    camera = camera or StereoCamera()
-    settings = getattr(follower, "render_settings", None)
-    if settings is not None:
-        camera = camera.scaled(settings.width_px, settings.height_px)
-    if not isinstance(follower, Follower):
-        raise FollowerCheckError(f"{follower!r} does not satisfy the Follower protocol "
-                                 "(id, sensors, modes, mode, target_gap_m, reset, act)")
-    sensors = frozenset(follower.sensors)
-    if not sensors or not all(isinstance(s, Sensor) for s in sensors):
-        raise FollowerCheckError(f"{follower.id}: sensors must be a non-empty set of Sensor, got {sensors}")
-    if not (isinstance(follower.target_gap_m, (int, float)) and follower.target_gap_m > 0):
-        raise FollowerCheckError(f"{follower.id}: target_gap_m must be > 0, got {follower.target_gap_m!r}")
-    if not follower.modes:
-        raise FollowerCheckError(f"{follower.id}: modes must name at least one mode")
-    period = 1.0 / getattr(follower, "control_rate_hz", 15.0)
-
-    def run(phase_seed: int, detection: bool | None) -> list[tuple[float, float, bool, str]]:
-        follower.reset(phase_seed)
-        out = []
-        for k, obs in enumerate(_observations(phase_seed, steps, sensors, camera, period, detection)):
-            where = f"phase seed {phase_seed}, step {k}, detection {detection}"
-            cmd = _check_command(follower, follower.act(obs), where)
-            out.append((cmd.steering, cmd.throttle, cmd.emergency_stop, follower.mode))
-        return out
-
-    first = run(seed, None)
-    run(seed + 1, False)
-    run(seed + 2, True)
-    if run(seed, None) != first:
-        raise FollowerCheckError(f"{follower.id}: the same seed and observations gave different commands")
+    names = list(CHECKS) if checks is None else list(checks)
+    unknown = [n for n in names if n not in CHECKS]
+    if unknown:
+        raise FollowerCheckError(f"unknown check {unknown[0]!r} (checks: {', '.join(CHECKS)})")
+    check_attributes(follower)
+    for name in names:
+        CHECKS[name](follower, seed=seed, steps=steps, camera=camera)

@@ -12,14 +12,15 @@ from __future__ import annotations
 
 import abc
 import math
+from dataclasses import dataclass, field
 from typing import Any, ClassVar
 
 import numpy as np
 
-from followers.contract import BaseFollower
+from followers.contract import BaseFollower, FollowerSettings
 from followers.lost_target import MODES, LostTargetParams, LostTargetPolicy
 from followers.tracking import PedestrianTracker, TargetView, TrackerParams
-from vehicle_model.actuators import Command, rc_from_steering_angle, throttle_for_speed
+from vehicle_model.actuators import Command, rc_from_steering_angle, saturate, throttle_for_speed
 from vehicle_model.sensors import Observation, Sensor, SensorParams
 from vehicle_model.validation import require_non_negative, require_positive
 
@@ -41,36 +42,54 @@ def steering_rc_for_yaw_rate(yaw_rate_radps: float, speed_mps: float, guard_spee
                                      follower.vehicle.wheelbase_m, follower)
 
 
-class ClassicalFollower(BaseFollower):
-    """Base of the tracker-based followers.
+@dataclass(frozen=True)
+class ClassicalSettings(FollowerSettings):
+    """Tunables shared by the tracker-based followers.
 
-    Parameters
+    Attributes
     ----------
     tracker
         Tracker tuning.
     lost_target
         Lost-target policy timing.
-    sensor_model
-        The follower's nominal sensor model (its camera becomes ``camera``).
     speed_gain_rc_per_mps
-        Throttle correction per m/s of speed error for laws that output a speed.
-    **kwargs
-        Passed to :class:`BaseFollower`.
+        Throttle correction per m/s of speed error for laws that output a speed, RC s/m.
     """
 
+    tracker: TrackerParams = field(default_factory=TrackerParams)
+    lost_target: LostTargetParams = field(default_factory=LostTargetParams)
+    speed_gain_rc_per_mps: float = 20.0
+
+    def __post_init__(self) -> None:
+        super().__post_init__()
+        require_non_negative(self, "speed_gain_rc_per_mps")
+
+
+class ClassicalFollower(BaseFollower):
+    """Base of the tracker-based followers.
+
+    Parameters
+    ----------
+    settings
+        The follower's :class:`ClassicalSettings` (or a subclass's).
+    sensor_model
+        The follower's nominal sensor model (its camera becomes ``camera``).
+    **kwargs
+        Passed to :class:`BaseFollower` (calibration and settings overrides).
+    """
+
+    settings_type: ClassVar[type[FollowerSettings]] = ClassicalSettings
+    settings: ClassicalSettings
     sensors: ClassVar[frozenset[Sensor]] = frozenset({Sensor.ODOMETRY, Sensor.DETECTOR})
     modes: ClassVar[tuple[str, ...]] = MODES
 
-    def __init__(self, *, tracker: TrackerParams | None = None, lost_target: LostTargetParams | None = None,
-                 sensor_model: SensorParams | None = None, speed_gain_rc_per_mps: float = 20.0,
+    def __init__(self, settings: ClassicalSettings | None = None, *, sensor_model: SensorParams | None = None,
                  **kwargs: Any) -> None:
-        super().__init__(**kwargs)
+        super().__init__(settings, **kwargs)
         self.sensor_model = sensor_model or SensorParams(camera=self.camera)
         self.camera = self.sensor_model.camera
-        self.speed_gain_rc_per_mps = speed_gain_rc_per_mps
-        require_non_negative(self, "speed_gain_rc_per_mps")
-        self.tracker = PedestrianTracker(tracker, self.sensor_model)
-        self.policy = LostTargetPolicy(lost_target)
+        self.tracker = PedestrianTracker(self.settings.tracker, self.sensor_model)
+        self.policy = LostTargetPolicy(self.settings.lost_target)
 
     def _reset(self) -> None:
         self.tracker.reset()
@@ -87,7 +106,7 @@ class ClassicalFollower(BaseFollower):
             if self.mode not in ("track", "forecast"):
                 self._reset_law()
             self.mode = mode
-            return self._follow(obs, self.tracker.view(obs.t_s))
+            return saturate(self._follow(obs, self.tracker.view(obs.t_s)))
         self.mode = mode
         return self.policy.command(mode, self.tracker.last_bearing_rad, self.tracker.last_range_m,
                                    self.actuators)
@@ -117,11 +136,34 @@ class ClassicalFollower(BaseFollower):
     def throttle_for(self, speed_wanted_mps: float, speed_now_mps: float) -> float:
         """Feed-forward throttle of a wanted speed plus a proportional speed correction, RC."""
         return (throttle_for_speed(speed_wanted_mps, self.actuators)
-                + self.speed_gain_rc_per_mps * (speed_wanted_mps - speed_now_mps))
+                + self.settings.speed_gain_rc_per_mps * (speed_wanted_mps - speed_now_mps))
 
     @abc.abstractmethod
     def _follow(self, obs: Observation, target: TargetView) -> Command:
         """The control law on the tracked pedestrian."""
+
+
+@dataclass(frozen=True)
+class UnicycleLawSettings(ClassicalSettings):
+    """Tunables of the unicycle-to-car step.
+
+    Attributes
+    ----------
+    guard_speed_mps
+        Low-speed guard of the yaw-rate-to-steering map, m/s.
+    max_speed_mps
+        Highest speed the law may ask for, m/s.
+    min_gap_m
+        Gap below which the car brakes, m.
+    """
+
+    guard_speed_mps: float = 0.5
+    max_speed_mps: float = 2.5
+    min_gap_m: float = 0.8
+
+    def __post_init__(self) -> None:
+        super().__post_init__()
+        require_positive(self, "guard_speed_mps", "max_speed_mps", "min_gap_m")
 
 
 class UnicycleLawFollower(ClassicalFollower):
@@ -131,33 +173,18 @@ class UnicycleLawFollower(ClassicalFollower):
     reverses), the yaw rate becomes steering through the kinematic bicycle
     with a low-speed guard (:func:`steering_rc_for_yaw_rate`), the speed
     becomes throttle through :meth:`ClassicalFollower.throttle_for`, and below
-    ``min_gap_m`` the car lets go of the throttle (the ESC brakes).
-
-    Parameters
-    ----------
-    guard_speed_mps
-        Low-speed guard of the yaw-rate-to-steering map, m/s.
-    max_speed_mps
-        Highest speed the law may ask for, m/s.
-    min_gap_m
-        Gap below which the car brakes, m.
-    **kwargs
-        Passed to :class:`ClassicalFollower`.
+    ``min_gap_m`` the car lets go of the throttle (the ESC brakes).  Tunables:
+    :class:`UnicycleLawSettings`.
     """
 
-    def __init__(self, *, guard_speed_mps: float = 0.5, max_speed_mps: float = 2.5, min_gap_m: float = 0.8,
-                 **kwargs: Any) -> None:
-        super().__init__(**kwargs)
-        self.guard_speed_mps = guard_speed_mps
-        self.max_speed_mps = max_speed_mps
-        self.min_gap_m = min_gap_m
-        require_positive(self, "guard_speed_mps", "max_speed_mps", "min_gap_m")
+    settings_type: ClassVar[type[FollowerSettings]] = UnicycleLawSettings
+    settings: UnicycleLawSettings
 
     def _follow(self, obs: Observation, target: TargetView) -> Command:
         v, omega = self._unicycle(obs, target)
-        v = min(max(v, 0.0), self.max_speed_mps)
-        steering = steering_rc_for_yaw_rate(omega, v, self.guard_speed_mps, self)
-        if target.range_m < self.min_gap_m:
+        v = min(max(v, 0.0), self.settings.max_speed_mps)
+        steering = steering_rc_for_yaw_rate(omega, v, self.settings.guard_speed_mps, self)
+        if target.range_m < self.settings.min_gap_m:
             return Command(steering, 0.0)
         return Command(steering, self.throttle_for(v, max(obs.odometry.speed_mps, 0.0)))
 

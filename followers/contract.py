@@ -11,23 +11,47 @@ from __future__ import annotations
 
 import abc
 import math
-from typing import ClassVar, Protocol, runtime_checkable
+from dataclasses import dataclass
+from typing import TYPE_CHECKING, Any, ClassVar, Mapping, Protocol, TypeVar, runtime_checkable
 
 import numpy as np
 
-from vehicle_model.actuators import STEERING_RANGE_RC, THROTTLE_RANGE_RC, Command
+from vehicle_model.actuators import Command, saturate
 from vehicle_model.camera import StereoCamera
-from vehicle_model.errors import ConfigError, FollowerError
+from vehicle_model.errors import ConfigError, FollowerError, ObservationError
 from vehicle_model.params import ActuatorParams, VehicleParams
 from vehicle_model.sensors import Observation, Sensor
-from vehicle_model.validation import require_positive
+from vehicle_model.validation import replace_strict, require_positive
+
+if TYPE_CHECKING:  # the renderer pulls in numba; a follower that reads no camera never needs it
+    from vehicle_model.render import RenderSettings
 
 DEFAULT_TARGET_GAP_M = 1.5
+DEFAULT_CONTROL_RATE_HZ = 15.0
+
+
+@dataclass(frozen=True)
+class FollowerSettings:
+    """The tunables every follower has; each strategy extends it with its own (frozen, validated).
+
+    Attributes
+    ----------
+    target_gap_m
+        Camera-to-pedestrian distance to keep, m.
+    control_rate_hz
+        Rate at which ``act`` is called, Hz.
+    """
+
+    target_gap_m: float = DEFAULT_TARGET_GAP_M
+    control_rate_hz: float = DEFAULT_CONTROL_RATE_HZ
+
+    def __post_init__(self) -> None:
+        require_positive(self, "target_gap_m", "control_rate_hz")
 
 
 @runtime_checkable
 class Follower(Protocol):
-    """What the closed-loop runner needs of a follower.
+    """What the closed-loop runner, the recorder and the checker need of a follower.
 
     Attributes
     ----------
@@ -41,6 +65,14 @@ class Follower(Protocol):
         The mode after the latest ``act`` (recorded in the trajectory).
     target_gap_m
         Distance from the camera to the pedestrian the follower aims for, m.
+    control_rate_hz
+        Rate at which the follower expects ``act`` to be called, Hz.
+    render_settings
+        Size of the stereo frames the follower wants (None: it reads no
+        camera, or takes the world's default size).
+    deterministic
+        False for a follower that is random by design (same seed, other
+        commands); the determinism check is then skipped.
     """
 
     id: str
@@ -48,6 +80,9 @@ class Follower(Protocol):
     modes: tuple[str, ...]
     mode: str
     target_gap_m: float
+    control_rate_hz: float
+    render_settings: RenderSettings | None
+    deterministic: bool
 
     def reset(self, seed: int) -> None:
         """Forget the previous episode; seed any randomness the follower uses."""
@@ -56,35 +91,86 @@ class Follower(Protocol):
         """The command for this control period."""
 
 
+SettingsT = TypeVar("SettingsT", bound=FollowerSettings)
+
+
+def resolve_settings(settings_type: type[SettingsT], settings: SettingsT | None,
+                     overrides: Mapping[str, Any], where: str) -> SettingsT:
+    """A follower's settings: ``settings`` (or the defaults) with ``overrides`` applied and validated.
+
+    Parameters
+    ----------
+    settings_type
+        The follower's settings dataclass.
+    settings
+        A complete settings object, or None for the defaults.
+    overrides
+        Field names and values replacing those of ``settings``; a mapping for
+        a nested dataclass field replaces fields of it.
+    where
+        Named in error messages (the follower's id or class).
+
+    Raises
+    ------
+    ConfigError
+        For an unknown field, a bad value, or settings of another type.
+    """
+    base = settings_type() if settings is None else settings
+    if not isinstance(base, settings_type):
+        raise ConfigError(f"{where}: settings must be a {settings_type.__name__}, got {type(base).__name__}")
+    return replace_strict(base, overrides, where) if overrides else base
+
+
 class BaseFollower(abc.ABC):
     """Base class of the project's followers.
 
     Parameters
     ----------
-    target_gap_m
-        Camera-to-pedestrian distance to keep, m.
-    control_rate_hz
-        Rate at which ``act`` is called, Hz.
+    settings
+        The follower's tunables, an instance of its :attr:`settings_type`
+        (default: that type's defaults).
     vehicle, actuators, camera
         The follower's nominal model of the car and its camera (a real car's
         calibration); defaults match the simulator's defaults.
+    spec
+        The registry entry the follower was made from (``followers.make``
+        passes it); its id becomes :attr:`id`.
+    **overrides
+        Fields of ``settings`` to replace, e.g. ``target_gap_m=2.0``.
     """
 
-    id: str = "unregistered"
+    settings_type: ClassVar[type[FollowerSettings]] = FollowerSettings
     sensors: ClassVar[frozenset[Sensor]] = frozenset({Sensor.ODOMETRY, Sensor.DETECTOR})
     modes: ClassVar[tuple[str, ...]] = ("track",)
+    deterministic: ClassVar[bool] = True
+    render_settings: RenderSettings | None = None
 
-    def __init__(self, *, target_gap_m: float = DEFAULT_TARGET_GAP_M, control_rate_hz: float = 15.0,
-                 vehicle: VehicleParams | None = None, actuators: ActuatorParams | None = None,
-                 camera: StereoCamera | None = None) -> None:
-        self.target_gap_m = target_gap_m
-        self.control_rate_hz = control_rate_hz
-        require_positive(self, "target_gap_m", "control_rate_hz")
+    def __init__(self, settings: FollowerSettings | None = None, *, vehicle: VehicleParams | None = None,
+                 actuators: ActuatorParams | None = None, camera: StereoCamera | None = None,
+                 spec: Any = None, **overrides: Any) -> None:
+        self.spec = spec
+        self.settings = resolve_settings(self.settings_type, settings, overrides, self.id)
         self.vehicle = vehicle or VehicleParams()
         self.actuators = actuators or ActuatorParams()
         self.camera = camera or StereoCamera()
         self.mode = self.modes[0]
         self.rng = np.random.default_rng(0)
+        self.raw_command: Command | None = None  # _act's latest output, before act's clip
+
+    @property
+    def id(self) -> str:
+        """The registry id (from the spec it was made from), else the class name."""
+        return self.spec.id if self.spec is not None else type(self).__name__
+
+    @property
+    def target_gap_m(self) -> float:
+        """Camera-to-pedestrian distance to keep, m."""
+        return self.settings.target_gap_m
+
+    @property
+    def control_rate_hz(self) -> float:
+        """Rate at which ``act`` is called, Hz."""
+        return self.settings.control_rate_hz
 
     @property
     def control_period_s(self) -> float:
@@ -105,30 +191,30 @@ class BaseFollower(abc.ABC):
 
         Raises
         ------
-        ConfigError
+        ObservationError
             If ``obs`` is not an :class:`Observation` or lacks a declared sensor.
         FollowerError
             If ``_act`` returns something that is not a finite command.
         """
         if not isinstance(obs, Observation):
-            raise ConfigError(f"{self.id}: act() needs an Observation, got {type(obs).__name__}")
+            raise ObservationError(f"{self.id}: act() needs an Observation, got {type(obs).__name__}")
         if Sensor.PRIVILEGED_TRUTH in self.sensors and obs.truth is None:
-            raise ConfigError(f"{self.id}: declares the privileged truth but the observation has none")
+            raise ObservationError(f"{self.id}: declares the privileged truth but the observation has none")
         if Sensor.STEREO_CAMERA in self.sensors and obs.stereo_frame is None:
-            raise ConfigError(f"{self.id}: declares the stereo camera but the observation has no frame")
-        command = self._act(obs)
+            raise ObservationError(f"{self.id}: declares the stereo camera but the observation has no frame")
+        command = self.raw_command = self._act(obs)
         if not isinstance(command, Command):
             raise FollowerError(f"{self.id}: _act returned {type(command).__name__}, not a Command")
         if not (math.isfinite(command.steering) and math.isfinite(command.throttle)):
             raise FollowerError(f"{self.id}: _act returned a non-finite command {command!r}")
         if self.mode not in self.modes:
             raise FollowerError(f"{self.id}: mode {self.mode!r} is not one of {self.modes}")
-        return Command(
-            min(max(float(command.steering), STEERING_RANGE_RC[0]), STEERING_RANGE_RC[1]),
-            min(max(float(command.throttle), THROTTLE_RANGE_RC[0]), THROTTLE_RANGE_RC[1]),
-            bool(command.emergency_stop),
-        )
+        return saturate(command)
 
     @abc.abstractmethod
     def _act(self, obs: Observation) -> Command:
-        """The strategy itself: a command for this observation (clipped by ``act``)."""
+        """The strategy itself: a command for this observation, within the RC ranges.
+
+        ``act`` clips it once more as a last guard, but :func:`~followers.check.check_follower`
+        checks ``_act``'s own output: a law that saturates says so (``saturate``).
+        """

@@ -16,18 +16,20 @@ from __future__ import annotations
 
 import collections
 import math
+from dataclasses import dataclass
 from typing import Any, ClassVar
 
-from followers.contract import BaseFollower
-from vehicle_model.actuators import Command, rc_from_steering_angle, throttle_for_speed
+from followers.contract import BaseFollower, FollowerSettings
+from vehicle_model.actuators import Command, rc_from_steering_angle, saturate, throttle_for_speed
 from vehicle_model.sensors import Observation, Sensor, Truth
 from vehicle_model.validation import require_non_negative, require_positive
 
 
-class ExpertFollower(BaseFollower):
-    """Human-like privileged RC driver.
+@dataclass(frozen=True)
+class ExpertSettings(FollowerSettings):
+    """Tunables of ``expert``.
 
-    Parameters
+    Attributes
     ----------
     reaction_delay_s
         Age of the state the driver reacts to, s.
@@ -48,32 +50,36 @@ class ExpertFollower(BaseFollower):
         full lock to face the pedestrian again, rad.
     turn_speed_mps
         Speed of that turn, m/s.
-    **kwargs
-        Passed to :class:`BaseFollower` (target gap, rate, vehicle model).
     """
 
-    sensors: ClassVar[frozenset[Sensor]] = frozenset({Sensor.ODOMETRY, Sensor.PRIVILEGED_TRUTH})
-    modes: ClassVar[tuple[str, ...]] = ("track", "stop")
+    reaction_delay_s: float = 0.2
+    steering_noise_rc: float = 4.0
+    steering_noise_time_s: float = 0.6
+    throttle_noise_rc: float = 1.5
+    gap_gain_per_s: float = 0.8
+    speed_gain_rc_per_mps: float = 20.0
+    min_gap_m: float = 0.9
+    turn_around_bearing_rad: float = 1.2
+    turn_speed_mps: float = 0.8
 
-    def __init__(self, *, reaction_delay_s: float = 0.2, steering_noise_rc: float = 4.0,
-                 steering_noise_time_s: float = 0.6, throttle_noise_rc: float = 1.5,
-                 gap_gain_per_s: float = 0.8, speed_gain_rc_per_mps: float = 20.0,
-                 min_gap_m: float = 0.9, turn_around_bearing_rad: float = 1.2,
-                 turn_speed_mps: float = 0.8, **kwargs: Any) -> None:
-        super().__init__(**kwargs)
-        self.reaction_delay_s = reaction_delay_s
-        self.steering_noise_rc = steering_noise_rc
-        self.steering_noise_time_s = steering_noise_time_s
-        self.throttle_noise_rc = throttle_noise_rc
-        self.gap_gain_per_s = gap_gain_per_s
-        self.speed_gain_rc_per_mps = speed_gain_rc_per_mps
-        self.min_gap_m = min_gap_m
-        self.turn_around_bearing_rad = turn_around_bearing_rad
-        self.turn_speed_mps = turn_speed_mps
+    def __post_init__(self) -> None:
+        super().__post_init__()
         require_non_negative(self, "reaction_delay_s", "steering_noise_rc", "throttle_noise_rc",
                              "gap_gain_per_s", "speed_gain_rc_per_mps", "min_gap_m")
         require_positive(self, "steering_noise_time_s", "turn_around_bearing_rad", "turn_speed_mps")
-        self._delay_steps = int(round(reaction_delay_s * self.control_rate_hz))
+
+
+class ExpertFollower(BaseFollower):
+    """Human-like privileged RC driver (tunables: :class:`ExpertSettings`)."""
+
+    settings_type: ClassVar[type[FollowerSettings]] = ExpertSettings
+    settings: ExpertSettings
+    sensors: ClassVar[frozenset[Sensor]] = frozenset({Sensor.ODOMETRY, Sensor.PRIVILEGED_TRUTH})
+    modes: ClassVar[tuple[str, ...]] = ("track", "stop")
+
+    def __init__(self, settings: ExpertSettings | None = None, **kwargs: Any) -> None:
+        super().__init__(settings, **kwargs)
+        self._delay_steps = int(round(self.settings.reaction_delay_s * self.control_rate_hz))
         self._reset()
 
     def _reset(self) -> None:
@@ -84,10 +90,10 @@ class ExpertFollower(BaseFollower):
         self._seen.append(obs.truth)
         truth = self._seen[0]
         dt = self.control_period_s
-        decay = math.exp(-dt / self.steering_noise_time_s)
-        self._hand = decay * self._hand + self.steering_noise_rc * math.sqrt(1 - decay * decay) \
+        decay = math.exp(-dt / self.settings.steering_noise_time_s)
+        self._hand = decay * self._hand + self.settings.steering_noise_rc * math.sqrt(1 - decay * decay) \
             * float(self.rng.standard_normal())
-        throttle_noise = self.throttle_noise_rc * float(self.rng.standard_normal())
+        throttle_noise = self.settings.throttle_noise_rc * float(self.rng.standard_normal())
         ped, car = truth.pedestrian, truth.vehicle
         if not ped.present:
             self.mode = "stop"
@@ -107,16 +113,17 @@ class ExpertFollower(BaseFollower):
         cam_fwd, cam_left = self.camera.relative(car.x, car.y, car.yaw, ped.x, ped.y)
         gap, _ = self.camera.range_bearing(cam_fwd, cam_left)
         gap_error = gap - self.target_gap_m
-        if abs(math.atan2(left, fwd)) > self.turn_around_bearing_rad:
+        if abs(math.atan2(left, fwd)) > self.settings.turn_around_bearing_rad:
             # Beside or behind the car: a driver turns on full lock at walking pace to face it.
-            return Command(math.copysign(100.0, left), throttle_for_speed(self.turn_speed_mps, self.actuators))
+            return saturate(Command(math.copysign(100.0, left),
+                                    throttle_for_speed(self.settings.turn_speed_mps, self.actuators)))
         # Speed wanted: the pedestrian's plus a gap correction, capped so that
         # the ESC's brake can still stop the car before min_gap_m.
-        room = max(gap - self.min_gap_m, 0.0)
+        room = max(gap - self.settings.min_gap_m, 0.0)
         v_safe = math.sqrt(2.0 * 0.7 * self.actuators.brake_decel_mps2 * room)
-        v_want = min(max(ped.speed + self.gap_gain_per_s * gap_error, 0.0), v_safe)
-        if gap < self.min_gap_m or car.speed > v_want + 0.3:
-            return Command(steering, 0.0)
+        v_want = min(max(ped.speed + self.settings.gap_gain_per_s * gap_error, 0.0), v_safe)
+        if gap < self.settings.min_gap_m or car.speed > v_want + 0.3:
+            return saturate(Command(steering, 0.0))
         throttle = (throttle_for_speed(v_want, self.actuators)
-                    + self.speed_gain_rc_per_mps * (v_want - car.speed) + throttle_noise)
-        return Command(steering, max(throttle, 0.0))
+                    + self.settings.speed_gain_rc_per_mps * (v_want - car.speed) + throttle_noise)
+        return saturate(Command(steering, throttle))

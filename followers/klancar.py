@@ -26,11 +26,12 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
-from typing import Any
+from typing import ClassVar
 
 import numpy as np
 
-from followers.classical import UnicycleLawFollower
+from followers.classical import UnicycleLawFollower, UnicycleLawSettings
+from followers.contract import FollowerSettings
 from followers.tracking import TargetView
 from vehicle_model.geometry import wrap_angle
 from vehicle_model.sensors import Observation
@@ -103,10 +104,11 @@ def reference_on_path(times: np.ndarray, xs: np.ndarray, ys: np.ndarray, now: fl
     return Reference(float(pts[i, 0]), float(pts[i, 1]), math.atan2(dy, dx), speed, speed * curvature)
 
 
-class KlancarFollower(UnicycleLawFollower):
-    """Reference on the fitted leader path, Kanayama tracking law.
+@dataclass(frozen=True)
+class KlancarSettings(UnicycleLawSettings):
+    """Tunables of ``klancar``.
 
-    Parameters
+    Attributes
     ----------
     window_s
         Length of path history fitted, s.
@@ -116,27 +118,37 @@ class KlancarFollower(UnicycleLawFollower):
         Kanayama gains: 1/s, 1/m^2, 1/m.
     min_ref_speed_mps
         Floor of ``v_r`` in the yaw-rate law, m/s.
-    **kwargs
-        Passed to :class:`UnicycleLawFollower` (speed cap, low-speed guard,
-        minimum gap) and :class:`ClassicalFollower`.
     """
 
-    def __init__(self, *, window_s: float = 3.0, degree: int = 2, k_x: float = 1.0, k_y: float = 4.0,
-                 k_theta: float = 3.0, min_ref_speed_mps: float = 0.5, **kwargs: Any) -> None:
-        super().__init__(**kwargs)
-        self.window_s, self.degree = window_s, degree
-        self.k_x, self.k_y, self.k_theta = k_x, k_y, k_theta
-        self.min_ref_speed_mps = min_ref_speed_mps
+    window_s: float = 3.0
+    degree: int = 2
+    k_x: float = 1.0
+    k_y: float = 4.0
+    k_theta: float = 3.0
+    min_ref_speed_mps: float = 0.5
+
+    def __post_init__(self) -> None:
+        super().__post_init__()
         require_positive(self, "window_s", "degree", "k_x", "k_y", "k_theta", "min_ref_speed_mps")
+
+
+class KlancarFollower(UnicycleLawFollower):
+    """Reference on the fitted leader path, Kanayama tracking law.
+
+    Tunables: :class:`KlancarSettings`.
+    """
+
+    settings_type: ClassVar[type[FollowerSettings]] = KlancarSettings
+    settings: KlancarSettings
 
     def reference(self, t_s: float, target: TargetView) -> Reference:
         """The rear axle's reference pose now."""
         path = self.tracker.path()
-        recent = path[path[:, 0] >= t_s - self.window_s]
+        recent = path[path[:, 0] >= t_s - self.settings.window_s]
         times = np.append(recent[:, 0], t_s)
         xs, ys = np.append(recent[:, 1], target.position[0]), np.append(recent[:, 2], target.position[1])
         distance = self.target_gap_m + self.axle_to_camera_m
-        ref = reference_on_path(times, xs, ys, t_s, distance, self.degree)
+        ref = reference_on_path(times, xs, ys, t_s, distance, self.settings.degree)
         if ref is not None:
             return ref
         rear = self.rear_axle()
@@ -152,6 +164,6 @@ class KlancarFollower(UnicycleLawFollower):
         e_x = math.cos(yaw) * dx + math.sin(yaw) * dy
         e_y = -math.sin(yaw) * dx + math.cos(yaw) * dy
         e_th = wrap_angle(ref.heading - yaw)
-        v = ref.speed * math.cos(e_th) + self.k_x * e_x
-        omega = ref.yaw_rate + max(ref.speed, self.min_ref_speed_mps) * (self.k_y * e_y + self.k_theta * math.sin(e_th))
+        v = ref.speed * math.cos(e_th) + self.settings.k_x * e_x
+        omega = ref.yaw_rate + max(ref.speed, self.settings.min_ref_speed_mps) * (self.settings.k_y * e_y + self.settings.k_theta * math.sin(e_th))
         return v, omega

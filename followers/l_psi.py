@@ -26,19 +26,22 @@ below zero.
 from __future__ import annotations
 
 import math
-from typing import Any
+from dataclasses import dataclass
+from typing import ClassVar
 
-from followers.classical import UnicycleLawFollower
+from followers.classical import UnicycleLawFollower, UnicycleLawSettings
+from followers.contract import FollowerSettings
 from followers.tracking import TargetView
 from vehicle_model.geometry import wrap_angle
 from vehicle_model.sensors import Observation
 from vehicle_model.validation import require_positive
 
 
-class LPsiFollower(UnicycleLawFollower):
-    """Separation-bearing control with the follower straight behind the pedestrian.
+@dataclass(frozen=True)
+class LPsiSettings(UnicycleLawSettings):
+    """Tunables of ``l-psi``.
 
-    Parameters
+    Attributes
     ----------
     separation_gain_per_s, bearing_gain_per_s
         ``a1`` and ``a2``, 1/s.
@@ -47,19 +50,26 @@ class LPsiFollower(UnicycleLawFollower):
     heading_speed_mps
         Below this walking speed the pedestrian's heading is taken from the
         line of sight, m/s.
-    **kwargs
-        Passed to :class:`UnicycleLawFollower` (speed cap, low-speed guard,
-        minimum gap) and :class:`ClassicalFollower`.
     """
 
-    def __init__(self, *, separation_gain_per_s: float = 0.8, bearing_gain_per_s: float = 0.8,
-                 desired_bearing_rad: float = math.pi, heading_speed_mps: float = 0.3, **kwargs: Any) -> None:
-        super().__init__(**kwargs)
-        self.separation_gain_per_s = separation_gain_per_s
-        self.bearing_gain_per_s = bearing_gain_per_s
-        self.desired_bearing_rad = desired_bearing_rad
-        self.heading_speed_mps = heading_speed_mps
+    separation_gain_per_s: float = 0.8
+    bearing_gain_per_s: float = 0.8
+    desired_bearing_rad: float = math.pi
+    heading_speed_mps: float = 0.3
+
+    def __post_init__(self) -> None:
+        super().__post_init__()
         require_positive(self, "separation_gain_per_s", "bearing_gain_per_s", "heading_speed_mps")
+
+
+class LPsiFollower(UnicycleLawFollower):
+    """Separation-bearing control with the follower straight behind the pedestrian.
+
+    Tunables: :class:`LPsiSettings`.
+    """
+
+    settings_type: ClassVar[type[FollowerSettings]] = LPsiSettings
+    settings: LPsiSettings
 
     def unicycle_command(self, target: TargetView) -> tuple[float, float]:
         """``(v, omega)`` of the l-psi law for the current track, m/s and rad/s."""
@@ -68,14 +78,14 @@ class LPsiFollower(UnicycleLawFollower):
         dx, dy = mx - target.position[0], my - target.position[1]
         separation, direction = math.hypot(dx, dy), math.atan2(dy, dx)
         v_leader = target.speed_mps
-        if v_leader >= self.heading_speed_mps:
+        if v_leader >= self.settings.heading_speed_mps:
             theta_leader = math.atan2(target.velocity[1], target.velocity[0])
         else:
             theta_leader = direction + math.pi  # as if walking straight away from the car
         psi = wrap_angle(direction - theta_leader)
         beta = wrap_angle(odo.yaw - direction)
-        a = self.separation_gain_per_s * (self.target_gap_m - separation) + v_leader * math.cos(psi)
-        b = (separation * self.bearing_gain_per_s * wrap_angle(self.desired_bearing_rad - psi)
+        a = self.settings.separation_gain_per_s * (self.target_gap_m - separation) + v_leader * math.cos(psi)
+        b = (separation * self.settings.bearing_gain_per_s * wrap_angle(self.settings.desired_bearing_rad - psi)
              - v_leader * math.sin(psi))
         v = a * math.cos(beta) + b * math.sin(beta)
         omega = (b * math.cos(beta) - a * math.sin(beta)) / self.axle_to_camera_m

@@ -32,7 +32,8 @@ from typing import Any, Callable, ClassVar
 
 import numpy as np
 
-from followers.classical import ClassicalFollower
+from followers.classical import ClassicalFollower, ClassicalSettings
+from followers.contract import FollowerSettings
 from followers.lost_target import MODES
 from followers.tracking import TargetView
 from vehicle_model.actuators import Command, rc_from_steering_angle, throttle_for_acceleration
@@ -325,23 +326,30 @@ def goal_points(pedestrian: np.ndarray, velocity: np.ndarray, car_xy: np.ndarray
     return pedestrian - distance_m * direction
 
 
-class MpcFollower(ClassicalFollower):
-    """Model predictive follower.
+@dataclass(frozen=True)
+class MpcFollowerSettings(ClassicalSettings):
+    """Tunables of ``mpc``: the tracker's and lost-target policy's, and the optimal-control problem's.
 
-    Parameters
+    Attributes
     ----------
-    settings
-        Horizon, weights, limits and solver.
-    **kwargs
-        Passed to :class:`ClassicalFollower`.
+    problem
+        Horizon, weights, limits and solver (:class:`MpcSettings`).
     """
 
+    problem: MpcSettings = field(default_factory=MpcSettings)
+
+
+class MpcFollower(ClassicalFollower):
+    """Model predictive follower (tunables: :class:`MpcFollowerSettings`)."""
+
+    settings_type: ClassVar[type[FollowerSettings]] = MpcFollowerSettings
+    settings: MpcFollowerSettings
     modes: ClassVar[tuple[str, ...]] = MODES + ("plan-fallback", "safe-brake")
 
-    def __init__(self, *, settings: MpcSettings | None = None, **kwargs: Any) -> None:
-        super().__init__(**kwargs)
-        self.settings = settings or MpcSettings()
-        self.problem = MpcProblem(self.settings, self.vehicle, self.actuators, self.camera.forward_offset_m)
+    def __init__(self, settings: MpcFollowerSettings | None = None, **kwargs: Any) -> None:
+        super().__init__(settings, **kwargs)
+        self.problem = MpcProblem(self.settings.problem, self.vehicle, self.actuators,
+                                  self.camera.forward_offset_m)
         self.mpc = MpcSolver(self.problem)
         self._reset_law()
 
@@ -353,7 +361,7 @@ class MpcFollower(ClassicalFollower):
 
     def _initial_guess(self, x0: np.ndarray) -> np.ndarray:
         """The last iterate shifted by one step (even an unusable one is a good start), else a rollout."""
-        n, dt = self.problem.n, self.settings.step_s
+        n, dt = self.problem.n, self.settings.problem.step_s
         if self._last is not None and np.all(np.isfinite(self._last.iterate)):
             x = np.hstack([self._last.states[:, 1:], self._last.states[:, -1:]])
             u = np.hstack([self._last.controls[:, 1:], self._last.controls[:, -1:]])
@@ -366,7 +374,7 @@ class MpcFollower(ClassicalFollower):
         return pack_guess(x, u, np.zeros(n))
 
     def _follow(self, obs: Observation, target: TargetView) -> Command:
-        odo, s = self.tracker.odometry, self.settings
+        odo, s = self.tracker.odometry, self.settings.problem
         speed = max(obs.odometry.speed_mps, 0.0)
         x0 = np.array([odo.x, odo.y, odo.yaw, speed])
         ratio = self.control_period_s / s.step_s

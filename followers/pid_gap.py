@@ -18,19 +18,22 @@ measured episodes.
 
 from __future__ import annotations
 
-from typing import Any
+from dataclasses import dataclass
+from typing import Any, ClassVar
 
-from followers.classical import ClassicalFollower
+from followers.classical import ClassicalFollower, ClassicalSettings
+from followers.contract import FollowerSettings
 from followers.tracking import TargetView
 from vehicle_model.actuators import Command
 from vehicle_model.sensors import Observation
 from vehicle_model.validation import require_non_negative, require_positive
 
 
-class PidGapFollower(ClassicalFollower):
-    """PID on the gap, P on the bearing.
+@dataclass(frozen=True)
+class PidGapSettings(ClassicalSettings):
+    """Tunables of ``pid-gap``.
 
-    Parameters
+    Attributes
     ----------
     kp_rc_per_m, ki_rc_per_m_s, kd_rc_s_per_m
         PID gains from the gap error (m) to throttle (RC).
@@ -43,37 +46,46 @@ class PidGapFollower(ClassicalFollower):
     headway_s
         Time headway added to the gap at speed, s: the gap kept is
         ``target_gap_m + headway_s * v``.
-    **kwargs
-        Passed to :class:`ClassicalFollower` (``target_gap_m`` defaults to 1 m
-        in the registered version, as in Baarath et al.).
     """
 
-    def __init__(self, *, kp_rc_per_m: float = 30.0, ki_rc_per_m_s: float = 6.0, kd_rc_s_per_m: float = 30.0,
-                 bearing_gain_rc_per_rad: float = 160.0, min_gap_m: float = 0.8, max_throttle_rc: float = 45.0,
-                 headway_s: float = 0.3, **kwargs: Any) -> None:
-        super().__init__(**kwargs)
-        self.kp_rc_per_m, self.ki_rc_per_m_s, self.kd_rc_s_per_m = kp_rc_per_m, ki_rc_per_m_s, kd_rc_s_per_m
-        self.bearing_gain_rc_per_rad = bearing_gain_rc_per_rad
-        self.min_gap_m = min_gap_m
-        self.max_throttle_rc = max_throttle_rc
-        self.headway_s = headway_s
+    kp_rc_per_m: float = 30.0
+    ki_rc_per_m_s: float = 6.0
+    kd_rc_s_per_m: float = 30.0
+    bearing_gain_rc_per_rad: float = 160.0
+    min_gap_m: float = 0.8
+    max_throttle_rc: float = 45.0
+    headway_s: float = 0.3
+
+    def __post_init__(self) -> None:
+        super().__post_init__()
         require_non_negative(self, "kp_rc_per_m", "ki_rc_per_m_s", "kd_rc_s_per_m", "headway_s")
         require_positive(self, "bearing_gain_rc_per_rad", "min_gap_m", "max_throttle_rc")
+
+
+class PidGapFollower(ClassicalFollower):
+    """PID on the gap, P on the bearing (tunables: :class:`PidGapSettings`; the registered
+    version keeps a 1 m gap, as in Baarath et al.)."""
+
+    settings_type: ClassVar[type[FollowerSettings]] = PidGapSettings
+    settings: PidGapSettings
+
+    def __init__(self, settings: PidGapSettings | None = None, **kwargs: Any) -> None:
+        super().__init__(settings, **kwargs)
         self._reset_law()
 
     def _reset_law(self) -> None:
         self._integral = 0.0
 
     def _follow(self, obs: Observation, target: TargetView) -> Command:
-        steering = self.bearing_gain_rc_per_rad * target.bearing_rad
-        if target.range_m < self.min_gap_m:
+        steering = self.settings.bearing_gain_rc_per_rad * target.bearing_rad
+        if target.range_m < self.settings.min_gap_m:
             return Command(steering, 0.0)
         speed = max(obs.odometry.speed_mps, 0.0)
-        error = target.range_m - (self.target_gap_m + self.headway_s * speed)
+        error = target.range_m - (self.target_gap_m + self.settings.headway_s * speed)
         rate = self.gap_rate(target, speed)
-        unclipped = self.kp_rc_per_m * error + self.ki_rc_per_m_s * self._integral + self.kd_rc_s_per_m * rate
+        unclipped = self.settings.kp_rc_per_m * error + self.settings.ki_rc_per_m_s * self._integral + self.settings.kd_rc_s_per_m * rate
         # conditional integration: do not wind up against a saturated throttle
-        ceiling = self.max_throttle_rc
+        ceiling = self.settings.max_throttle_rc
         if 0.0 < unclipped < ceiling or (unclipped <= 0.0 < error) or (unclipped >= ceiling and error < 0.0):
             self._integral += error * self.control_period_s
         return Command(steering, min(unclipped, ceiling))

@@ -23,12 +23,14 @@ the throttle so the ESC brakes.
 from __future__ import annotations
 
 import math
-from typing import Any
+from dataclasses import dataclass
+from typing import Any, ClassVar
 
 import control
 import numpy as np
 
-from followers.classical import ClassicalFollower, steering_rc_for_curvature
+from followers.classical import ClassicalFollower, ClassicalSettings, steering_rc_for_curvature
+from followers.contract import FollowerSettings
 from followers.tracking import TargetView
 from vehicle_model.actuators import Command, throttle_for_acceleration
 from vehicle_model.sensors import Observation
@@ -53,10 +55,11 @@ def gap_lqr_gains(integral_weight: float, gap_weight: float, rate_weight: float,
     return np.asarray(k).ravel(), np.asarray(poles)
 
 
-class PursuitFollower(ClassicalFollower):
-    """Pure pursuit on the tracked path, LQR on the gap.
+@dataclass(frozen=True)
+class PursuitSettings(ClassicalSettings):
+    """Tunables of ``pursuit-kf``.
 
-    Parameters
+    Attributes
     ----------
     lookahead_min_m
         Smallest look-ahead distance, m.
@@ -69,22 +72,33 @@ class PursuitFollower(ClassicalFollower):
         and the acceleration.
     max_integral_m_s
         Anti-windup bound on the integral of the gap error, m s.
-    **kwargs
-        Passed to :class:`ClassicalFollower`.
     """
 
-    def __init__(self, *, lookahead_min_m: float = 1.0, lookahead_gain_s: float = 0.6,
-                 min_gap_m: float = 0.8, integral_weight: float = 0.2, gap_weight: float = 8.0,
-                 rate_weight: float = 2.0, accel_weight: float = 1.0, max_integral_m_s: float = 2.0,
-                 **kwargs: Any) -> None:
-        super().__init__(**kwargs)
-        self.lookahead_min_m = lookahead_min_m
-        self.lookahead_gain_s = lookahead_gain_s
-        self.min_gap_m = min_gap_m
-        self.max_integral_m_s = max_integral_m_s
+    lookahead_min_m: float = 1.0
+    lookahead_gain_s: float = 0.6
+    min_gap_m: float = 0.8
+    integral_weight: float = 0.2
+    gap_weight: float = 8.0
+    rate_weight: float = 2.0
+    accel_weight: float = 1.0
+    max_integral_m_s: float = 2.0
+
+    def __post_init__(self) -> None:
+        super().__post_init__()
         require_positive(self, "lookahead_min_m", "lookahead_gain_s", "min_gap_m", "max_integral_m_s")
-        self.gains, self.closed_loop_poles = gap_lqr_gains(integral_weight, gap_weight, rate_weight,
-                                                           accel_weight)
+
+
+class PursuitFollower(ClassicalFollower):
+    """Pure pursuit on the tracked path, LQR on the gap (tunables: :class:`PursuitSettings`)."""
+
+    settings_type: ClassVar[type[FollowerSettings]] = PursuitSettings
+    settings: PursuitSettings
+
+    def __init__(self, settings: PursuitSettings | None = None, **kwargs: Any) -> None:
+        super().__init__(settings, **kwargs)
+        s = self.settings
+        self.gains, self.closed_loop_poles = gap_lqr_gains(s.integral_weight, s.gap_weight, s.rate_weight,
+                                                           s.accel_weight)
         self._reset_law()
 
     def _reset_law(self) -> None:
@@ -107,7 +121,7 @@ class PursuitFollower(ClassicalFollower):
 
     def _follow(self, obs: Observation, target: TargetView) -> Command:
         speed, heading, rear = max(obs.odometry.speed_mps, 0.0), self.heading(), self.rear_axle()
-        lookahead = max(self.lookahead_min_m, self.lookahead_gain_s * speed)
+        lookahead = max(self.settings.lookahead_min_m, self.settings.lookahead_gain_s * speed)
         aim = self.aim_point(target, rear, lookahead) - rear
         ahead = float(aim @ heading)
         side = float(heading[0] * aim[1] - heading[1] * aim[0])
@@ -118,9 +132,9 @@ class PursuitFollower(ClassicalFollower):
 
         gap_error = target.range_m - self.target_gap_m
         gap_rate = self.gap_rate(target, speed)
-        self._integral = min(max(self._integral + gap_error * self.control_period_s, -self.max_integral_m_s),
-                             self.max_integral_m_s)
+        self._integral = min(max(self._integral + gap_error * self.control_period_s, -self.settings.max_integral_m_s),
+                             self.settings.max_integral_m_s)
         accel = -float(self.gains @ np.array([self._integral, gap_error, gap_rate]))
-        if target.range_m < self.min_gap_m:
+        if target.range_m < self.settings.min_gap_m:
             return Command(steering, 0.0)
         return Command(steering, throttle_for_acceleration(accel, speed, self.actuators))

@@ -3,19 +3,36 @@
 Entries hold ``"module:Class"`` strings, so listing followers imports none
 of them: torch and casadi load only when a follower that needs them is made.
 Changing a follower's tuned defaults means registering a new version.
+
+Plugins: a package registers its own followers, without editing this
+repository, through the ``ftl.followers`` entry-point group; each entry's
+name is the follower's id and its value the ``module:Class`` to build::
+
+    [project.entry-points."ftl.followers"]
+    my-follower-v1 = "my_package.follower:MyFollower"
+
+``ftl list``, ``ftl run`` and sweeps then find ``my-follower-v1``.  A class
+can also be named directly, unregistered, as ``"my_package.follower:MyFollower"``
+wherever an id is accepted.
 """
 
 from __future__ import annotations
 
+import difflib
 import importlib
-import inspect
+import importlib.metadata
 import re
+import warnings
 from dataclasses import dataclass, field
 from typing import Any, Mapping
 
+from followers.contract import BaseFollower, Follower, FollowerSettings, resolve_settings
 from vehicle_model.errors import ConfigError
 
 ID_PATTERN = re.compile(r"^[a-z][a-z0-9-]*-v\d+$")
+ENTRY_POINT_GROUP = "ftl.followers"
+#: Constructor keywords that are the car's calibration, not tunables (never part of the settings).
+CALIBRATION_KEYWORDS = frozenset({"vehicle", "actuators", "camera", "sensor_model"})
 
 
 @dataclass(frozen=True)
@@ -31,13 +48,16 @@ class FollowerSpec:
     description
         One line for ``ftl list``.
     kwargs
-        Constructor arguments this version fixes.
+        Settings this version fixes (fields of the class's ``settings_type``).
+    source
+        ``"built-in"``, or the distribution of a plugin.
     """
 
     id: str
     entry_point: str
     description: str
     kwargs: Mapping[str, Any] = field(default_factory=dict)
+    source: str = "built-in"
 
     def __post_init__(self) -> None:
         if not ID_PATTERN.match(self.id):
@@ -46,12 +66,22 @@ class FollowerSpec:
             raise ConfigError(f"entry point {self.entry_point!r} of {self.id} must be 'module:Class'")
 
     def load(self) -> type:
-        """Import and return the follower class."""
+        """Import and return the follower class.
+
+        Raises
+        ------
+        ConfigError
+            If the module or the class cannot be found.
+        """
         module_name, _, attr = self.entry_point.partition(":")
-        return getattr(importlib.import_module(module_name), attr)
+        try:
+            return getattr(importlib.import_module(module_name), attr)
+        except (ImportError, AttributeError) as err:
+            raise ConfigError(f"{self.id}: cannot load {self.entry_point!r} ({err})") from None
 
 
 _REGISTRY: dict[str, FollowerSpec] = {}
+_plugins_loaded = False
 
 
 def register(spec: FollowerSpec) -> None:
@@ -61,64 +91,127 @@ def register(spec: FollowerSpec) -> None:
     _REGISTRY[spec.id] = spec
 
 
+def _load_plugins() -> None:
+    """Register the followers of installed packages' ``ftl.followers`` entry points (once)."""
+    global _plugins_loaded
+    if _plugins_loaded:
+        return
+    _plugins_loaded = True
+    for ep in importlib.metadata.entry_points(group=ENTRY_POINT_GROUP):
+        dist = ep.dist.name if ep.dist is not None else "an unknown distribution"
+        try:
+            register(FollowerSpec(ep.name, ep.value, f"plugin from {dist}", source=dist))
+        except ConfigError as err:
+            warnings.warn(f"ignoring the {ENTRY_POINT_GROUP} entry point {ep.name!r} of {dist}: {err}",
+                          stacklevel=2)
+
+
 def registered() -> list[FollowerSpec]:
-    """Every registered follower, sorted by id."""
+    """Every registered follower (built-in and plugins), sorted by id."""
+    _load_plugins()
     return [_REGISTRY[k] for k in sorted(_REGISTRY)]
 
 
 def spec(follower_id: str) -> FollowerSpec:
-    """The registry entry of ``follower_id``."""
-    try:
+    """The registry entry of ``follower_id``, or an unregistered one for a ``"module:Class"`` reference.
+
+    Raises
+    ------
+    ConfigError
+        For an unknown id, with the closest registered ids.
+    """
+    _load_plugins()
+    if follower_id in _REGISTRY:
         return _REGISTRY[follower_id]
-    except KeyError:
-        raise ConfigError(f"unknown follower {follower_id!r} "
-                          f"(registered: {', '.join(sorted(_REGISTRY))})") from None
+    if ":" in follower_id:
+        return _class_spec(follower_id)
+    close = difflib.get_close_matches(follower_id, list(_REGISTRY), n=3, cutoff=0.8)
+    hint = f"did you mean {' or '.join(repr(c) for c in close)}? " if close else ""
+    raise ConfigError(f"unknown follower {follower_id!r} ({hint}registered: {', '.join(sorted(_REGISTRY))}; "
+                      f"or 'module:Class')")
 
 
-def make(follower_id: str, **overrides: Any):
+def _class_spec(reference: str) -> FollowerSpec:
+    """A spec for a class named ``module:Class``: its id is the class's ``id`` attribute when that is a
+    versioned id, else ``unregistered-v0``."""
+    probe = FollowerSpec("unregistered-v0", reference, f"unregistered class {reference}", source=reference)
+    cls = probe.load()
+    own = getattr(cls, "id", None)
+    if isinstance(own, str) and ID_PATTERN.match(own):
+        return FollowerSpec(own, reference, f"unregistered class {reference}", source=reference)
+    return probe
+
+
+def settings_type(follower_id: str) -> type[FollowerSettings] | None:
+    """The settings dataclass of a follower (imports its module); None for a class without one."""
+    cls = spec(follower_id).load()
+    return getattr(cls, "settings_type", None)
+
+
+def check_params(follower_id: str, params: Mapping[str, Any]) -> FollowerSettings | None:
+    """Validate parameter overrides by value, without building the follower.
+
+    Parameters
+    ----------
+    follower_id
+        Registered id or ``"module:Class"``.
+    params
+        Settings fields to replace (a mapping for a nested dataclass field
+        replaces fields of it), as a sweep's ``params:`` gives them.
+
+    Returns
+    -------
+    FollowerSettings or None
+        The settings the follower would be built with (None for a follower
+        class without ``settings_type``, whose keywords go to it unchecked).
+
+    Raises
+    ------
+    ConfigError
+        Naming the follower, the key and the value.
+    """
+    entry = spec(follower_id)
+    kind = settings_type(follower_id)
+    if kind is None:
+        return None
+    calibration = sorted(set(params) & CALIBRATION_KEYWORDS)
+    if calibration:
+        raise ConfigError(f"{follower_id}: {calibration[0]!r} is the car's calibration, not a parameter")
+    try:
+        return resolve_settings(kind, None, {**entry.kwargs, **params}, follower_id)
+    except ConfigError as err:
+        message = str(err)
+        raise ConfigError(message if message.startswith(follower_id) else f"{follower_id}: {message}") from None
+
+
+def make(follower_id: str, **overrides: Any) -> Follower:
     """Build the follower registered as ``follower_id``.
 
     Parameters
     ----------
     follower_id
-        Versioned id, e.g. ``"expert-v1"``.
+        Versioned id, e.g. ``"expert-v1"``, or ``"module:Class"``.
     **overrides
-        Constructor arguments replacing the registered ones.
+        Settings fields replacing the registered ones, and the calibration
+        keywords ``vehicle``, ``actuators``, ``camera``, ``sensor_model``.
 
     Raises
     ------
     ConfigError
-        For an unknown id or an argument the follower does not take.
+        For an unknown id, an unknown parameter or a bad value.
     """
     entry = spec(follower_id)
     cls = entry.load()
-    accepted = _accepted_arguments(cls)
-    unknown = sorted(set(overrides) - accepted)
-    if unknown:
-        raise ConfigError(f"{follower_id}: unknown parameter {unknown[0]!r} "
-                          f"(accepted: {', '.join(sorted(accepted))})")
+    calibration = {k: v for k, v in overrides.items() if k in CALIBRATION_KEYWORDS}
+    params = {k: v for k, v in overrides.items() if k not in CALIBRATION_KEYWORDS}
+    if isinstance(cls, type) and issubclass(cls, BaseFollower):
+        settings = check_params(follower_id, params)
+        return cls(settings, spec=entry, **calibration)
     follower = cls(**{**entry.kwargs, **overrides})
-    follower.id = follower_id
+    if getattr(follower, "id", None) != entry.id and entry.id != "unregistered-v0":
+        raise ConfigError(f"{entry.entry_point} was registered as {entry.id!r} but calls itself "
+                          f"{getattr(follower, 'id', None)!r}")
     return follower
-
-
-def parameters(follower_id: str) -> set[str]:
-    """Constructor parameters the follower registered as ``follower_id`` accepts (imports its module)."""
-    return _accepted_arguments(spec(follower_id).load())
-
-
-def _accepted_arguments(cls: type) -> set[str]:
-    names: set[str] = set()
-    for klass in cls.__mro__:
-        init = klass.__dict__.get("__init__")
-        if init is None:
-            continue
-        params = inspect.signature(init).parameters.values()
-        names |= {p.name for p in params if p.name != "self" and p.kind is not p.VAR_KEYWORD
-                  and p.kind is not p.VAR_POSITIONAL}
-        if not any(p.kind is p.VAR_KEYWORD for p in params):
-            break
-    return names
 
 
 for _builtin in (

@@ -16,7 +16,7 @@ def straight_plan() -> WalkPlan:
 @pytest.fixture(scope="session")
 def tiny_protocol(tmp_path_factory):
     """The paper's protocol recorded at scale 0.02 (every log 17-35 frames at 64x128), once per session."""
-    from eval.record import paper_protocol, record_protocol
+    from eval.data.record import paper_protocol, record_protocol
     from vehicle_model.render import RenderSettings
 
     out = tmp_path_factory.mktemp("protocol")

@@ -40,6 +40,15 @@ class Command:
     emergency_stop: bool = False
 
 
+def saturate(command: Command) -> Command:
+    """The command with steering and throttle clipped into their RC ranges (floats, a bool e-stop)."""
+    return Command(
+        min(max(float(command.steering), STEERING_RANGE_RC[0]), STEERING_RANGE_RC[1]),
+        min(max(float(command.throttle), THROTTLE_RANGE_RC[0]), THROTTLE_RANGE_RC[1]),
+        bool(command.emergency_stop),
+    )
+
+
 def check_command(command: Command) -> Command:
     """Reject a command that is not finite or is out of range.
 

@@ -27,3 +27,23 @@ class FollowerError(FtlError, RuntimeError):
 
 class FollowerCheckError(FtlError, AssertionError):
     """``check_follower`` found a follower that does not conform."""
+
+
+class ObservationError(FtlError, TypeError):
+    """A follower was handed something that is not an observation of its declared sensors."""
+
+
+class DataFileError(FtlError, ValueError):
+    """A data file (drive log, trajectory, network, manifest) is missing, corrupt or of another kind."""
+
+
+class TrainingError(FtlError, RuntimeError):
+    """Training cannot go on (for example the loss diverged)."""
+
+
+class ExportError(FtlError, RuntimeError):
+    """An exported model does not reproduce the original within tolerance."""
+
+
+class SchedulerError(FtlError, ConnectionError):
+    """A compute cluster (the Dask scheduler) cannot be reached or used."""

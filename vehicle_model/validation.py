@@ -64,7 +64,11 @@ def require_choice(obj: object, name: str, choices: Iterable[str]) -> None:
 
 
 def replace_strict(obj: T, overrides: Mapping[str, Any], where: str) -> T:
-    """``dataclasses.replace`` that rejects unknown keys by name.
+    """``dataclasses.replace`` that rejects unknown keys by name and descends into nested dataclasses.
+
+    A mapping given for a field whose current value is itself a dataclass
+    replaces fields of that value (recursively), so a YAML section such as
+    ``tracker: {gate_sigma: 4}`` changes one field of the nested parameters.
 
     Parameters
     ----------
@@ -78,13 +82,18 @@ def replace_strict(obj: T, overrides: Mapping[str, Any], where: str) -> T:
     """
     if not isinstance(overrides, Mapping):
         raise ConfigError(f"{where}: expected a mapping of field names, got {overrides!r}")
-    known = {f.name for f in dataclasses.fields(obj) if f.init}
+    known = {f.name for f in dataclasses.fields(obj) if f.init}  # type: ignore[arg-type]
     unknown = sorted(set(overrides) - known)
     if unknown:
         raise ConfigError(
             f"{where}: unknown key {unknown[0]!r} (known keys: {', '.join(sorted(known))})"
         )
+    values = dict(overrides)
+    for name, value in overrides.items():
+        current = getattr(obj, name)
+        if isinstance(value, Mapping) and dataclasses.is_dataclass(current) and not isinstance(current, type):
+            values[name] = replace_strict(current, value, f"{where}.{name}")
     try:
-        return dataclasses.replace(obj, **overrides)
+        return dataclasses.replace(obj, **values)  # type: ignore[type-var]
     except ConfigError as err:
         raise ConfigError(f"{where}: {err}") from None

@@ -24,6 +24,9 @@ import numpy as np
 from followers.dnn.labels import NOT_IN_VIEW, denormalise
 from vehicle_model.errors import ConfigError
 
+#: The inference backends of the DNN follower.
+BACKENDS = ("torch", "onnx")
+
 ONNX_FILES = {"mcn": "mcn.onnx", "rn_features": "rn-features.onnx", "rn_lstm_step": "rn-lstm-step.onnx",
               "info": "export.json"}
 

@@ -17,7 +17,7 @@ from torch import nn
 
 from followers.dnn.backends import ONNX_FILES, OnnxHierarchy, TorchHierarchy
 from followers.dnn.nets import RegressionNet
-from vehicle_model.errors import ConfigError
+from vehicle_model.errors import ExportError
 
 OPSET = 17
 
@@ -70,7 +70,7 @@ def export_hierarchy(mcn_path: str | Path, rn_path: str | Path, out: str | Path,
 
     Raises
     ------
-    ConfigError
+    ExportError
         If onnxruntime disagrees with PyTorch by more than ``tolerance``.
     """
     ref = TorchHierarchy(mcn_path, rn_path)
@@ -102,7 +102,7 @@ def export_hierarchy(mcn_path: str | Path, rn_path: str | Path, out: str | Path,
         worst["outputs_rc"] = max(worst["outputs_rc"], abs(a[1] - b[1]) / 100.0, abs(a[2] - b[2]) / 50.0)
     bad = {k: v for k, v in worst.items() if v > tolerance}
     if bad:
-        raise ConfigError(f"onnxruntime differs from PyTorch by more than {tolerance}: {bad}")
+        raise ExportError(f"onnxruntime differs from PyTorch by more than {tolerance}: {bad}")
     info["max_abs_difference"] = worst
     (out / ONNX_FILES["info"]).write_text(json.dumps(info, indent=2) + "\n")
     return worst

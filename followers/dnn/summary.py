@@ -22,6 +22,9 @@ PAPER = {
     "MCN": {"params": (520e3, 493e3), "flops": (200e6, 186e6), "params_pct": -5.31, "flops_pct": -7.06},
     "RN": {"params": (2.23e6, 1.79e6), "flops": (3.95e9, 3.66e9), "params_pct": -19.84, "flops_pct": -7.36},
 }
+#: The paper's table in words (its MCN "5.20K -> 4.93K" is 520K -> 493K).
+PAPER_NOTE = ("paper: RN 2.23M -> 1.79M parameters, 3.95B -> 3.66B FLOPs; MCN 520K -> 493K (printed as "
+              "5.20K -> 4.93K), 200M -> 186M FLOPs")
 
 
 @dataclass(frozen=True)

@@ -7,7 +7,6 @@ A file holds ``{"format": "ftl-dnn", "version": 1, "network": "mcn"|"rn",
 
 from __future__ import annotations
 
-import os
 from pathlib import Path
 from typing import Any
 
@@ -15,22 +14,20 @@ import torch
 
 from followers.dnn.config import McnConfig, RnConfig
 from followers.dnn.nets import ClassifierNet, RegressionNet
-from vehicle_model.errors import ConfigError
+from vehicle_model.atomic import atomic_path
+from vehicle_model.errors import ConfigError, DataFileError
 
 FORMAT, VERSION = "ftl-dnn", 1
 
 
 def save_network(path: str | Path, net: ClassifierNet | RegressionNet, meta: dict[str, Any] | None = None) -> Path:
     """Write ``net`` with its configuration atomically (``.partial`` then rename)."""
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
     kind = "mcn" if isinstance(net, ClassifierNet) else "rn"
     payload = {"format": FORMAT, "version": VERSION, "network": kind, "config": net.config.to_dict(),
                "state_dict": net.state_dict(), "meta": dict(meta or {})}
-    tmp = path.with_name(path.name + ".partial")
-    torch.save(payload, tmp)
-    os.replace(tmp, path)
-    return path
+    with atomic_path(path) as tmp:
+        torch.save(payload, tmp)
+    return Path(path)
 
 
 def _config(kind: str, fields: dict[str, Any]) -> McnConfig | RnConfig:
@@ -48,13 +45,13 @@ def load_network(path: str | Path, expect: str | None = None) -> tuple[Classifie
     """
     path = Path(path)
     if not path.is_file():
-        raise ConfigError(f"network file {path} does not exist")
+        raise DataFileError(f"network file {path} does not exist")
     try:
         payload = torch.load(path, map_location="cpu", weights_only=True)
     except Exception as err:  # torch raises many types for a foreign or truncated file
-        raise ConfigError(f"{path} is not a readable network file ({type(err).__name__})") from None
+        raise DataFileError(f"{path} is not a readable network file ({type(err).__name__})") from None
     if not isinstance(payload, dict) or payload.get("format") != FORMAT:
-        raise ConfigError(f"{path} is not an ftl network file")
+        raise DataFileError(f"{path} is not an ftl network file")
     kind = payload["network"]
     if expect is not None and kind != expect:
         raise ConfigError(f"{path} holds an {kind.upper()}, expected an {expect.upper()}")

@@ -8,9 +8,9 @@ import pytest
 import scipy.linalg
 
 import followers
-from eval.metrics import compute_metrics
-from eval.runner import run_episode
-from eval.scenarios import SCENARIOS, get_scenario
+from eval.episode.metrics import compute_metrics
+from eval.episode.runner import run_episode
+from eval.episode.scenarios import SCENARIOS, get_scenario
 from followers.klancar import reference_on_path
 from followers.l_psi import LPsiFollower
 from followers.mpc import MpcFollower, MpcProblem, MpcSettings, MpcSolver, goal_points, pack_guess, pack_parameters
@@ -81,7 +81,7 @@ def test_l_psi_law_holds_formation_exactly_behind_a_walking_leader():
     assert v == pytest.approx(1.2) and omega == pytest.approx(0.0, abs=1e-12)
     # too far behind: faster; leader to the left: turn left
     v_far, _ = f.unicycle_command(view_of([leader[0] + 1.0, 0.0], [1.2, 0.0]))
-    assert v_far == pytest.approx(1.2 + f.separation_gain_per_s * 1.0)
+    assert v_far == pytest.approx(1.2 + f.settings.separation_gain_per_s * 1.0)
     _, omega_left = f.unicycle_command(view_of([leader[0], 0.5], [1.2, 0.0]))
     assert omega_left > 0
 
@@ -141,7 +141,7 @@ def test_mpc_solves_a_plain_following_problem_with_either_solver(solver):
 
 
 def test_a_late_solver_falls_back_to_the_plan_then_brakes_without_crashing():
-    follower = MpcFollower(settings=MpcSettings(deadline_s=1e-9))  # every solve is "late"
+    follower = MpcFollower(problem=MpcSettings(deadline_s=1e-9))  # every solve is "late"
     traj = run_episode(follower, get_scenario("random-walk"), 0)
     modes = set(traj.mode_names)
     assert "safe-brake" in modes and "track" not in modes

@@ -10,14 +10,14 @@ import numpy as np
 import pytest
 
 import followers
-from eval.drive_log import read_drive_log
-from eval.runner import run_episode
-from eval.scenarios import get_scenario
+from eval.data.drive_log import read_drive_log
+from eval.episode.runner import run_episode
+from eval.episode.scenarios import get_scenario
 from followers.dnn.backends import OnnxHierarchy, TorchHierarchy
 from followers.dnn.export import export_hierarchy
 from followers.dnn.shipped import WEIGHTS_DIR, shipped
 from followers.dnn.weights_io import load_network
-from vehicle_model.errors import ConfigError
+from vehicle_model.errors import ConfigError, DataFileError
 
 
 def test_shipped_networks_load_with_their_provenance():
@@ -33,7 +33,7 @@ def test_a_network_file_of_the_wrong_kind_or_format_is_refused(tmp_path):
         load_network(shipped("mcn"), "rn")
     bad = tmp_path / "bad.pt"
     bad.write_bytes(b"not a network")
-    with pytest.raises(ConfigError, match="not a readable network file"):
+    with pytest.raises(DataFileError, match="not a readable network file"):
         load_network(bad)
 
 
@@ -46,7 +46,7 @@ def test_the_follower_drives_a_lap_and_records_its_modes():
 
 
 def test_after_the_pedestrian_vanishes_the_follower_sweeps_and_stops():
-    follower = followers.make("dnn-hierarchy-v1", sweep_timeout_s=2.0)
+    follower = followers.make("dnn-hierarchy-v1", supervisor={"sweep_timeout_s": 2.0})
     traj = run_episode(follower, get_scenario("vanish"), seed=0)
     gone = ~traj.ped_present
     modes = np.array(traj.modes)[traj.columns["mode"]]

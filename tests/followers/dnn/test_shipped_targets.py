@@ -9,8 +9,8 @@ from __future__ import annotations
 
 import pytest
 
-from eval.dnn_eval import MCN_TARGET_ACCURACY, RN_TARGET_PCT, evaluate_mcn, evaluate_rn
-from eval.record import paper_protocol, record_protocol
+from eval.data.offline_eval import MCN_TARGET_ACCURACY, RN_TARGET_PCT, evaluate_mcn, evaluate_rn
+from eval.data.record import paper_protocol, record_protocol
 from followers.dnn.shipped import shipped
 from followers.dnn.weights_io import load_network
 from vehicle_model.render import RenderSettings

@@ -1,0 +1,43 @@
+"""The ``ftl`` command line: it parses and renders; the work is the library's.
+
+One module per command group (``episode``: list, run; ``data``: record,
+show; ``nets``: nets summary, train, evaluate, export; ``sweep``: sweep,
+report, demo) and one renderer (:mod:`eval.cli.render`).  User mistakes
+(unknown ids, bad files, bad values) print one line to stderr and exit with
+status 2; nothing already written is touched.  A reader that closes the pipe
+early (``ftl run ... --json | head -c 100``) ends the command quietly.
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import sys
+from typing import Sequence
+
+from eval.cli import data, episode, nets, sweep
+from eval.cli.render import Output
+from vehicle_model.errors import FtlError
+
+
+def build_parser() -> argparse.ArgumentParser:
+    """The argument parser of ``ftl``."""
+    parser = argparse.ArgumentParser(prog="ftl", description="follow-the-leader: compare follower strategies")
+    sub = parser.add_subparsers(dest="command", required=True)
+    for group in (episode, data, nets, sweep):
+        group.add_parsers(sub)
+    return parser
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    """Entry point of the ``ftl`` console script."""
+    args = build_parser().parse_args(argv)
+    try:
+        return args.handler(args, Output())
+    except FtlError as err:
+        print(f"ftl: error: {err}", file=sys.stderr)
+        return 2
+    except BrokenPipeError:
+        # the reader left (e.g. `| head`): send what is still buffered nowhere, and end quietly
+        os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
+        return 0

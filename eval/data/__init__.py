@@ -1,0 +1,8 @@
+"""Drive data and learning: HDF5 drive logs, the recording protocols, training and offline evaluation.
+
+Logs and recording need h5py only; samples, training and offline evaluation import torch.
+"""
+
+#: The splits and data sets of the recording protocols ("all" selects every one).
+SPLITS = ("all", "train", "test")
+DATASETS = ("all", "classifier", "regression")

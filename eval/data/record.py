@@ -1,0 +1,325 @@
+"""Recording drive logs: one drive of a follower through a scenario, and the paper's protocol.
+
+The paper's data (DESIGN.md, "Data protocol"), reproduced by
+:func:`paper_protocol` at a chosen scale:
+
+- Classifier set: the pedestrian stands at 12, 3, 6 and 9 o'clock; the last
+  fifth of each drive shows no pedestrian (it has left), so every log holds
+  both classes.  Training: the four positions x pedestrians A and B x clear
+  and hazy light = 16 logs of 852 frames (13,632 frames; the paper: 13,639
+  from 16 logs).  Held out: four more logs (20%), one per position,
+  alternating pedestrian and haze.
+- Regression set: the pedestrian walks circular laps from the four clock
+  positions while the expert drives.  Training: per pedestrian, four laps
+  clockwise and four counter-clockwise (one log per start position) = 16
+  logs, plus one drive of repeated lateral exits per pedestrian
+  (:func:`exit_drills`) so the set, like the paper's, holds 18 logs and
+  teaches recovery when the pedestrian leaves the view sideways; 1,747
+  frames each (31,446; the paper: 31,440 from 18 logs).
+  Held out: two laps per direction per pedestrian (starting at 12 and at 6
+  o'clock) = 8 logs.
+
+The paper does not give its frame rate; here a log's length in frames at
+15 Hz sets how many laps the pedestrian walks.  ``scale`` multiplies every
+log's frame count (at least 8 frames).
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import json
+import math
+import multiprocessing
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Callable, Iterable
+
+import numpy as np
+
+
+import followers
+from eval.data import DATASETS, SPLITS
+from eval.data.drive_log import DriveLogError, DriveLogMeta, DriveLogWriter, log_info
+from eval.episode.scenarios import DEFAULT_CLUTTER, Scenario
+from eval.episode.walks import lap_walk, stand_walk
+from vehicle_model.atomic import atomic_write_text
+from vehicle_model.backend import MATH
+from vehicle_model.errors import ConfigError
+from vehicle_model.pedestrian import WalkPlan, Waypoint, appearance
+from vehicle_model.render import FrameSpec, RenderSettings
+from vehicle_model.sensors import Sensor
+
+PAPER_COUNTS = {"regression_train_frames": 31_440, "regression_train_logs": 18,
+                "classifier_train_frames": 13_639, "classifier_train_logs": 16}
+CLASSIFIER_FRAMES, REGRESSION_FRAMES = 852, 1747
+HAZE_PER_M = 0.15
+CONTROL_RATE_HZ = 15.0
+RENDER_BATCH = 256
+
+
+@dataclass(frozen=True)
+class LogPlan:
+    """One log of a protocol.
+
+    Attributes
+    ----------
+    name
+        File stem.
+    split
+        ``"train"`` or ``"test"``.
+    dataset
+        ``"classifier"`` or ``"regression"``.
+    pedestrian_id
+        ``"A"`` or ``"B"``.
+    direction
+        ``"cw"``, ``"ccw"``, ``"stand"`` or ``"lateral-exit"``.
+    clock
+        Start or standing clock position (0 for lateral-exit).
+    haze_per_m
+        Haze extinction, 1/m.
+    frames
+        Frames to record.
+    seed
+        Episode seed.
+    """
+
+    name: str
+    split: str
+    dataset: str
+    pedestrian_id: str
+    direction: str
+    clock: int
+    haze_per_m: float
+    frames: int
+    seed: int
+
+    def scenario(self) -> Scenario:
+        """The scenario this log drives through."""
+        duration = self.frames / CONTROL_RATE_HZ
+        sensors = {"haze_extinction_per_m": self.haze_per_m}
+        if self.dataset == "classifier":
+            standing = stand_walk(self.clock)
+
+            def walk(rng, speed_scale, pedestrian_id):
+                plan = standing(rng, speed_scale, pedestrian_id)
+                return dataclasses.replace(plan, vanish_at_s=0.8 * duration)
+            kind = "no_collision"
+        elif self.direction == "lateral-exit":
+            walk, kind = exit_drills(duration), "follow"
+        else:
+            lap_s = 2 * math.pi * 3.0 / 1.2
+            walk, kind = lap_walk(self.clock, self.direction == "cw", laps=int(duration / lap_s) + 2), "follow"
+        return Scenario(f"record-{self.dataset}-{self.direction}-{self.clock}", 1, f"protocol log {self.name}",
+                        duration, walk, pedestrian_id=self.pedestrian_id, success=kind, sensor_overrides=sensors,
+                        clutter=DEFAULT_CLUTTER)
+
+
+def exit_drills(duration_s: float):
+    """A walk of repeated quick sidesteps out of view, back and forth, lasting ``duration_s``.
+
+    Walks ahead 5-7 m, steps 3 m aside at 2.2 m/s, walks on, turns round and
+    does the same on the way back, so a long log keeps teaching recovery
+    instead of ending with a pedestrian who stands still.
+    """
+    def build(rng: np.random.Generator, speed_scale: float, pedestrian_id: str) -> WalkPlan:
+        x, y, direction, legs, t = 2.5, 0.0, 1.0, [], 0.0
+        while t < duration_s:
+            ahead = float(rng.uniform(5.0, 7.0))
+            side = 3.0 if rng.random() < 0.5 else -3.0
+            target_y = side if abs(y - side) > 1.0 else -side
+            stops = [(x + direction * ahead, y, 1.2), (x + direction * (ahead + 0.5), target_y, 2.2),
+                     (x + direction * (ahead + 4.0), target_y, 1.2)]
+            for px, py, speed in stops:
+                t += math.hypot(px - x, py - y) / (speed * speed_scale)
+                legs.append(Waypoint(px, py, speed))
+                x, y = px, py
+            direction = -direction
+        return WalkPlan.from_legs((2.5, 0.0), legs, start_delay_s=1.0, speed_scale=speed_scale,
+                                  pedestrian_id=pedestrian_id)
+    return build
+
+
+def paper_protocol(scale: float = 1.0, split: str = "all", dataset: str = "all") -> list[LogPlan]:
+    """The logs of the paper's protocol at ``scale``, optionally only one split's or one data set's.
+
+    Parameters
+    ----------
+    scale
+        Factor on every log's frame count (1: the paper's).
+    split
+        One of :data:`SPLITS`.
+    dataset
+        One of :data:`DATASETS`.
+    """
+    if not (math.isfinite(scale) and scale > 0):
+        raise ConfigError(f"scale must be > 0, got {scale!r}")
+    if split not in SPLITS or dataset not in DATASETS:
+        raise ConfigError(f"split must be one of {SPLITS} and dataset one of {DATASETS}, got {split!r}, {dataset!r}")
+    return [p for p in _paper_logs(scale) if split in ("all", p.split) and dataset in ("all", p.dataset)]
+
+
+def _paper_logs(scale: float) -> list[LogPlan]:
+    cls, reg = max(8, round(CLASSIFIER_FRAMES * scale)), max(8, round(REGRESSION_FRAMES * scale))
+    plans, seed = [], 0
+
+    def add(split: str, dataset: str, ped: str, direction: str, clock: int, haze: float, frames: int) -> None:
+        nonlocal seed
+        hazy = "-haze" if haze > 0 else ""
+        name = f"{split}-{dataset}-{direction}-{clock}-{ped}{hazy}"
+        plans.append(LogPlan(name, split, dataset, ped, direction, clock, haze, frames, seed))
+        seed += 1
+
+    for ped in "AB":
+        for clock in (12, 3, 6, 9):
+            for haze in (0.0, HAZE_PER_M):
+                add("train", "classifier", ped, "stand", clock, haze, cls)
+    for i, clock in enumerate((12, 3, 6, 9)):
+        add("test", "classifier", "AB"[i % 2], "stand", clock, HAZE_PER_M if i in (1, 2) else 0.0, cls)
+    for ped in "AB":
+        for direction in ("cw", "ccw"):
+            for clock in (12, 3, 6, 9):
+                add("train", "regression", ped, direction, clock, 0.0, reg)
+        add("train", "regression", ped, "lateral-exit", 0, 0.0, reg)
+    for ped in "AB":
+        for direction in ("cw", "ccw"):
+            for clock in (12, 6):
+                add("test", "regression", ped, direction, clock, 0.0, reg)
+    return plans
+
+
+def record_drive(path: Path, scenario: Scenario, seed: int, frames: int, settings: RenderSettings,
+                 follower_id: str = "expert-v1", driver_id: str | None = None) -> Path:
+    """Drive through ``scenario`` for ``frames`` steps and log every frame with ``follower_id``'s commands.
+
+    The drive runs first, then its frames are rendered in batches and
+    appended.  With ``driver_id`` (DAgger: Ross et al. 2011) that follower
+    drives the car while ``follower_id`` (the expert) labels every visited
+    state with the command it would have given; the log's ``follower_id``
+    attribute then reads ``"<driver>/<labeller>"``.
+    """
+    labeller = followers.make(follower_id)
+    driver = followers.make(driver_id) if driver_id else labeller
+    renderer = scenario.renderer(settings)
+    sensors = frozenset(labeller.sensors) | frozenset(driver.sensors)
+    live = None
+    if Sensor.STEREO_CAMERA in driver.sensors:
+        live = scenario.renderer(driver.render_settings or settings)
+    world = scenario.make_world(renderer=live)
+    camera = world.config.sensors.camera
+    height = appearance(scenario.pedestrian_id).detection_height_m
+    labeller.reset(seed)
+    if driver is not labeller:
+        driver.reset(seed)
+    obs = world.reset(seed, sensors)
+    rows: list[tuple] = []
+    specs: list[FrameSpec] = []
+    for _ in range(frames):
+        label = labeller.act(obs)
+        command = label if driver is labeller else driver.act(obs)
+        car, ped = world.vehicle_truth(), world.pedestrian
+        fwd, left = camera.relative(car.x, car.y, car.yaw, ped.x, ped.y, MATH)
+        visible = bool(ped.present and camera.in_view(fwd, left, height, MATH))
+        specs.append(renderer.frame_of(world))
+        rows.append((label.steering, label.throttle, visible, world.t_s, (car.x, car.y, car.yaw), car.speed,
+                     (ped.x, ped.y, ped.heading), ped.present))
+        obs = world.step(command, sensors)
+    who = follower_id if driver is labeller else f"{driver_id}/{follower_id}"
+    meta = DriveLogMeta(scenario.id, seed, scenario.pedestrian_id, who, world.config.control_rate_hz)
+    with DriveLogWriter(path, renderer.camera, settings, meta) as writer:
+        for start in range(0, frames, RENDER_BATCH):
+            images = renderer.render(specs[start:start + RENDER_BATCH])
+            for image, row in zip(images, rows[start:start + RENDER_BATCH]):
+                writer.append(image, *row)
+    return path
+
+
+def _is_done(path: Path, frames: int) -> bool:
+    try:
+        info = log_info(path)
+    except DriveLogError:
+        return False
+    return info["complete"] and info["frames"] == frames
+
+
+def _record_one(job: tuple[LogPlan, str, RenderSettings, str | None]) -> str:
+    plan, out, settings, driver_id = job
+    record_drive(Path(out) / f"{plan.name}.h5", plan.scenario(), plan.seed, plan.frames, settings,
+                 driver_id=driver_id)
+    return plan.name
+
+
+def record_protocol(out: Path, plans: list[LogPlan], settings: RenderSettings, workers: int = 1,
+                    on_done: Callable[[str, bool], None] | None = None, driver_id: str | None = None) -> dict:
+    """Record every log not already complete, then write and return the manifest.
+
+    Parameters
+    ----------
+    out
+        Output folder.
+    plans
+        The logs (e.g. :func:`paper_protocol`).
+    settings
+        Renderer settings of every log.
+    workers
+        Worker processes (logs run in parallel).
+    on_done
+        Called as ``on_done(name, skipped)`` for every log as it is finished.
+    driver_id
+        A follower that drives while ``expert-v1`` labels (DAgger); None: the expert drives.
+    """
+    if workers < 1:
+        raise ConfigError(f"workers must be >= 1, got {workers}")
+    if driver_id is not None:
+        followers.spec(driver_id)
+    out.mkdir(parents=True, exist_ok=True)
+    todo = []
+    for plan in plans:
+        if _is_done(out / f"{plan.name}.h5", plan.frames):
+            if on_done:
+                on_done(plan.name, True)
+        else:
+            todo.append((plan, str(out), settings, driver_id))
+    if workers > 1 and len(todo) > 1:
+        with multiprocessing.get_context("spawn").Pool(workers) as pool:
+            for name in pool.imap_unordered(_record_one, todo):
+                if on_done:
+                    on_done(name, False)
+    else:
+        for job in todo:
+            name = _record_one(job)
+            if on_done:
+                on_done(name, False)
+    return write_manifest(out, plans, settings)
+
+
+def counts_table(manifest: dict) -> list[list[str]]:
+    """The manifest's log and frame counts per set beside the paper's, as string rows (header first)."""
+    t, paper = manifest["totals"], PAPER_COUNTS
+    rows = [["set", "logs", "frames", "paper logs", "paper frames"]]
+    for dataset in ("regression", "classifier"):
+        rows.append([f"{dataset} train", str(t[f"{dataset}_train_logs"]), f"{t[f'{dataset}_train_frames']:,}",
+                     str(paper[f"{dataset}_train_logs"]), f"{paper[f'{dataset}_train_frames']:,}"])
+    for dataset in ("regression", "classifier"):
+        rows.append([f"{dataset} test", str(t[f"{dataset}_test_logs"]), f"{t[f'{dataset}_test_frames']:,}", "", ""])
+    return rows
+
+
+def write_manifest(out: Path, plans: Iterable[LogPlan], settings: RenderSettings) -> dict:
+    """Describe every log (split, pedestrian, direction, frame counts) in ``out/manifest.json``."""
+    logs = []
+    for plan in plans:
+        info = log_info(out / f"{plan.name}.h5")
+        logs.append({"file": f"{plan.name}.h5", "split": plan.split, "dataset": plan.dataset,
+                     "pedestrian": plan.pedestrian_id, "direction": plan.direction, "clock": plan.clock,
+                     "haze_per_m": plan.haze_per_m, "seed": plan.seed, "frames": info["frames"],
+                     "visible_frames": info["visible"]})
+    totals = {}
+    for dataset in ("classifier", "regression"):
+        for split in ("train", "test"):
+            chosen = [log for log in logs if log["dataset"] == dataset and log["split"] == split]
+            totals[f"{dataset}_{split}_logs"] = len(chosen)
+            totals[f"{dataset}_{split}_frames"] = sum(log["frames"] for log in chosen)
+    manifest = {"protocol": "paper", "renderer": dataclasses.asdict(settings), "logs": logs, "totals": totals,
+                "paper": PAPER_COUNTS}
+    atomic_write_text(out / "manifest.json", json.dumps(manifest, indent=2) + "\n")
+    return manifest

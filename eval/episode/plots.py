@@ -1,0 +1,69 @@
+"""The plot of one saved episode: top-down paths, distance and commands."""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+
+import numpy as np
+from matplotlib.patches import Polygon
+
+from eval.episode.metrics import gap_m, in_view
+from eval.episode.trajectory import Trajectory
+from eval.figures import save_figure, shade, subplots
+from vehicle_model.backend import NUMPY
+
+
+def plot_episode(traj: Trajectory, path: str | Path, *, wedge_every_s: float = 3.0,
+                 wedge_length_m: float = 2.5) -> Path:
+    """Top-down paths with field-of-view wedges, and the distance over time.
+
+    Parameters
+    ----------
+    traj
+        The episode.
+    path
+        PNG file to write.
+    wedge_every_s
+        Time between drawn field-of-view wedges, s.
+    wedge_length_m
+        Drawn length of a wedge, m.
+    """
+    cam = traj.config.sensors.camera
+    fig, (top, dist) = subplots(1, 2, figsize=(13, 5.5), gridspec_kw={"width_ratios": [1.1, 1]})
+    present = traj.ped_present
+    top.plot(traj.ped_x[present], traj.ped_y[present], color="tab:orange", lw=1.5, label="pedestrian")
+    top.plot(traj.vehicle_x, traj.vehicle_y, color="tab:blue", lw=1.5, label="vehicle")
+    top.plot(traj.vehicle_x[0], traj.vehicle_y[0], "s", color="tab:blue", ms=6)
+    if present.any():
+        first = np.flatnonzero(present)[0]
+        top.plot(traj.ped_x[first], traj.ped_y[first], "o", color="tab:orange", ms=6)
+    stride = max(1, int(round(wedge_every_s / traj.dt_s)))
+    half = cam.hfov_rad / 2
+    mx, my = cam.mount_position(traj.vehicle_x, traj.vehicle_y, traj.vehicle_yaw, NUMPY)
+    for k in range(0, len(traj), stride):
+        yaw = traj.vehicle_yaw[k]
+        corners = [(mx[k], my[k])] + [(mx[k] + wedge_length_m * math.cos(yaw + a),
+                                       my[k] + wedge_length_m * math.sin(yaw + a)) for a in (-half, half)]
+        top.add_patch(Polygon(corners, closed=True, color="tab:blue", alpha=0.08, lw=0))
+        if present[k]:
+            top.plot([mx[k], traj.ped_x[k]], [my[k], traj.ped_y[k]], color="grey", lw=0.5, alpha=0.6)
+    top.set_aspect("equal", adjustable="datalim")
+    top.set_xlabel("x east [m]")
+    top.set_ylabel("y north [m]")
+    top.set_title(f"{traj.follower_id} on {traj.scenario_id}, seed {traj.seed}")
+    top.legend(loc="best", fontsize=8)
+    top.grid(alpha=0.3)
+
+    t = traj.t_s
+    gap = np.where(present, gap_m(traj), np.nan)
+    shade(dist, t, present & ~in_view(traj), "tab:red", "out of view")
+    shade(dist, t, ~present, "grey", "pedestrian gone")
+    dist.plot(t, gap, color="tab:blue", label="camera-pedestrian distance")
+    dist.axhline(traj.target_gap_m, color="k", ls="--", lw=1, label=f"target gap {traj.target_gap_m:g} m")
+    dist.set_xlabel("time [s]")
+    dist.set_ylabel("distance [m]")
+    dist.legend(loc="upper right", fontsize=8)
+    dist.grid(alpha=0.3)
+    fig.tight_layout()
+    return save_figure(fig, path)

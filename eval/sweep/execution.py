@@ -1,0 +1,247 @@
+"""Running a sweep: every cell one episode, on local worker processes or on a Dask cluster.
+
+Results live in ``OUT/results/``, a Parquet dataset of one file per finished
+cell (``<cell_id>.parquet``, written to a temporary name and renamed), and
+each episode's trajectory in ``OUT/trajectories/<cell_id>.npz``.  Killing a
+sweep at any moment loses at most the cells in flight; re-running the same
+command skips every cell that finished and runs the rest (a failed cell is
+run again).  Read the table with ``pyarrow.parquet.read_table("OUT/results")``
+or :func:`read_results`.
+
+A cell is a pure function of its description (:func:`run_cell`), so local
+workers and Dask workers give the same metrics for the same spec (the
+compute-time metrics measure the machine and differ run to run; see
+:data:`TIMING_METRICS`).
+"""
+
+from __future__ import annotations
+
+import concurrent.futures
+import dataclasses
+import json
+import multiprocessing
+import socket
+import tempfile
+import time
+from pathlib import Path
+from typing import Any, Callable
+
+import numpy as np
+import pyarrow as pa
+import pyarrow.parquet as pq
+
+from eval.episode.metrics import METRICS
+from eval.sweep.spec import SweepSpec
+from vehicle_model.atomic import atomic_path, atomic_write_bytes, atomic_write_text
+from vehicle_model.errors import ConfigError, SchedulerError
+
+RESULTS_DIR, TRAJECTORIES_DIR, SPEC_FILE = "results", "trajectories", "sweep.json"
+TIMING_METRICS = frozenset({"compute_ms_p50", "compute_ms_p99", "deadline_misses"})
+_FIXED = [("cell_id", pa.string()), ("sweep", pa.string()), ("follower", pa.string()),
+          ("follower_version", pa.int32()), ("label", pa.string()), ("params", pa.string()),
+          ("scenario", pa.string()), ("scenario_source", pa.string()), ("seed", pa.int64()),
+          ("config_hash", pa.string()), ("status", pa.string()), ("error", pa.string()),
+          ("wall_s", pa.float64()), ("host", pa.string())]
+
+
+def schema(condition_names: list[str]) -> pa.Schema:
+    """Columns of the results table: the cell, ``cond_<name>`` per condition, every metric."""
+    return pa.schema(_FIXED + [(f"cond_{n}", pa.float64()) for n in sorted(condition_names)]
+                     + [(m, pa.float64()) for m in METRICS])
+
+
+def cell_scenario(cell: dict[str, Any]):
+    """The cell's scenario with its conditions applied."""
+    from eval.episode.scenarios import get_scenario, load_scenario
+
+    if cell["scenario_text"] is not None:
+        with tempfile.TemporaryDirectory() as tmp:
+            path = Path(tmp) / Path(cell["scenario"]).name
+            path.write_text(cell["scenario_text"])
+            scenario = load_scenario(path)
+        scenario = dataclasses.replace(scenario, source=cell["scenario"])
+    else:
+        scenario = get_scenario(cell["scenario"])
+    c = cell["conditions"]
+    sensors = dict(scenario.sensor_overrides)
+    for name, field in (("detector_noise_scale", "noise_scale"), ("dropout_rate", "dropout_prob"),
+                        ("haze_per_m", "haze_extinction_per_m")):
+        if name in c:
+            sensors[field] = c[name]
+    return dataclasses.replace(scenario, sensor_overrides=sensors,
+                               speed_scale=scenario.speed_scale * c.get("pedestrian_speed_scale", 1.0))
+
+
+def run_cell(cell: dict[str, Any]) -> tuple[dict[str, Any], bytes | None]:
+    """Run one cell; returns its result row and its trajectory file's bytes.
+
+    Any exception inside the episode is caught and recorded in the row
+    (``status = "failed"``, ``error``), so one bad cell never stops a sweep.
+    """
+    import followers
+    from eval.episode.metrics import compute_metrics
+    from eval.episode.runner import run_episode
+
+    started = time.perf_counter()
+    row = _cell_row(cell)
+    blob = None
+    try:
+        params = dict(cell["params"])
+        if "target_gap_m" in cell["conditions"]:
+            params["target_gap_m"] = cell["conditions"]["target_gap_m"]
+        follower = followers.make(cell["follower"], **params)
+        scenario = cell_scenario(cell)
+        row["scenario"] = scenario.id if cell["scenario_text"] is None else cell["scenario"]
+        trajectory = run_episode(follower, scenario, cell["seed"])
+        row.update({k: float(v) for k, v in compute_metrics(trajectory).items()})
+        with tempfile.TemporaryDirectory() as tmp:
+            blob = trajectory.save(Path(tmp) / "t.npz").read_bytes()
+    except Exception as err:  # noqa: BLE001 - a failing cell is data, not a crash
+        row.update(status="failed", error=f"{type(err).__name__}: {err}")
+    row["wall_s"] = time.perf_counter() - started
+    return row, blob
+
+
+def _cell_row(cell: dict[str, Any]) -> dict[str, Any]:
+    """The columns of a result row that describe the cell (status ``ok`` until told otherwise)."""
+    return {
+        "cell_id": cell["cell_id"], "sweep": cell.get("sweep", ""), "follower": cell["follower"],
+        "follower_version": int(cell["follower"].rsplit("-v", 1)[1]), "label": cell["label"],
+        "params": json.dumps(cell["params"], sort_keys=True), "scenario": cell["scenario"],
+        "scenario_source": "file" if cell["scenario_text"] is not None else "built-in", "seed": cell["seed"],
+        "config_hash": cell["cell_id"], "status": "ok", "error": "", "host": socket.gethostname(),
+        **{f"cond_{k}": float(v) for k, v in cell["conditions"].items()},
+    }
+
+
+class ResultsStore:
+    """The output folder of a sweep: one Parquet part per finished cell, plus trajectories."""
+
+    def __init__(self, out: str | Path, spec: SweepSpec) -> None:
+        self.out = Path(out)
+        self.conditions = sorted(spec.conditions)
+        self.schema = schema(self.conditions)
+        (self.out / RESULTS_DIR).mkdir(parents=True, exist_ok=True)
+        (self.out / TRAJECTORIES_DIR).mkdir(exist_ok=True)
+        meta = self.out / SPEC_FILE
+        mine = {"name": spec.name, "conditions": self.conditions, "source": spec.source}
+        if meta.exists():
+            saved = json.loads(meta.read_text())
+            if saved.get("conditions") != self.conditions:
+                raise ConfigError(f"{self.out} holds a sweep over conditions {saved.get('conditions')}, not "
+                                  f"{self.conditions}: choose another output folder")
+        else:
+            atomic_write_text(meta, json.dumps(mine, indent=2) + "\n")
+
+    def finished(self) -> dict[str, str]:
+        """Cell id -> status of every cell with a results part."""
+        table = read_results(self.out, columns=["cell_id", "status"])
+        return dict(zip(table.column("cell_id").to_pylist(), table.column("status").to_pylist()))
+
+    def write(self, row: dict[str, Any], trajectory: bytes | None) -> None:
+        """Store one finished cell: trajectory first, then its row (each written atomically)."""
+        cell = row["cell_id"]
+        if trajectory is not None:
+            atomic_write_bytes(self.out / TRAJECTORIES_DIR / f"{cell}.npz", trajectory)
+        full = {name: row.get(name, np.nan if pa.types.is_floating(t) else None)
+                for name, t in zip(self.schema.names, self.schema.types)}
+        table = pa.Table.from_pylist([full], schema=self.schema)
+        with atomic_path(self.out / RESULTS_DIR / f"{cell}.parquet") as tmp:
+            pq.write_table(table, tmp)
+
+
+def read_results(out: str | Path, columns: list[str] | None = None) -> pa.Table:
+    """Every finished cell of the sweep in ``out`` as one table (empty if none)."""
+    parts = sorted((Path(out) / RESULTS_DIR).glob("*.parquet"))
+    if not parts:
+        return pa.table({name: pa.array([], pa.string()) for name in (columns or ["cell_id", "status"])})
+    return pa.concat_tables([pq.read_table(p, columns=columns) for p in parts], promote_options="default")
+
+
+@dataclasses.dataclass
+class SweepProgress:
+    """Counts reported to the progress callback."""
+
+    total: int
+    skipped: int
+    done: int = 0
+    failed: int = 0
+
+
+def run_sweep(spec: SweepSpec, out: str | Path, *, workers: int = 1, scheduler: str | None = None,
+              on_cell: Callable[[dict[str, Any], SweepProgress], None] | None = None,
+              on_start: Callable[[SweepProgress], None] | None = None,
+              connect_timeout_s: float = 20.0) -> SweepProgress:
+    """Run every cell of ``spec`` not yet finished in ``out``.
+
+    Parameters
+    ----------
+    spec
+        The sweep.
+    out
+        Output folder (created; an earlier run's results are kept and skipped).
+    workers
+        Local worker processes (ignored with ``scheduler``).
+    scheduler
+        Address of a running Dask scheduler (``tcp://host:8786``): the cells
+        run on its workers through ``dask.distributed.Client``.
+    on_cell
+        Called after every finished cell with its row and the counts so far.
+    on_start
+        Called once with the counts before the first cell runs.
+    connect_timeout_s
+        How long to try reaching ``scheduler``, s.
+    """
+    if workers < 1:
+        raise ConfigError(f"--workers must be >= 1, got {workers}")
+    store = ResultsStore(out, spec)
+    finished = store.finished()
+    cells = [dict(c, sweep=spec.name) for c in spec.cells()]
+    todo = [c for c in cells if finished.get(c["cell_id"]) != "ok"]
+    progress = SweepProgress(total=len(todo), skipped=len(cells) - len(todo))
+    if on_start:
+        on_start(progress)
+
+    def record(row: dict[str, Any], blob: bytes | None) -> None:
+        store.write(row, blob)
+        progress.done += 1
+        progress.failed += row["status"] != "ok"
+        if on_cell:
+            on_cell(row, progress)
+
+    if not todo:
+        return progress
+    if scheduler:
+        _run_on_dask(todo, scheduler, record, connect_timeout_s)
+    elif workers == 1:
+        for cell in todo:
+            record(*run_cell(cell))
+    else:
+        context = multiprocessing.get_context("spawn")
+        with concurrent.futures.ProcessPoolExecutor(workers, mp_context=context) as pool:
+            futures = {pool.submit(run_cell, cell): cell for cell in todo}
+            for future in concurrent.futures.as_completed(futures):
+                record(*_result_or_failure(future, futures[future]))
+    return progress
+
+
+def _result_or_failure(future, cell: dict[str, Any]) -> tuple[dict[str, Any], bytes | None]:
+    """A worker that died (not an exception inside the episode) still yields a failed row."""
+    try:
+        return future.result()
+    except Exception as err:  # noqa: BLE001 - lost worker, unpicklable result...
+        return dict(_cell_row(cell), status="failed", error=f"worker lost: {type(err).__name__}: {err}"), None
+
+
+def _run_on_dask(todo: list[dict[str, Any]], scheduler: str, record, timeout_s: float) -> None:
+    from dask.distributed import Client, as_completed
+
+    try:
+        client = Client(scheduler, timeout=f"{timeout_s}s")
+    except (OSError, TimeoutError) as err:
+        raise SchedulerError(f"cannot reach the Dask scheduler at {scheduler!r} ({err})") from None
+    with client:
+        futures = client.map(run_cell, todo, pure=False)
+        cells = {f.key: c for f, c in zip(futures, todo)}
+        for future in as_completed(futures):
+            record(*_result_or_failure(future, cells[future.key]))

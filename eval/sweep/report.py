@@ -1,0 +1,145 @@
+"""The comparison report of a sweep folder (``ftl report DIR``): tables, plots and one animated episode.
+
+Everything is read from the sweep's results table and saved trajectories:
+
+- ``report.md``: per follower x scenario the mean and 95% confidence
+  interval (Student's t over the episodes) of the key metrics and the
+  success rate; a ranking of the followers; a table per varied condition;
+  the failed cells.
+- the plots of :mod:`eval.sweep.plots` and one animated episode.
+"""
+
+from __future__ import annotations
+
+import math
+from collections import defaultdict
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+from scipy import stats
+
+from eval.sweep.execution import read_results
+from eval.sweep.plots import (KEY_METRICS, episode_gif, first_of_each, plot_boxes, plot_compute, plot_mode_timelines, plot_scenario,
+                              plot_success_heatmap)
+from eval.tables import markdown_table
+from vehicle_model.errors import ConfigError
+
+def mean_ci(values: list[float]) -> tuple[float, float]:
+    """Mean and the half-width of its 95% confidence interval (NaN for fewer than two values)."""
+    x = np.asarray([v for v in values if v is not None and math.isfinite(v)], float)
+    if len(x) == 0:
+        return math.nan, math.nan
+    if len(x) < 2:
+        return float(x.mean()), math.nan
+    return float(x.mean()), float(stats.t.ppf(0.975, len(x) - 1) * x.std(ddof=1) / math.sqrt(len(x)))
+
+
+def _fmt(mean: float, half: float, digits: int = 2) -> str:
+    if not math.isfinite(mean):
+        return "n/a"
+    return f"{mean:.{digits}f}" + (f" ± {half:.{digits}f}" if math.isfinite(half) else "")
+
+
+def load_rows(out: str | Path) -> list[dict[str, Any]]:
+    """Result rows of a sweep folder.
+
+    Raises
+    ------
+    ConfigError
+        If the folder holds no sweep results.
+    """
+    table = read_results(out)
+    if table.num_rows == 0:
+        raise ConfigError(f"{out} holds no sweep results (run a sweep into this folder first)")
+    return table.to_pylist()
+
+
+def summary_tables(rows: list[dict[str, Any]]) -> dict[str, list[list[str]]]:
+    """The report's tables as lists of string rows (header first), for Markdown and rich alike."""
+    ok = [r for r in rows if r["status"] == "ok"]
+    groups: dict[tuple[str, str], list[dict]] = defaultdict(list)
+    for r in ok:
+        groups[(r["label"], r["scenario"])].append(r)
+    header = ["follower", "scenario", "n", "success"] + [KEY_METRICS[m][0] for m in KEY_METRICS]
+    per_cell = [header]
+    for (label, scenario), rs in sorted(groups.items()):
+        success = [r["success"] for r in rs]
+        per_cell.append([label, scenario, str(len(rs)), f"{100 * np.mean(success):.0f}%"]
+                        + [_fmt(*mean_ci([r[m] for r in rs])) for m in KEY_METRICS])
+    by_follower: dict[str, list[dict]] = defaultdict(list)
+    for r in ok:
+        by_follower[r["label"]].append(r)
+    ranked = sorted(by_follower.items(), key=lambda kv: (-np.mean([r["success"] for r in kv[1]]),
+                                                         np.nanmean([r["distance_error_rms_m"] for r in kv[1]])))
+    ranking = [["rank", "follower", "episodes", "success", "gap error RMS [m]", "collisions / episode",
+                "compute p50 [ms]"]]
+    for rank, (label, rs) in enumerate(ranked, 1):
+        ranking.append([str(rank), label, str(len(rs)), _fmt(*mean_ci([100 * r["success"] for r in rs]), 0) + "%",
+                        _fmt(*mean_ci([r["distance_error_rms_m"] for r in rs])),
+                        _fmt(*mean_ci([r["collisions"] for r in rs])),
+                        _fmt(*mean_ci([r["compute_ms_p50"] for r in rs]), 3)])
+    tables = {"ranking (success rate, then gap error)": ranking, "per follower x scenario": per_cell}
+    conditions = sorted({k[5:] for r in rows for k in r if k.startswith("cond_")})
+    for name in conditions:
+        values = sorted({r[f"cond_{name}"] for r in ok})
+        if len(values) < 2:
+            continue
+        table = [["follower", name, "n", "success", "gap error RMS [m]", "in view"]]
+        for label in sorted(by_follower):
+            for v in values:
+                rs = [r for r in by_follower[label] if r[f"cond_{name}"] == v]
+                table.append([label, f"{v:g}", str(len(rs)), f"{100 * np.mean([r['success'] for r in rs]):.0f}%",
+                              _fmt(*mean_ci([r["distance_error_rms_m"] for r in rs])),
+                              _fmt(*mean_ci([r["in_view_fraction"] for r in rs]))])
+        tables[f"by {name}"] = table
+    failed = [r for r in rows if r["status"] != "ok"]
+    if failed:
+        tables["failed cells"] = [["follower", "scenario", "seed", "error"]] + [
+            [r["label"], r["scenario"], str(r["seed"]), r["error"]] for r in failed]
+    return tables
+
+
+def write_report(out: str | Path, report_dir: str | Path | None = None) -> dict[str, Any]:
+    """Write ``report.md``, the PNGs and the GIF; returns the tables and the files written."""
+    out = Path(out)
+    target = Path(report_dir) if report_dir else out / "report"
+    target.mkdir(parents=True, exist_ok=True)
+    rows = load_rows(out)
+    tables = summary_tables(rows)
+    ok = [r for r in rows if r["status"] == "ok"]
+    files: list[Path] = []
+    if ok:
+        by_scenario = defaultdict(list)
+        for (label, scenario), row in first_of_each(ok, lambda r: (r["label"], r["scenario"])).items():
+            by_scenario[scenario].append(row)
+        for scenario, chosen in sorted(by_scenario.items()):
+            seed = min(r["seed"] for r in chosen)
+            files.append(plot_scenario(out, scenario, [r for r in chosen if r["seed"] == seed] or chosen,
+                                       target / f"scenario-{scenario}.png"))
+        files.append(plot_boxes(rows, target / "metrics-boxplots.png"))
+        files.append(plot_success_heatmap(rows, target / "success-heatmap.png"))
+        modes = plot_mode_timelines(out, rows, target / "dnn-modes.png")
+        if modes:
+            files.append(modes)
+        files.append(plot_compute(out, rows, target / "compute-per-step.png"))
+        gif_row = next((r for r in sorted(ok, key=lambda r: (r["seed"], r["scenario"]))
+                        if r["follower"].startswith("dnn-") and "lap" in r["scenario"]), ok[0])
+        gif = episode_gif(out, gif_row, target / "episode.gif")
+        if gif:
+            files.append(gif)
+    n_ok = len(ok)
+    lines = [f"# Sweep report: {rows[0]['sweep']}", "",
+             f"{len(rows)} episodes ({n_ok} ok, {len(rows) - n_ok} failed), "
+             f"{len({r['label'] for r in rows})} followers, {len({r['scenario'] for r in rows})} scenarios, "
+             f"seeds {sorted({r['seed'] for r in rows})}. Mean ± half-width of the 95% confidence interval "
+             "(Student's t over the episodes of a group).", ""]
+    for title, table in tables.items():
+        lines += [f"## {title[0].upper() + title[1:]}", "", markdown_table(table), ""]
+    lines += ["## Plots", ""]
+    for f in files:
+        rel = f.relative_to(target) if f.is_relative_to(target) else f
+        lines += [f"![{f.stem}]({rel})", ""]
+    report = target / "report.md"
+    report.write_text("\n".join(lines))
+    return {"tables": tables, "files": [report, *files], "report": report}

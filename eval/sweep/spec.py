@@ -1,0 +1,198 @@
+"""Sweep specifications: followers x scenarios x seeds x a grid of conditions, from YAML.
+
+Schema (every key is checked; an unknown or misspelt one is an error naming
+the file and the key)::
+
+    name: sweep-small                 # lower-case, digits, '-'
+    description: ...                  # optional
+    followers:                        # 'all' (every registered follower), or a list of registered
+                                      # ids and mappings with parameter overrides
+      - pursuit-kf-v1
+      - {id: pid-gap-v1, label: pid-1.2m, params: {target_gap_m: 1.2}}
+    scenarios: [lap-ccw-12, random-walk, my-walk.yaml]   # ids or files (relative to the spec)
+    seeds: [0, 1, 2]                  # or {start: 0, count: 3}
+    conditions:                       # optional grid: every combination is a cell
+      pedestrian_speed_scale: [0.8, 1.0]
+      detector_noise_scale: [1.0, 2.0]
+      dropout_rate: [0.05, 0.3]
+      haze_per_m: [0.0, 0.15]
+      target_gap_m: [1.5]
+
+The conditions and what they change are :data:`CONDITIONS`.  A cell is one
+episode: one follower, one scenario, one seed and one value of every
+condition in the grid.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import itertools
+import json
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import followers
+from eval import schema
+from eval.episode.scenarios import get_scenario
+from vehicle_model.errors import ConfigError
+
+#: Condition name -> (what it changes, lower bound, upper bound).
+CONDITIONS: dict[str, tuple[str, float, float]] = {
+    "pedestrian_speed_scale": ("factor on the pedestrian's walking speeds", 0.05, 5.0),
+    "detector_noise_scale": ("factor on every detector and odometry noise (SensorParams.noise_scale)", 0.0, 100.0),
+    "dropout_rate": ("probability that a detection is dropped (SensorParams.dropout_prob)", 0.0, 1.0),
+    "haze_per_m": ("haze extinction for the detector and the renderer, 1/m", 0.0, 5.0),
+    "target_gap_m": ("the follower's target camera-to-pedestrian distance, m", 0.3, 10.0),
+}
+SPEC_KEYS = {"name", "description", "followers", "scenarios", "seeds", "conditions"}
+
+
+@dataclass(frozen=True)
+class FollowerEntry:
+    """A follower of the sweep: registry id, parameter overrides, the label shown in reports."""
+
+    id: str
+    params: dict[str, Any] = field(default_factory=dict)
+    label: str = ""
+
+    @property
+    def name(self) -> str:
+        """Label, or the id."""
+        return self.label or self.id
+
+
+@dataclass(frozen=True)
+class SweepSpec:
+    """A parsed, validated sweep.
+
+    Attributes
+    ----------
+    name, description
+        From the file.
+    followers
+        The followers.
+    scenarios
+        Scenario references: ids or absolute paths of YAML files.
+    seeds
+        Episode seeds.
+    conditions
+        Grid: condition name -> its values.
+    source
+        The spec file.
+    """
+
+    name: str
+    description: str
+    followers: tuple[FollowerEntry, ...]
+    scenarios: tuple[str, ...]
+    seeds: tuple[int, ...]
+    conditions: dict[str, tuple[float, ...]]
+    source: str
+
+    def cells(self) -> list[dict[str, Any]]:
+        """Every cell, in a fixed order, each with its ``cell_id`` (a hash of what it runs)."""
+        names = sorted(self.conditions)
+        grid = list(itertools.product(*(self.conditions[n] for n in names))) if names else [()]
+        texts = {s: Path(s).read_text() if s.endswith((".yaml", ".yml")) else None for s in self.scenarios}
+        cells = []
+        for entry, scenario, seed, values in itertools.product(self.followers, self.scenarios, self.seeds, grid):
+            cell = {"follower": entry.id, "label": entry.name, "params": dict(entry.params),
+                    "scenario": scenario, "scenario_text": texts[scenario], "seed": seed,
+                    "conditions": dict(zip(names, values))}
+            cell["cell_id"] = cell_id(cell)
+            cells.append(cell)
+        return cells
+
+
+def cell_id(cell: dict[str, Any]) -> str:
+    """Hash of everything that determines a cell's episode (16 hex digits)."""
+    scenario = cell["scenario_text"] if cell["scenario_text"] is not None else cell["scenario"]
+    key = {"follower": cell["follower"], "params": cell["params"], "scenario": scenario, "seed": cell["seed"],
+           "conditions": cell["conditions"]}
+    return hashlib.sha256(json.dumps(key, sort_keys=True, default=str).encode()).hexdigest()[:16]
+
+
+def _follower(item: Any, where: str) -> FollowerEntry:
+    if isinstance(item, str):
+        item = {"id": item}
+    item = schema.mapping(item, where, required={"id"}, optional={"params", "label"})
+    entry = FollowerEntry(str(item["id"]), dict(item.get("params") or {}), str(item.get("label", "")))
+    try:
+        followers.check_params(entry.id, entry.params)
+    except ConfigError as err:
+        raise ConfigError(f"{where}: {err}") from None
+    return entry
+
+
+def _seeds(value: Any, where: str) -> tuple[int, ...]:
+    if isinstance(value, dict):
+        value = schema.mapping(value, where, required={"count"}, optional={"start"})
+        start = schema.integer(value.get("start", 0), f"{where}.start", minimum=0)
+        return tuple(range(start, start + schema.integer(value["count"], f"{where}.count", minimum=1)))
+    seeds = [schema.integer(seed, f"{where}[{i}]", minimum=0)
+             for i, seed in enumerate(schema.non_empty_list(value, where, "seeds or {start, count}"))]
+    if len(set(seeds)) != len(seeds):
+        raise ConfigError(f"{where}: repeated seed")
+    return tuple(seeds)
+
+
+def _conditions(value: Any, where: str) -> dict[str, tuple[float, ...]]:
+    value = schema.mapping(value or {}, where, optional=set(CONDITIONS))
+    grid = {}
+    for key, values in value.items():
+        values = values if isinstance(values, list) else [values]
+        _, low, high = CONDITIONS[key]
+        for j, v in enumerate(values):
+            schema.number(v, f"{where}.{key}[{j}]", low=low, high=high)
+        if not values or len(set(values)) != len(values):
+            raise ConfigError(f"{where}.{key}: give one or more distinct values")
+        grid[key] = tuple(float(v) for v in values)
+    return grid
+
+
+def parse_spec(doc: Any, source: str, base: Path | None = None) -> SweepSpec:
+    """Validate a spec document (the YAML's content); scenario files resolve against ``base``."""
+    doc = schema.mapping(doc, source, required={"name", "followers", "scenarios", "seeds"},
+                         optional=SPEC_KEYS)
+    name = schema.name(doc["name"], f"{source}: name")
+    if doc["followers"] == "all":
+        doc = dict(doc, followers=[entry.id for entry in followers.registered()])
+    items = schema.non_empty_list(doc["followers"], f"{source}: followers", "followers (or 'all')")
+    entries = tuple(_follower(item, f"{source}: followers[{i}]") for i, item in enumerate(items))
+    labels = [e.name for e in entries]
+    if len(set(labels)) != len(labels):
+        raise ConfigError(f"{source}: followers: two entries share the label {labels[0]!r}; give each a label")
+    scenarios = []
+    for i, ref in enumerate(schema.non_empty_list(doc["scenarios"], f"{source}: scenarios", "scenarios")):
+        ref = str(ref)
+        if ref.endswith((".yaml", ".yml")):
+            ref = str(((base or Path.cwd()) / ref).resolve())
+        try:
+            get_scenario(ref)
+        except ConfigError as err:
+            raise ConfigError(f"{source}: scenarios[{i}]: {err}") from None
+        scenarios.append(ref)
+    return SweepSpec(name, str(doc.get("description", "")), entries, tuple(scenarios),
+                     _seeds(doc["seeds"], f"{source}: seeds"), _conditions(doc.get("conditions"),
+                                                                           f"{source}: conditions"), source)
+
+
+def load_spec(path: str | Path) -> SweepSpec:
+    """Read and validate a sweep spec file.
+
+    Raises
+    ------
+    ConfigError
+        Naming the file and the bad key or value.
+    """
+    path = Path(path)
+    return parse_spec(schema.read_yaml(path, "sweep spec"), str(path), path.parent)
+
+
+def demo_spec() -> SweepSpec:
+    """The packaged spec of ``ftl demo`` (``eval/sweep/specs/demo.yaml``)."""
+    from importlib import resources
+
+    with resources.as_file(resources.files("eval.sweep") / "specs" / "demo.yaml") as path:
+        return load_spec(path)

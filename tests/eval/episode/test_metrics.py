@@ -1,0 +1,116 @@
+"""Metrics on hand-built trajectories whose values follow from geometry."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from eval.episode import metrics
+from eval.episode.trajectory import COLUMNS, Trajectory
+from vehicle_model.camera import StereoCamera
+from vehicle_model.world import WorldConfig
+
+DT = 1 / 15
+MOUNT = StereoCamera().forward_offset_m
+
+
+def make_traj(ped_x, ped_y, *, success_kind="follow", **columns) -> Trajectory:
+    n = len(ped_x)
+    rows = {name: np.zeros(n, dtype=dtype) for name, (dtype, _) in COLUMNS.items()}
+    rows["t_s"] = np.arange(n) * DT
+    rows["ped_x"], rows["ped_y"] = np.asarray(ped_x, float), np.asarray(ped_y, float)
+    rows["ped_present"][:] = True
+    rows["compute_s"][:] = 1e-4
+    for name, value in columns.items():
+        rows[name] = np.asarray(value, dtype=COLUMNS[name][0])
+    return Trajectory(rows, "test-v1", "test-v1", 0, ("track",), 1.5, success_kind, "A", WorldConfig())
+
+
+def test_distance_errors_count_from_the_first_closed_gap():
+    gaps = np.array([4.0, 3.0, 1.6, 1.4, 1.5, 2.0, 1.0])
+    traj = make_traj(MOUNT + gaps, np.zeros(7))
+    err = gaps[2:] - 1.5
+    assert metrics.distance_error_rms_m(traj) == pytest.approx(math.sqrt(np.mean(err ** 2)))
+    assert metrics.distance_error_max_m(traj) == pytest.approx(0.5)
+    assert metrics.min_distance_m(traj) == pytest.approx(1.0)
+    assert metrics.bearing_error_rms_rad(traj) == pytest.approx(0.0)
+
+
+def test_a_gap_never_closed_is_nan_and_fails_follow():
+    traj = make_traj(MOUNT + np.full(5, 5.0), np.zeros(5))
+    assert math.isnan(metrics.distance_error_rms_m(traj))
+    assert not metrics.success(traj)
+
+
+def test_bearing_error_is_the_angle_off_the_optical_axis():
+    traj = make_traj(MOUNT + np.array([2.0, 2.0]), np.array([2.0, -2.0]))
+    assert metrics.bearing_error_rms_rad(traj) == pytest.approx(math.pi / 4)
+
+
+def test_view_losses_and_reacquisition_time():
+    # in view when straight ahead at 2 m; out of view at 80 deg to the left
+    visible = np.array([1, 1, 0, 0, 0, 1, 1, 0, 0], bool)
+    px = np.where(visible, MOUNT + 2.0, MOUNT + 0.35)
+    py = np.where(visible, 0.0, 2.0)
+    traj = make_traj(px, py)
+    assert metrics.in_view_fraction(traj) == pytest.approx(4 / 9)
+    assert metrics.loss_events(traj) == 2
+    assert metrics.reacquire_time_max_s(traj) == pytest.approx(3 * DT)
+
+
+def test_not_yet_seen_is_not_a_loss():
+    visible = np.array([0, 0, 1, 1], bool)
+    traj = make_traj(np.where(visible, MOUNT + 2.0, MOUNT + 0.35), np.where(visible, 0.0, 2.0))
+    assert metrics.loss_events(traj) == 0 and metrics.reacquire_time_max_s(traj) == 0.0
+
+
+def test_collisions_count_contact_onsets_with_the_body():
+    # body half-length 0.375 m, pedestrian radius 0.25 m: contact when the centre is < 0.625 m ahead
+    ahead = np.array([2.0, 0.7, 0.6, 0.5, 0.7, 2.0, 0.55, 2.0])
+    traj = make_traj(ahead, np.zeros(8), vehicle_speed=np.full(8, 0.5))
+    assert metrics.collisions(traj) == 2
+    assert not metrics.success(traj)
+
+
+def test_a_pedestrian_walking_into_the_parked_car_is_not_a_collision():
+    ahead = np.array([2.0, 0.7, 0.6, 0.5, 0.7, 2.0, 0.55, 2.0])
+    speed = np.array([0.5, 0.5, 0.0, 0.0, 0.0, 0.0, 0.3, 0.3])
+    assert metrics.collisions(make_traj(ahead, np.zeros(8), vehicle_speed=speed)) == 1
+
+
+def test_absent_pedestrian_gives_nan_not_an_error():
+    traj = make_traj(np.zeros(4), np.zeros(4), success_kind="no_collision", ped_present=np.zeros(4, bool))
+    assert math.isnan(metrics.in_view_fraction(traj)) and math.isnan(metrics.min_distance_m(traj))
+    assert metrics.collisions(traj) == 0 and metrics.success(traj)
+
+
+def test_controlled_stop_needs_the_car_at_rest_at_the_end():
+    ped = (MOUNT + np.full(4, 2.0), np.zeros(4))
+    assert metrics.success(make_traj(*ped, success_kind="controlled_stop", vehicle_speed=[1, 0.5, 0.1, 0.0]))
+    assert not metrics.success(make_traj(*ped, success_kind="controlled_stop", vehicle_speed=[1, 1, 1, 0.3]))
+
+
+def test_effort_path_and_compute_metrics():
+    n = 11
+    traj = make_traj(MOUNT + np.full(n, 1.5) + 0.1 * np.arange(n), np.zeros(n),
+                     vehicle_x=0.1 * np.arange(n), cmd_steering=10.0 * (-1.0) ** np.arange(n),
+                     accel_mps2=0.2 * np.arange(n), compute_s=np.arange(1, n + 1) * 1e-3,
+                     cmd_estop=[False] * (n - 1) + [True])
+    assert metrics.path_length_m(traj) == pytest.approx(1.0)
+    assert metrics.steering_rate_rms(traj) == pytest.approx(20.0 / DT)
+    assert metrics.jerk_rms(traj) == pytest.approx(0.2 / DT)
+    assert metrics.compute_ms_p50(traj) == pytest.approx(6.0)
+    assert metrics.compute_ms_p99(traj) == pytest.approx(10.9)
+    assert metrics.deadline_misses(traj) == 0
+    assert metrics.emergency_stop(traj) and not metrics.success(traj)
+
+
+def test_compute_metrics_has_every_key_the_cli_promises():
+    traj = make_traj(MOUNT + np.full(3, 1.5), np.zeros(3))
+    assert set(metrics.compute_metrics(traj)) == {
+        "distance_error_rms_m", "distance_error_max_m", "bearing_error_rms_rad", "in_view_fraction",
+        "loss_events", "reacquire_time_max_s", "min_distance_m", "collisions", "emergency_stop",
+        "success", "steering_rate_rms", "jerk_rms", "compute_ms_p50", "compute_ms_p99",
+        "deadline_misses", "path_length_m"}

@@ -1,0 +1,180 @@
+"""Sweep specs, running them (locally, resumed after a kill, on a real Dask LocalCluster) and the report."""
+
+from __future__ import annotations
+
+import os
+import signal
+import subprocess
+import sys
+import textwrap
+import time
+from pathlib import Path
+
+import pyarrow.parquet as pq
+import pytest
+
+from eval.cli import main
+from eval.sweep.report import mean_ci, write_report
+from eval.sweep.execution import TIMING_METRICS, read_results, run_sweep
+from eval.sweep.spec import load_spec, parse_spec
+from vehicle_model.errors import ConfigError, SchedulerError
+
+REPO = Path(__file__).resolve().parents[3]
+TINY = """
+name: tiny
+followers: [pursuit-kf-v1, {id: pid-gap-v1, label: pid, params: {kp_rc_per_m: 25.0}}]
+scenarios: [stand-12, vanish]
+seeds: [0, 1]
+conditions: {dropout_rate: [0.05, 0.5]}
+"""
+
+
+def write_spec(tmp_path: Path, text: str = TINY, name: str = "spec.yaml") -> Path:
+    path = tmp_path / name
+    path.write_text(textwrap.dedent(text))
+    return path
+
+
+def metrics_by_cell(out: Path) -> dict[str, dict]:
+    rows = read_results(out).to_pylist()
+    return {r["cell_id"]: {k: v for k, v in r.items() if k not in TIMING_METRICS | {"wall_s", "host"}}
+            for r in rows}
+
+
+@pytest.mark.parametrize("text, message", [
+    ("name: x\nfollowers: [pursuit-kf-v1]\nscenarios: [vanish]\nseeds: [0]\nconditon: {}\n",
+     "unknown key 'conditon'"),
+    ("name: x\nfollowers: [nobody-v1]\nscenarios: [vanish]\nseeds: [0]\n", "unknown follower 'nobody-v1'"),
+    ("name: x\nfollowers: [{id: pid-gap-v1, params: {kp: 1}}]\nscenarios: [vanish]\nseeds: [0]\n",
+     r"followers\[0\]: pid-gap-v1 has no parameter 'kp'"),
+    ("name: x\nfollowers: [pursuit-kf-v1]\nscenarios: [mars]\nseeds: [0]\n", r"scenarios\[0\]: unknown scenario"),
+    ("name: x\nfollowers: [pursuit-kf-v1]\nscenarios: [vanish]\nseeds: [-1]\n", r"seeds\[0\] must be an integer >= 0, got -1"),
+    ("name: x\nfollowers: [pursuit-kf-v1]\nscenarios: [vanish]\nseeds: [0]\nconditions: {dropout_rate: [2]}\n",
+     r"conditions.dropout_rate\[0\] must be in \[0, 1\], got 2"),
+    ("name: x\nfollowers: [pursuit-kf-v1]\nscenarios: [vanish]\n", "missing required key 'seeds'"),
+])
+def test_spec_errors_name_the_file_and_key(tmp_path, text, message):
+    path = write_spec(tmp_path, text)
+    with pytest.raises(ConfigError, match=message) as err:
+        load_spec(path)
+    assert str(path) in str(err.value)
+
+
+def test_cli_prints_the_error_without_traceback(tmp_path, capsys):
+    path = write_spec(tmp_path, "name: x\nfollowers: [pursuit-kf-v1]\nscenarios: [vanish]\nseeds: [0]\nfoo: 1\n")
+    assert main(["sweep", str(path), "--out", str(tmp_path / "out")]) == 2
+    err = capsys.readouterr().err
+    assert "unknown key 'foo'" in err and "Traceback" not in err
+    assert not (tmp_path / "out").exists()
+
+
+def test_the_grid_expands_to_every_combination(tmp_path):
+    spec = load_spec(write_spec(tmp_path))
+    cells = spec.cells()
+    assert len(cells) == 2 * 2 * 2 * 2
+    assert len({c["cell_id"] for c in cells}) == len(cells)
+    everyone = parse_spec({"name": "all", "followers": "all", "scenarios": ["vanish"], "seeds": [0]}, "inline")
+    import followers
+    assert [f.id for f in everyone.followers] == [s.id for s in followers.registered()]
+
+
+def test_run_twice_second_does_nothing_and_a_failing_cell_is_recorded(tmp_path):
+    spec = load_spec(write_spec(tmp_path))
+    out = tmp_path / "out"
+    first = run_sweep(spec, out, workers=2)
+    assert (first.done, first.failed, first.skipped) == (16, 0, 0)
+    table = pq.read_table(out / "results")
+    assert table.num_rows == 16 and set(table.column("status").to_pylist()) == {"ok"}
+    assert {"config_hash", "follower_version", "cond_dropout_rate", "success", "wall_s"} <= set(table.column_names)
+    assert len(list((out / "trajectories").glob("*.npz"))) == 16
+    stamps = {p.name: p.stat().st_mtime_ns for p in (out / "results").iterdir()}
+    second = run_sweep(spec, out, workers=2)
+    assert (second.done, second.skipped) == (0, 16)
+    assert stamps == {p.name: p.stat().st_mtime_ns for p in (out / "results").iterdir()}
+
+    broken = load_spec(write_spec(tmp_path, """
+        name: broken
+        followers: [{id: pursuit-kf-v1, params: {target_gap_m: -1.0}}, pid-gap-v1]
+        scenarios: [stand-12]
+        seeds: [0]
+        """, "broken.yaml"))
+    counts = run_sweep(broken, tmp_path / "broken")
+    assert (counts.done, counts.failed) == (2, 1)
+    rows = {r["follower"]: r for r in read_results(tmp_path / "broken").to_pylist()}
+    assert rows["pursuit-kf-v1"]["status"] == "failed" and "target_gap_m" in rows["pursuit-kf-v1"]["error"]
+    assert rows["pid-gap-v1"]["status"] == "ok"
+
+
+def test_a_killed_sweep_resumes_without_losing_or_duplicating_rows(tmp_path):
+    spec_path = write_spec(tmp_path, TINY.replace("seeds: [0, 1]", "seeds: [0, 1, 2]"))
+    out = tmp_path / "out"
+    command = [sys.executable, "-m", "eval.cli", "sweep", str(spec_path), "--out", str(out), "--workers", "1"]
+    proc = subprocess.Popen(command, cwd=REPO, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL,
+                            start_new_session=True)
+    deadline = time.time() + 120
+    while time.time() < deadline and len(list((out / "results").glob("*.parquet"))) < 3:
+        time.sleep(0.05)
+    os.killpg(proc.pid, signal.SIGKILL)
+    proc.wait()
+    finished = len(list((out / "results").glob("*.parquet")))
+    assert 3 <= finished < 24
+    resumed = run_sweep(load_spec(spec_path), out)
+    assert resumed.skipped == finished and resumed.done == 24 - finished
+    ids = read_results(out).column("cell_id").to_pylist()
+    assert len(ids) == 24 == len(set(ids)) == len({c["cell_id"] for c in load_spec(spec_path).cells()})
+
+
+def test_a_dask_local_cluster_gives_the_local_metrics(tmp_path):
+    from dask.distributed import LocalCluster
+
+    spec = load_spec(write_spec(tmp_path, TINY.replace("seeds: [0, 1]", "seeds: [3]")))
+    run_sweep(spec, tmp_path / "local", workers=1)
+    with LocalCluster(n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None) as cluster:
+        counts = run_sweep(spec, tmp_path / "dask", scheduler=cluster.scheduler_address)
+    assert counts.done == 8 and counts.failed == 0
+    local, dask = metrics_by_cell(tmp_path / "local"), metrics_by_cell(tmp_path / "dask")
+    assert local.keys() == dask.keys()
+    for cell in local:
+        assert local[cell] == dask[cell]
+
+
+def test_an_unreachable_scheduler_is_a_clear_error(tmp_path):
+    spec = load_spec(write_spec(tmp_path, TINY.replace("seeds: [0, 1]", "seeds: [0]")))
+    with pytest.raises(SchedulerError, match="cannot reach the Dask scheduler"):
+        run_sweep(spec, tmp_path / "out", scheduler="tcp://127.0.0.1:1", connect_timeout_s=2.0)
+
+
+def test_report_writes_the_files_it_promises(tmp_path):
+    spec = load_spec(write_spec(tmp_path))
+    run_sweep(spec, tmp_path / "out", workers=2)
+    result = write_report(tmp_path / "out")
+    names = {p.name for p in result["files"]}
+    assert {"report.md", "metrics-boxplots.png", "success-heatmap.png", "compute-per-step.png", "episode.gif",
+            "scenario-stand-12-v1.png", "scenario-vanish-v1.png"} <= names
+    assert all(p.stat().st_size > 0 for p in result["files"])
+    text = (tmp_path / "out" / "report" / "report.md").read_text()
+    assert "## Ranking" in text and "## By dropout_rate" in text and "pursuit-kf-v1" in text
+    for png in (tmp_path / "out" / "report").glob("*.png"):
+        assert f"({png.name})" in text
+
+
+def test_mean_ci_is_students_t_interval():
+    mean, half = mean_ci([1.0, 2.0, 3.0, 4.0])
+    # t_{0.975, 3} = 3.182446; sd = 1.290994
+    assert mean == 2.5 and half == pytest.approx(3.182446 * 1.290994 / 2, rel=1e-5)
+    assert mean_ci([5.0])[0] == 5.0 and mean_ci([])[0] != mean_ci([])[0]
+
+
+def test_report_of_an_empty_folder_is_a_clear_error(tmp_path, capsys):
+    assert main(["report", str(tmp_path)]) == 2
+    assert "holds no sweep results" in capsys.readouterr().err
+
+
+def test_the_shipped_specs_parse_and_the_demo_copy_is_the_packaged_one():
+    demo = REPO / "eval" / "sweep" / "specs" / "demo.yaml"
+    assert (REPO / "examples" / "demo.yaml").read_text() == demo.read_text()
+    spec = load_spec(demo)
+    import followers
+    assert {f.id for f in spec.followers} == {s.id for s in followers.registered()}
+    assert {"lap-cw-12-v1", "vanish-v1"} <= {s + "-v1" if not s.endswith("-v1") else s for s in spec.scenarios}
+    assert len(load_spec(REPO / "examples" / "sweep-small.yaml").cells()) == 16
