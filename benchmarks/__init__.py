@@ -1,0 +1,1 @@
+"""Reproducible speed and memory measurements (not tests); results in RESULTS.md."""

@@ -61,12 +61,14 @@ def main() -> None:
     compute_body = ("Wall time of `follower.act` per control step over every episode of the comparison "
                     f"({args.workers} worker processes, so the two cores are shared).\n\n" + "\n".join(lines))
 
-    keys = [("success", "success", "{:.0%}", np.mean), ("distance_error_rms_m", "gap err RMS [m]", "{:.2f}", np.nanmean),
+    keys = [("success", "success", "{:.0%}", np.mean),
+            ("distance_error_rms_m", "gap err RMS [m]", "{:.2f}", np.nanmean),
             ("bearing_error_rms_rad", "bearing RMS [rad]", "{:.2f}", np.nanmean),
             ("in_view_fraction", "in view", "{:.2f}", np.nanmean), ("loss_events", "losses", "{:.1f}", np.mean),
             ("reacquire_time_max_s", "reacquire max [s]", "{:.1f}", np.mean),
             ("min_distance_m", "min dist [m]", "{:.2f}", np.nanmin), ("collisions", "collisions", "{:.0f}", np.sum),
-            ("emergency_stop", "e-stops", "{:.0%}", np.mean), ("steering_rate_rms", "steer rate [RC/s]", "{:.0f}", np.mean),
+            ("emergency_stop", "e-stops", "{:.0%}", np.mean),
+            ("steering_rate_rms", "steer rate [RC/s]", "{:.0f}", np.mean),
             ("jerk_rms", "jerk [m/s^3]", "{:.1f}", np.mean), ("path_length_m", "path [m]", "{:.1f}", np.mean)]
     header = "| scenario | follower | episodes | " + " | ".join(k[1] for k in keys) + " |"
     rows = [header, "|" + "---|" * 3 + "---:|" * len(keys)]

@@ -20,8 +20,8 @@ from pathlib import Path
 import numpy as np
 import torch
 
-from benchmarks.results import write_section
 import followers
+from benchmarks.results import write_section
 from followers.dnn.config import preset
 from followers.dnn.export import export_hierarchy
 from followers.dnn.nets import ClassifierNet, RegressionNet

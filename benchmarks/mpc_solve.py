@@ -88,7 +88,8 @@ def main() -> None:
     ratio = np.median(plain_times) / np.median(sqp_times)
     body = (f"N = {problem.n}, dt = {problem.settings.step_s} s; the {len(inputs)} solves of mpc-v1 on "
             "random-walk seed 0, replayed with their warm starts (the plain Opti on every "
-            f"{args.plain_every}th).\n\n| solver | solves | median [ms] | p99 [ms] | usable |\n|---|---:|---:|---:|---:|\n"
+            f"{args.plain_every}th).\n\n| solver | solves | median [ms] | p99 [ms] | usable |\n"
+            "|---|---:|---:|---:|---:|\n"
             + "\n".join(rows) + f"\n\nPlain Opti / built-once sqpmethod, ratio of medians: **{ratio:.0f}x**.")
     print(body)
     write_section("MPC solve time", "python -m benchmarks.mpc_solve", body)

@@ -17,7 +17,7 @@ which ends the episode.  Episodes are truncated at the scenario's length.
 from __future__ import annotations
 
 import math
-from typing import Any
+from typing import Any, cast
 
 import gymnasium
 import numpy as np
@@ -71,14 +71,16 @@ class FollowTheLeaderEnv(gymnasium.Env):
         return np.clip(np.array(raw, dtype=np.float32), _LOW, _HIGH)
 
     def reset(self, *, seed: int | None = None, options: dict[str, Any] | None = None):
+        """Start an episode (seeded by ``seed``, else drawn from the env's generator)."""
         super().reset(seed=seed)
         episode_seed = int(self.np_random.integers(0, 2**31 - 1)) if seed is None else seed
         obs = self.world.reset(episode_seed)
         return self._vector(obs), {"seed": episode_seed}
 
     def step(self, action: np.ndarray):
-        steering, throttle = np.clip(np.asarray(action, dtype=float), self.action_space.low,
-                                     self.action_space.high)
+        """Apply ``[steering, throttle]`` (RC) for one control period."""
+        box = cast(spaces.Box, self.action_space)
+        steering, throttle = np.clip(np.asarray(action, dtype=float), box.low, box.high)
         obs = self.world.step(Command(float(steering), float(throttle)))
         car, ped = self.world.vehicle_truth(), self.world.pedestrian
         reward, terminated = 0.0, False

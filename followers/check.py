@@ -47,10 +47,12 @@ def random_observation(rng: np.random.Generator, t_s: float, sensors: frozenset[
         frame = rng.integers(0, 256, (6, camera.height_px, camera.width_px), dtype=np.uint8)
     truth = None
     if Sensor.PRIVILEGED_TRUTH in sensors:
-        vehicle = VehicleTruth(*rng.uniform(-20, 20, 2), float(rng.uniform(-math.pi, math.pi)),
+        vx, vy = (float(v) for v in rng.uniform(-20, 20, 2))
+        vehicle = VehicleTruth(vx, vy, float(rng.uniform(-math.pi, math.pi)),
                                float(rng.uniform(0, 3)), float(rng.uniform(-2, 2)),
                                float(rng.uniform(-0.5, 0.5)))
-        pedestrian = PedestrianState(*rng.uniform(-20, 20, 2), float(rng.uniform(-math.pi, math.pi)),
+        px, py = (float(v) for v in rng.uniform(-20, 20, 2))
+        pedestrian = PedestrianState(px, py, float(rng.uniform(-math.pi, math.pi)),
                                      float(rng.uniform(0, 2)), bool(rng.random() < 0.8))
         truth = Truth(vehicle, pedestrian)
     return Observation(t_s, odometry, det, frame, truth)
@@ -77,8 +79,11 @@ def _check_command(follower: Follower, command: Any, where: str) -> Command:
 
 
 def _own_command(follower: Follower, obs: Observation) -> Any:
-    """The follower's command before any clipping: for a :class:`BaseFollower` (whose ``act``
-    clips) the ``_act`` output that ``act`` kept in ``raw_command``; ``act``'s otherwise."""
+    """The follower's command before any clipping.
+
+    For a :class:`BaseFollower` (whose ``act`` clips) the ``_act`` output that
+    ``act`` kept in ``raw_command``; ``act``'s otherwise.
+    """
     command = follower.act(obs)
     return follower.raw_command if isinstance(follower, BaseFollower) else command
 
@@ -130,8 +135,10 @@ def check_attributes(follower: Follower, *, seed: int = 0, steps: int = 150,
 
 def check_command_range(follower: Follower, *, seed: int = 0, steps: int = 150,
                         camera: StereoCamera | None = None) -> None:
-    """Every command the strategy itself computes (before ``act``'s last clip) is a finite
-    :class:`Command` within the RC ranges, for random and extreme observations.
+    """Every command the strategy itself computes is a finite :class:`Command` within the RC ranges.
+
+    The strategy's own output is checked, before ``act``'s last clip, for
+    random and extreme observations.
 
     Raises
     ------

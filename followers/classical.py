@@ -127,8 +127,10 @@ class ClassicalFollower(BaseFollower):
         return self.vehicle.cog_to_rear_m + self.camera.forward_offset_m
 
     def gap_rate(self, target: TargetView, speed_mps: float) -> float:
-        """Rate of change of the camera-to-pedestrian range, m/s (the pedestrian's line-of-sight
-        velocity minus the car's)."""
+        """Rate of change of the camera-to-pedestrian range, m/s.
+
+        The pedestrian's line-of-sight velocity minus the car's.
+        """
         angle = self.tracker.odometry.yaw + target.bearing_rad
         line_of_sight = np.array([math.cos(angle), math.sin(angle)])
         return float((target.velocity - speed_mps * self.heading()) @ line_of_sight)

@@ -75,14 +75,35 @@ class Follower(Protocol):
         commands); the determinism check is then skipped.
     """
 
-    id: str
-    sensors: frozenset[Sensor]
-    modes: tuple[str, ...]
     mode: str
-    target_gap_m: float
-    control_rate_hz: float
-    render_settings: RenderSettings | None
-    deterministic: bool
+
+    @property
+    def id(self) -> str:
+        """Versioned registry id."""
+
+    @property
+    def sensors(self) -> frozenset[Sensor]:
+        """The sensors read."""
+
+    @property
+    def modes(self) -> tuple[str, ...]:
+        """Every mode the follower can be in."""
+
+    @property
+    def target_gap_m(self) -> float:
+        """Camera-to-pedestrian distance aimed for, m."""
+
+    @property
+    def control_rate_hz(self) -> float:
+        """Rate of ``act``, Hz."""
+
+    @property
+    def render_settings(self) -> RenderSettings | None:
+        """Frame size wanted, or None."""
+
+    @property
+    def deterministic(self) -> bool:
+        """False for a follower random by design."""
 
     def reset(self, seed: int) -> None:
         """Forget the previous episode; seed any randomness the follower uses."""
@@ -183,7 +204,7 @@ class BaseFollower(abc.ABC):
         self.mode = self.modes[0]
         self._reset()
 
-    def _reset(self) -> None:
+    def _reset(self) -> None:  # noqa: B027 - an optional hook, not an abstract one
         """Clear per-episode state (override when the follower has some)."""
 
     def act(self, obs: Observation) -> Command:

@@ -17,7 +17,7 @@ from __future__ import annotations
 import collections
 import math
 from dataclasses import dataclass
-from typing import Any, ClassVar
+from typing import Any, ClassVar, cast
 
 from followers.contract import BaseFollower, FollowerSettings
 from vehicle_model.actuators import Command, rc_from_steering_angle, saturate, throttle_for_speed
@@ -87,7 +87,7 @@ class ExpertFollower(BaseFollower):
         self._hand = 0.0
 
     def _act(self, obs: Observation) -> Command:
-        self._seen.append(obs.truth)
+        self._seen.append(cast(Truth, obs.truth))  # act() checked it is there
         truth = self._seen[0]
         dt = self.control_period_s
         decay = math.exp(-dt / self.settings.steering_noise_time_s)

@@ -37,7 +37,6 @@ from vehicle_model.geometry import wrap_angle
 from vehicle_model.sensors import Observation
 from vehicle_model.validation import require_positive
 
-
 #: Shortest stretch of path history worth fitting, s.
 MIN_FIT_SPAN_S = 0.5
 
@@ -164,6 +163,7 @@ class KlancarFollower(UnicycleLawFollower):
         e_x = math.cos(yaw) * dx + math.sin(yaw) * dy
         e_y = -math.sin(yaw) * dx + math.cos(yaw) * dy
         e_th = wrap_angle(ref.heading - yaw)
-        v = ref.speed * math.cos(e_th) + self.settings.k_x * e_x
-        omega = ref.yaw_rate + max(ref.speed, self.settings.min_ref_speed_mps) * (self.settings.k_y * e_y + self.settings.k_theta * math.sin(e_th))
+        s = self.settings
+        v = ref.speed * math.cos(e_th) + s.k_x * e_x
+        omega = ref.yaw_rate + max(ref.speed, s.min_ref_speed_mps) * (s.k_y * e_y + s.k_theta * math.sin(e_th))
         return v, omega

@@ -5,9 +5,10 @@ the tracker's forecast for a moment (``forecast``), then turns toward the
 side where the pedestrian was last seen at walking pace (``search``) -- unless
 it was last seen closer than ``near_range_m`` and well inside the field of
 view, where it is most likely right in front of the bumper below the stereo
-camera's minimum depth, and the car holds still instead -- and after ``timeout_s`` without reacquisition (10 s, the paper's figure) comes
-to a controlled emergency stop (``stop``).  A detection that re-establishes
-the track returns it to ``track`` from any of these.
+camera's minimum depth, and the car holds still instead -- and after
+``timeout_s`` without reacquisition (10 s, the paper's figure) comes to a
+controlled emergency stop (``stop``).  A detection that re-establishes the
+track returns it to ``track`` from any of these.
 """
 
 from __future__ import annotations

@@ -28,7 +28,7 @@ from __future__ import annotations
 import math
 import time
 from dataclasses import dataclass, field
-from typing import Any, Callable, ClassVar
+from typing import Any, ClassVar
 
 import numpy as np
 
@@ -213,7 +213,7 @@ IPOPT_OPTIONS = {"print_time": False, "error_on_fail": False,
 
 
 def solver_options(settings: MpcSettings, gauss_newton_hessian: Any = None) -> tuple[str, dict[str, Any]]:
-    """casadi plugin name and silent options for the chosen solver.
+    """Casadi plugin name and silent options for the chosen solver.
 
     sqpmethod gets the Gauss-Newton Hessian of the least-squares cost (always
     positive semi-definite, so qrqp needs no convexification; constraint
@@ -232,7 +232,7 @@ def solver_options(settings: MpcSettings, gauss_newton_hessian: Any = None) -> t
 
 
 def gauss_newton_hessian(residuals: Any, w: Any, p: Any, n_constraints: int) -> Any:
-    """casadi Function of the Lagrangian's Hessian as sqpmethod calls it, approximated by 2 J'J."""
+    """Casadi Function of the Lagrangian's Hessian as sqpmethod calls it, approximated by 2 J'J."""
     import casadi as ca
 
     jac = ca.jacobian(residuals, w)
@@ -278,7 +278,7 @@ class MpcSolver:
         self.lbx, self.ubx = problem.bounds()
         hessian = gauss_newton_hessian(residuals, w, p, g.numel())
         plugin, options = solver_options(problem.settings, hessian)
-        self.solver: Callable[..., dict] = ca.nlpsol(
+        self.solver: Any = ca.nlpsol(
             "mpc", plugin, {"x": w, "p": p, "f": ca.sumsqr(residuals), "g": g}, options)
 
     def solve(self, parameters: np.ndarray, guess: np.ndarray) -> MpcSolution:

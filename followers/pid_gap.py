@@ -63,8 +63,11 @@ class PidGapSettings(ClassicalSettings):
 
 
 class PidGapFollower(ClassicalFollower):
-    """PID on the gap, P on the bearing (tunables: :class:`PidGapSettings`; the registered
-    version keeps a 1 m gap, as in Baarath et al.)."""
+    """PID on the gap, P on the bearing.
+
+    Tunables: :class:`PidGapSettings`; the registered version keeps a 1 m
+    gap, as in Baarath et al.
+    """
 
     settings_type: ClassVar[type[FollowerSettings]] = PidGapSettings
     settings: PidGapSettings
@@ -83,7 +86,8 @@ class PidGapFollower(ClassicalFollower):
         speed = max(obs.odometry.speed_mps, 0.0)
         error = target.range_m - (self.target_gap_m + self.settings.headway_s * speed)
         rate = self.gap_rate(target, speed)
-        unclipped = self.settings.kp_rc_per_m * error + self.settings.ki_rc_per_m_s * self._integral + self.settings.kd_rc_s_per_m * rate
+        s = self.settings
+        unclipped = s.kp_rc_per_m * error + s.ki_rc_per_m_s * self._integral + s.kd_rc_s_per_m * rate
         # conditional integration: do not wind up against a saturated throttle
         ceiling = self.settings.max_throttle_rc
         if 0.0 < unclipped < ceiling or (unclipped <= 0.0 < error) or (unclipped >= ceiling and error < 0.0):

@@ -24,7 +24,7 @@ import importlib.metadata
 import re
 import warnings
 from dataclasses import dataclass, field
-from typing import Any, Mapping
+from typing import Any, Mapping, cast
 
 from followers.contract import BaseFollower, Follower, FollowerSettings, resolve_settings
 from vehicle_model.errors import ConfigError
@@ -132,8 +132,10 @@ def spec(follower_id: str) -> FollowerSpec:
 
 
 def _class_spec(reference: str) -> FollowerSpec:
-    """A spec for a class named ``module:Class``: its id is the class's ``id`` attribute when that is a
-    versioned id, else ``unregistered-v0``."""
+    """A spec for a class named ``module:Class``.
+
+    Its id is the class's ``id`` attribute when that is a versioned id, else ``unregistered-v0``.
+    """
     probe = FollowerSpec("unregistered-v0", reference, f"unregistered class {reference}", source=reference)
     cls = probe.load()
     own = getattr(cls, "id", None)
@@ -211,7 +213,7 @@ def make(follower_id: str, **overrides: Any) -> Follower:
     if getattr(follower, "id", None) != entry.id and entry.id != "unregistered-v0":
         raise ConfigError(f"{entry.entry_point} was registered as {entry.id!r} but calls itself "
                           f"{getattr(follower, 'id', None)!r}")
-    return follower
+    return cast(Follower, follower)
 
 
 for _builtin in (
@@ -229,6 +231,7 @@ for _builtin in (
     FollowerSpec("mpc-v1", "followers.mpc:MpcFollower",
                  "casadi MPC on the simulator's kinematic bicycle, 2 s horizon, tracker forecast"),
     FollowerSpec("dnn-hierarchy-v1", "followers.dnn.follower:DnnHierarchyFollower",
-                 "the paper's hierarchy: MCN gate + CNN-LSTM RN on stereo frames, sweep search (shipped compact weights)"),
+                 "the paper's hierarchy: MCN gate + CNN-LSTM RN on stereo frames, sweep search "
+                 "(shipped compact weights)"),
 ):
     register(_builtin)

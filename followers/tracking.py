@@ -17,6 +17,7 @@ from __future__ import annotations
 import collections
 import math
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 from filterpy.kalman import KalmanFilter
@@ -178,7 +179,7 @@ class PedestrianTracker:
     def reset(self) -> None:
         """Forget the pedestrian and the vehicle's pose."""
         self.odometry.reset()
-        self.kf: KalmanFilter | None = None
+        self.kf: Any = None  # a filterpy KalmanFilter once the first detection arrives
         self.t_filter = 0.0
         self.t_last_accepted = -math.inf
         self.last_bearing_rad = 0.0

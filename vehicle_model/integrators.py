@@ -9,7 +9,7 @@ from __future__ import annotations
 import math
 from typing import Any, Callable, Sequence
 
-Rhs = Callable[[tuple, Sequence[Any]], tuple]
+Rhs = Callable[..., tuple]
 
 
 def rk4_step(rhs: Rhs, state: tuple, inputs: Sequence[Any], dt: float) -> tuple:

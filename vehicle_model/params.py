@@ -12,12 +12,12 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
+from vehicle_model.errors import ConfigError
 from vehicle_model.validation import (
     require_choice,
     require_non_negative,
     require_positive,
 )
-from vehicle_model.errors import ConfigError
 
 GRAVITY_MPS2 = 9.81
 MODELS = ("kinematic", "single_track")

@@ -86,6 +86,11 @@ class Pause:
 Leg = Waypoint | Pause
 
 
+def _append_point(columns: tuple[list[float], ...], values: tuple[float, ...]) -> None:
+    for column, value in zip(columns, values):
+        column.append(value)
+
+
 @dataclass(frozen=True, eq=False)
 class WalkPlan:
     """Knots of a piecewise-linear walk.
@@ -138,7 +143,7 @@ class WalkPlan:
         times, xs, ys, headings, speeds = [t], [x], [y], [heading], [0.0]
         if start_delay_s > 0:
             t += start_delay_s
-            times.append(t), xs.append(x), ys.append(y), headings.append(heading), speeds.append(0.0)
+            _append_point((times, xs, ys, headings, speeds), (t, x, y, heading, 0.0))
         for leg in legs:
             if isinstance(leg, Pause):
                 if leg.duration_s == 0:
@@ -156,7 +161,7 @@ class WalkPlan:
                 x, y = float(leg.x), float(leg.y)
             else:
                 raise ConfigError(f"a walk leg must be a Waypoint or a Pause, got {leg!r}")
-            times.append(t), xs.append(x), ys.append(y), headings.append(heading), speeds.append(0.0)
+            _append_point((times, xs, ys, headings, speeds), (t, x, y, heading, 0.0))
         return cls(np.array(times), np.array(xs), np.array(ys), np.array(headings),
                    np.array(speeds), float(vanish_at_s), pedestrian_id)
 
@@ -173,8 +178,11 @@ class WalkPlan:
 
 @dataclass(frozen=True)
 class PedestrianState:
-    """Pedestrian at one instant: position (m), heading (rad), speed (m/s), presence,
-    and the distance walked so far (m; it drives the gait of the rendered figure)."""
+    """Pedestrian at one instant.
+
+    Position (m), heading (rad), speed (m/s), presence, and the distance
+    walked so far (m; it drives the gait of the rendered figure).
+    """
 
     x: float
     y: float

@@ -60,7 +60,8 @@ class Clutter:
             raise ConfigError(f"Clutter.rgb must be three values in [0, 255], got {self.rgb!r}")
 
 
-def pedestrian_capsules(states: Sequence[PedestrianState], looks: Sequence[Appearance]) -> tuple[np.ndarray, np.ndarray]:
+def pedestrian_capsules(states: Sequence[PedestrianState],
+                        looks: Sequence[Appearance]) -> tuple[np.ndarray, np.ndarray]:
     """The pedestrians' figures as capsules in world coordinates, for many frames at once.
 
     Parameters

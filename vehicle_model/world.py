@@ -29,7 +29,7 @@ from vehicle_model.dynamics import dynamics_for, initial_state, yaw_rate_of
 from vehicle_model.errors import ConfigError
 from vehicle_model.integrators import rk4_step, substeps
 from vehicle_model.params import ActuatorParams, VehicleParams
-from vehicle_model.pedestrian import WalkPlan, Walker
+from vehicle_model.pedestrian import Walker, WalkPlan
 from vehicle_model.sensors import (
     Observation,
     Sensor,

@@ -41,7 +41,7 @@ def cmd_nets_summary(args: argparse.Namespace, out: Output) -> int:
 
 def cmd_train(args: argparse.Namespace, out: Output) -> int:
     """Train the MCN or the RN with a progress display; resumable."""
-    from eval.data.train import TrainSettings, Trainer
+    from eval.data.train import Trainer, TrainSettings
 
     settings = TrainSettings(args.network, args.data, size=args.size, groups=args.groups, epochs=args.epochs,
                              batch_size=args.batch_size, learning_rate=args.learning_rate,

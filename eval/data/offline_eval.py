@@ -20,12 +20,12 @@ import torch
 
 from eval.data.samples import LogSamples, gather, load_samples
 from eval.figures import save_figure, subplots
-from followers.dnn.shipped import shipped
-from followers.dnn.weights_io import load_network
-from vehicle_model.atomic import atomic_write_text
-from vehicle_model.errors import ConfigError
 from followers.dnn.labels import denormalise
 from followers.dnn.nets import ClassifierNet, RegressionNet
+from followers.dnn.shipped import shipped
+from followers.dnn.weights_io import load_mcn, load_rn
+from vehicle_model.atomic import atomic_write_text
+from vehicle_model.errors import ConfigError
 
 RN_TARGET_PCT, MCN_TARGET_ACCURACY = 20.0, 0.99
 BATCH = 64
@@ -92,7 +92,8 @@ def evaluate_rn(net: RegressionNet, data: str | Path) -> dict:
     ends, outputs = rn_predictions(net, samples)
     pred_steer, pred_throttle = denormalise(outputs)
     true_steer, true_throttle = denormalise(samples.targets[ends])
-    laps, groups = [], {}
+    laps: list[dict] = []
+    groups: dict[str, list[int]] = {}
     for k, entry in enumerate(samples.entries):
         mask = (ends >= samples.offsets[k]) & (ends < samples.offsets[k + 1])
         lap = {"file": entry["file"], "pedestrian": entry["pedestrian"], "direction": entry["direction"],
@@ -139,7 +140,7 @@ def plot_rn_laps(result: dict, path: str | Path) -> Path:
     fig, axes = subplots(len(laps), 2, figsize=(10, 1.6 * len(laps) + 0.6), squeeze=False, sharex="row")
     for row, lap in zip(axes, laps):
         series = lap["series"]
-        for ax, name, span in ((row[0], "steering", 200.0), (row[1], "throttle", 100.0)):
+        for ax, name in ((row[0], "steering"), (row[1], "throttle")):
             ax.plot(series[f"recorded_{name}"], color="0.3", lw=1.0, label="recorded")
             ax.plot(series[f"predicted_{name}"], color="tab:red", lw=1.0, label="RN")
             ax.set_title(f"{lap['file']}: {name} RMSE {lap[f'{name}_rmse_pct']:.1f}% of range", fontsize=8)
@@ -194,11 +195,9 @@ def evaluate_networks(data: str | Path, out: str | Path, mcn: str | Path | None 
     """
     if mcn is None and rn is None and not use_shipped:
         raise ConfigError("nothing to evaluate: give an MCN and/or an RN network file, or use the shipped ones")
-    done = []
-    for kind, path in (("mcn", mcn), ("rn", rn)):
-        if path is None and not use_shipped:
-            continue
-        net, _ = load_network(path or shipped(kind), kind)
-        result = evaluate_mcn(net, data) if kind == "mcn" else evaluate_rn(net, data)
-        done.append((result, write_evaluation(result, out)))
-    return done
+    results = []
+    if mcn is not None or use_shipped:
+        results.append(evaluate_mcn(load_mcn(mcn or shipped("mcn")), data))
+    if rn is not None or use_shipped:
+        results.append(evaluate_rn(load_rn(rn or shipped("rn")), data))
+    return [(result, write_evaluation(result, out)) for result in results]

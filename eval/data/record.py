@@ -36,7 +36,6 @@ from typing import Callable, Iterable
 
 import numpy as np
 
-
 import followers
 from eval.data import DATASETS, SPLITS
 from eval.data.drive_log import DriveLogError, DriveLogMeta, DriveLogWriter, log_info

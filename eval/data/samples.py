@@ -111,14 +111,15 @@ def load_samples(folder: str | Path | Sequence[str | Path], dataset: str, split:
         chosen = manifest_logs(here, dataset, split)
         entries += chosen
         paths += [here / entry["file"] for entry in chosen]
-    targets, visible, lengths, shape = [], [], [], None
+    targets, visible, lengths = [], [], []
+    shape: tuple[int, int, int] = (6, *input_hw)
     for path in paths:
         log = read_drive_log(path, frames=False)
         frame_shape = log.frames.shape[1:]  # (6, H, W) even when the frames are not loaded
         if frame_shape[1:] != tuple(input_hw):
             raise ConfigError(f"{path}: frames are {frame_shape[1]}x{frame_shape[2]} but the network takes "
-                              f"{input_hw[0]}x{input_hw[1]} (record with a matching --resolution)")
-        shape = frame_shape
+                              f"{input_hw[0]}x{input_hw[1]} (record at a matching resolution)")
+        shape = (int(frame_shape[0]), int(frame_shape[1]), int(frame_shape[2]))
         targets.append(normalise(log.steering, log.throttle).astype(np.float32))
         visible.append(log.pedestrian_visible.astype(np.int64))
         lengths.append(len(log))

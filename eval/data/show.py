@@ -45,7 +45,7 @@ def drive_gif(log: DriveLog, path: str | Path, max_frames: int = 150, scale: int
     images = []
     for k in range(0, n, stride):
         pair = Image.fromarray(stereo_pair(log.frames[k]))
-        pair = pair.resize((pair.width * scale, pair.height * scale), Image.NEAREST)
+        pair = pair.resize((pair.width * scale, pair.height * scale), Image.Resampling.NEAREST)
         canvas = Image.new("RGB", (pair.width, pair.height + 14), (20, 20, 20))
         canvas.paste(pair, (0, 0))
         draw = ImageDraw.Draw(canvas)

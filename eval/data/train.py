@@ -19,6 +19,7 @@ from __future__ import annotations
 
 import csv
 import dataclasses
+import functools
 import math
 import time
 from dataclasses import dataclass
@@ -99,9 +100,9 @@ class TrainSettings:
             if value is not None and value < 1:
                 raise ConfigError(f"--{name.replace('_', '-')} must be >= 1, got {value}")
         if not (math.isfinite(self.learning_rate) and self.learning_rate > 0):
-            raise ConfigError(f"--learning-rate must be > 0, got {self.learning_rate}")
+            raise ConfigError(f"learning_rate must be > 0, got {self.learning_rate}")
         if not 0 <= self.momentum < 1:
-            raise ConfigError(f"--momentum must be in [0, 1), got {self.momentum}")
+            raise ConfigError(f"momentum must be in [0, 1), got {self.momentum}")
 
     @property
     def resolved_epochs(self) -> int:
@@ -287,8 +288,7 @@ class Trainer:
         if on_start:
             on_start(self)
         while self.epoch < self.settings.resolved_epochs:
-            epoch = self.epoch + 1
-            row = self.train_epoch(None if on_batch is None else lambda k, loss: on_batch(epoch, k, loss))
+            row = self.train_epoch(None if on_batch is None else functools.partial(on_batch, self.epoch + 1))
             if on_epoch:
                 on_epoch(row)
         return self.network_path
@@ -298,7 +298,8 @@ class Trainer:
                  "settings": dataclasses.asdict(self.settings)}
         with atomic_path(self.checkpoint_path) as tmp:
             torch.save(state, tmp)
-        meta = {"data": list(self.settings.data), "init": self.settings.init, "epochs": self.epoch, "seed": self.settings.seed,
+        meta = {"data": list(self.settings.data), "init": self.settings.init, "epochs": self.epoch,
+                "seed": self.settings.seed,
                 "batch_size": self.settings.resolved_batch_size, "learning_rate": self.settings.learning_rate,
                 "momentum": self.settings.momentum, "train_samples": int(len(self.ends)),
                 "samples_per_epoch": self.settings.samples_per_epoch}

@@ -114,7 +114,7 @@ class Trajectory:
     def save(self, path: str | Path) -> Path:
         """Write ``path`` (npz) atomically: a reader never sees half a file."""
         with atomic_path(path) as tmp, open(tmp, "wb") as fh:
-            np.savez_compressed(fh, meta_json=np.array(json.dumps(self.meta())), **self.columns)
+            np.savez_compressed(fh, meta_json=np.array(json.dumps(self.meta())), **self.columns)  # type: ignore[arg-type]
         return Path(path)
 
     @classmethod

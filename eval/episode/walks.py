@@ -14,7 +14,7 @@ from typing import Callable
 
 import numpy as np
 
-from vehicle_model.pedestrian import Pause, WalkPlan, Waypoint
+from vehicle_model.pedestrian import Leg, Pause, WalkPlan, Waypoint
 
 WalkBuilder = Callable[[np.random.Generator, float, str], WalkPlan]
 
@@ -24,10 +24,12 @@ CLOCK_ANGLES = {12: 0.0, 3: -math.pi / 2, 6: math.pi, 9: math.pi / 2}
 
 
 def circle_point(angle: float, radius: float) -> tuple[float, float]:
+    """The point at ``angle`` (rad, 0 = 12 o'clock) on a circle of ``radius`` (m) about the lap centre, m."""
     return (CIRCLE_NEAR_M + CIRCLE_RADIUS_M + radius * math.cos(angle), radius * math.sin(angle))
 
 
 def lap_walk(clock: int, clockwise: bool, laps: int = 2) -> WalkBuilder:
+    """``laps`` laps of the circle from a clock position, radius and speed drawn per seed."""
     def build(rng: np.random.Generator, speed_scale: float, pedestrian_id: str) -> WalkPlan:
         radius = CIRCLE_RADIUS_M * float(np.clip(1 + 0.05 * rng.standard_normal(), 0.85, 1.15))
         speed = 1.2 * float(np.clip(1 + 0.08 * rng.standard_normal(), 0.75, 1.25))
@@ -41,6 +43,7 @@ def lap_walk(clock: int, clockwise: bool, laps: int = 2) -> WalkBuilder:
 
 
 def stand_walk(clock: int | None) -> WalkBuilder:
+    """The pedestrian stands at a clock position facing a drawn way (None: nobody in the scene)."""
     def build(rng: np.random.Generator, speed_scale: float, pedestrian_id: str) -> WalkPlan:
         point = circle_point(CLOCK_ANGLES[clock if clock is not None else 6], CIRCLE_RADIUS_M)
         heading = float(rng.uniform(-math.pi, math.pi))
@@ -55,7 +58,8 @@ def meander(legs_count: int, max_turn_deg: float, lengths_m: tuple[float, float]
              start: tuple[float, float]) -> WalkBuilder:
     """Random straight legs with bounded turns, each followed by a pause with some probability."""
     def build(rng: np.random.Generator, speed_scale: float, pedestrian_id: str) -> WalkPlan:
-        (x, y), heading, legs = start, 0.0, []
+        (x, y), heading = start, 0.0
+        legs: list[Leg] = []
         for _ in range(legs_count):
             heading += float(rng.uniform(-math.radians(max_turn_deg), math.radians(max_turn_deg)))
             length = float(rng.uniform(*lengths_m))
@@ -73,6 +77,7 @@ stop_and_go = meander(6, 30.0, (3.0, 5.0), (1.0, 1.5), 1.0, (2.0, 4.0), (2.5, 0.
 
 
 def lateral_exit(rng: np.random.Generator, speed_scale: float, pedestrian_id: str) -> WalkPlan:
+    """Walks ahead, sidesteps quickly to a drawn side out of view, walks on."""
     side = 1.0 if rng.random() < 0.5 else -1.0
     walk_on = float(rng.uniform(5.0, 7.0))
     legs = [Waypoint(2.5 + walk_on, 0.0, 1.2), Waypoint(2.5 + walk_on + 0.5, side * 3.0, 2.2),
@@ -82,6 +87,7 @@ def lateral_exit(rng: np.random.Generator, speed_scale: float, pedestrian_id: st
 
 
 def vanish(rng: np.random.Generator, speed_scale: float, pedestrian_id: str) -> WalkPlan:
+    """Walks ahead, turns to a drawn side and leaves the scene for good."""
     side = 1.0 if rng.random() < 0.5 else -1.0
     legs = [Waypoint(10.5, 0.0, 1.2), Waypoint(10.5, side * 3.0, 1.2)]
     probe = WalkPlan.from_legs((2.5, 0.0), legs, start_delay_s=1.0, speed_scale=speed_scale)

@@ -193,7 +193,7 @@ def run_sweep(spec: SweepSpec, out: str | Path, *, workers: int = 1, scheduler: 
         How long to try reaching ``scheduler``, s.
     """
     if workers < 1:
-        raise ConfigError(f"--workers must be >= 1, got {workers}")
+        raise ConfigError(f"workers must be >= 1, got {workers}")
     store = ResultsStore(out, spec)
     finished = store.finished()
     cells = [dict(c, sweep=spec.name) for c in spec.cells()]

@@ -214,7 +214,7 @@ def episode_gif(out: Path, row: dict, path: Path, max_frames: int = 90, scale: i
         draw.text((4, 4), f"t={traj.t_s[k]:.1f}s {modes[k]}", fill=(0, 0, 0))
         if frames is not None:
             pair = Image.fromarray(stereo_pair(frames[i]))
-            pair = pair.resize((pair.width * scale, pair.height * scale), Image.NEAREST)
+            pair = pair.resize((pair.width * scale, pair.height * scale), Image.Resampling.NEAREST)
             canvas = Image.new("RGB", (size + pair.width + 6, max(size, pair.height)), (255, 255, 255))
             canvas.paste(top, (0, 0))
             canvas.paste(pair, (size + 6, (canvas.height - pair.height) // 2))

@@ -20,10 +20,19 @@ import numpy as np
 from scipy import stats
 
 from eval.sweep.execution import read_results
-from eval.sweep.plots import (KEY_METRICS, episode_gif, first_of_each, plot_boxes, plot_compute, plot_mode_timelines, plot_scenario,
-                              plot_success_heatmap)
+from eval.sweep.plots import (
+    KEY_METRICS,
+    episode_gif,
+    first_of_each,
+    plot_boxes,
+    plot_compute,
+    plot_mode_timelines,
+    plot_scenario,
+    plot_success_heatmap,
+)
 from eval.tables import markdown_table
 from vehicle_model.errors import ConfigError
+
 
 def mean_ci(values: list[float]) -> tuple[float, float]:
     """Mean and the half-width of its 95% confidence interval (NaN for fewer than two values)."""
@@ -111,7 +120,7 @@ def write_report(out: str | Path, report_dir: str | Path | None = None) -> dict[
     files: list[Path] = []
     if ok:
         by_scenario = defaultdict(list)
-        for (label, scenario), row in first_of_each(ok, lambda r: (r["label"], r["scenario"])).items():
+        for (_, scenario), row in first_of_each(ok, lambda r: (r["label"], r["scenario"])).items():
             by_scenario[scenario].append(row)
         for scenario, chosen in sorted(by_scenario.items()):
             seed = min(r["seed"] for r in chosen)

@@ -90,15 +90,14 @@ class TorchHierarchy(StreamingHierarchy):
     def __init__(self, mcn_path: str | Path, rn_path: str | Path) -> None:
         import torch
 
-        from followers.dnn.weights_io import load_network
+        from followers.dnn.weights_io import load_mcn, load_rn
 
         self._torch = torch
-        self.mcn, _ = load_network(mcn_path, "mcn")
-        self.rn, _ = load_network(rn_path, "rn")
+        self.mcn, self.rn = load_mcn(mcn_path), load_rn(rn_path)
         if self.mcn.config.input_hw != self.rn.config.input_hw:
             raise ConfigError(f"MCN ({mcn_path}) takes {self.mcn.config.input_hw} frames but the RN ({rn_path}) "
                               f"takes {self.rn.config.input_hw}")
-        self.input_hw = tuple(self.rn.config.input_hw)
+        self.input_hw = self.rn.config.input_hw
         self.sequence_frames = self.rn.config.sequence_frames
         self.lstm_hidden = self.rn.config.lstm_hidden
         self.reset()

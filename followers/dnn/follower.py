@@ -11,7 +11,9 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any, ClassVar
+from typing import Any, ClassVar, cast
+
+import numpy as np
 
 from followers.contract import BaseFollower, FollowerSettings
 from followers.dnn.backends import BACKENDS
@@ -88,7 +90,7 @@ class DnnHierarchyFollower(BaseFollower):
         self.supervisor.reset()
 
     def _act(self, obs: Observation) -> Command:
-        in_view, steering, throttle = self.net.infer(obs.stereo_frame)
+        in_view, steering, throttle = self.net.infer(cast(np.ndarray, obs.stereo_frame))  # checked by act()
         command = self.supervisor.step(in_view, steering, throttle, self.control_period_s)
         self.mode = self.supervisor.mode
         return saturate(command)

@@ -35,6 +35,20 @@ def _config(kind: str, fields: dict[str, Any]) -> McnConfig | RnConfig:
     return McnConfig(**fields) if kind == "mcn" else RnConfig(**fields)
 
 
+def load_mcn(path: str | Path) -> ClassifierNet:
+    """Read an MCN network file (see :func:`load_network`)."""
+    net, _ = load_network(path, "mcn")
+    assert isinstance(net, ClassifierNet)  # load_network checked the kind
+    return net
+
+
+def load_rn(path: str | Path) -> RegressionNet:
+    """Read an RN network file (see :func:`load_network`)."""
+    net, _ = load_network(path, "rn")
+    assert isinstance(net, RegressionNet)  # load_network checked the kind
+    return net
+
+
 def load_network(path: str | Path, expect: str | None = None) -> tuple[ClassifierNet | RegressionNet, dict]:
     """Read a network file; returns the network in eval mode and its ``meta``.
 
@@ -56,6 +70,6 @@ def load_network(path: str | Path, expect: str | None = None) -> tuple[Classifie
     if expect is not None and kind != expect:
         raise ConfigError(f"{path} holds an {kind.upper()}, expected an {expect.upper()}")
     config = _config(kind, payload["config"])
-    net = ClassifierNet(config) if kind == "mcn" else RegressionNet(config)
+    net = ClassifierNet(config) if isinstance(config, McnConfig) else RegressionNet(config)
     net.load_state_dict(payload["state_dict"])
     return net.eval(), dict(payload.get("meta", {}))

@@ -22,8 +22,8 @@ AP = ActuatorParams()
 STANDING = WalkPlan.from_legs((50.0, 50.0), [])
 
 
-def drive(command: Command, seconds: float, start: Pose = Pose()) -> World:
-    world = World(WorldConfig(start=start), STANDING)
+def drive(command: Command, seconds: float, start: Pose | None = None) -> World:
+    world = World(WorldConfig(start=start or Pose()), STANDING)
     world.reset(0)
     for _ in range(int(round(seconds * 15))):
         world.step(command)

@@ -67,7 +67,8 @@ def test_the_pedestrian_appears_where_its_position_projects():
 def test_a_pedestrian_outside_the_field_of_view_leaves_no_pixels(x, y):
     renderer = StereoRenderer(settings=RenderSettings(height_px=64, width_px=128))
     spec = FrameSpec(0.0, 0.0, 0.0, PedestrianState(x, y, 0.0, 1.0, True, 0.3), seed=5)
-    np.testing.assert_array_equal(renderer.render([spec]), renderer.render([dataclasses.replace(spec, pedestrian=AWAY)]))
+    away = dataclasses.replace(spec, pedestrian=AWAY)
+    np.testing.assert_array_equal(renderer.render([spec]), renderer.render([away]))
 
 
 def test_same_seed_same_image_bit_for_bit_and_batches_equal_singles():

@@ -12,7 +12,7 @@ from vehicle_model.actuators import Command
 from vehicle_model.batch import BatchWorld
 from vehicle_model.errors import CommandError, ConfigError
 from vehicle_model.params import VehicleParams
-from vehicle_model.pedestrian import BatchWalker, Pause, WalkPlan, Walker, Waypoint
+from vehicle_model.pedestrian import BatchWalker, Pause, Walker, WalkPlan, Waypoint
 from vehicle_model.sensors import Sensor, SensorParams
 from vehicle_model.world import World, WorldConfig
 

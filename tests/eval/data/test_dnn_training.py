@@ -8,9 +8,9 @@ import numpy as np
 import pytest
 import torch
 
-from eval.data.samples import StreamedWindows, gather, load_samples
 from eval.data.offline_eval import confusion, evaluate_mcn, evaluate_rn, precision_normalised, write_evaluation
-from eval.data.train import TrainSettings, Trainer, loss_of
+from eval.data.samples import StreamedWindows, gather, load_samples
+from eval.data.train import Trainer, TrainSettings, loss_of
 from vehicle_model.errors import ConfigError, DataFileError
 
 

@@ -150,7 +150,7 @@ def test_a_small_protocol_run_writes_the_manifest_and_resumes(tmp_path, capsys):
     assert "31,440" in out and "13,639" in out
     before = {p.name: p.stat().st_mtime_ns for p in tmp_path.glob("*.h5")}
     assert main(args) == 0
-    assert "already complete, skipped" in capsys.readouterr().out
+    assert "already complete, skipped" in capsys.readouterr().err
     assert {p.name: p.stat().st_mtime_ns for p in tmp_path.glob("*.h5")} == before
 
 

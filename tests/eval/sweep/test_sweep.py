@@ -14,8 +14,8 @@ import pyarrow.parquet as pq
 import pytest
 
 from eval.cli import main
-from eval.sweep.report import mean_ci, write_report
 from eval.sweep.execution import TIMING_METRICS, read_results, run_sweep
+from eval.sweep.report import mean_ci, write_report
 from eval.sweep.spec import load_spec, parse_spec
 from vehicle_model.errors import ConfigError, SchedulerError
 
@@ -46,9 +46,10 @@ def metrics_by_cell(out: Path) -> dict[str, dict]:
      "unknown key 'conditon'"),
     ("name: x\nfollowers: [nobody-v1]\nscenarios: [vanish]\nseeds: [0]\n", "unknown follower 'nobody-v1'"),
     ("name: x\nfollowers: [{id: pid-gap-v1, params: {kp: 1}}]\nscenarios: [vanish]\nseeds: [0]\n",
-     r"followers\[0\]: pid-gap-v1 has no parameter 'kp'"),
+     r"followers\[0\]: pid-gap-v1: unknown key 'kp'"),
     ("name: x\nfollowers: [pursuit-kf-v1]\nscenarios: [mars]\nseeds: [0]\n", r"scenarios\[0\]: unknown scenario"),
-    ("name: x\nfollowers: [pursuit-kf-v1]\nscenarios: [vanish]\nseeds: [-1]\n", r"seeds\[0\] must be an integer >= 0, got -1"),
+    ("name: x\nfollowers: [pursuit-kf-v1]\nscenarios: [vanish]\nseeds: [-1]\n",
+     r"seeds\[0\] must be an integer >= 0, got -1"),
     ("name: x\nfollowers: [pursuit-kf-v1]\nscenarios: [vanish]\nseeds: [0]\nconditions: {dropout_rate: [2]}\n",
      r"conditions.dropout_rate\[0\] must be in \[0, 1\], got 2"),
     ("name: x\nfollowers: [pursuit-kf-v1]\nscenarios: [vanish]\n", "missing required key 'seeds'"),
