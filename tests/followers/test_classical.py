@@ -26,7 +26,8 @@ def test_all_five_are_registered():
     assert set(CLASSICAL) <= {s.id for s in followers.registered()}
 
 
-@pytest.mark.parametrize("follower_id", CLASSICAL)
+@pytest.mark.parametrize("follower_id", [pytest.param(f, marks=pytest.mark.slow) if f == "mpc-v1" else f
+                                         for f in CLASSICAL])
 def test_every_named_scenario_runs(follower_id):
     follower = followers.make(follower_id)
     for scenario in SCENARIOS.values():

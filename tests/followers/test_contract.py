@@ -60,7 +60,8 @@ def observations(draw, sensors: frozenset[Sensor], frame_hw: tuple[int, int] | N
     return Observation(t, odometry, detection, frame, truth)
 
 
-@pytest.mark.parametrize("follower_id", FOLLOWER_IDS)
+@pytest.mark.parametrize("follower_id", [pytest.param(f, marks=pytest.mark.slow) if f == "mpc-v1" else f
+                                         for f in FOLLOWER_IDS])
 @settings(max_examples=150, deadline=None)
 @given(data=st.data())
 def test_commands_are_finite_and_in_range_for_any_observation(follower_id, data):

@@ -11,7 +11,7 @@ from eval.cli import main
 
 @pytest.mark.parametrize("args, message", [
     (["train", "mcn", "--data", "/nonexistent", "--out", "OUT"], "manifest.json not found"),
-    (["train", "rn", "--data", "DATA", "--out", "OUT", "--learning-rate", "-1"], "--learning-rate must be > 0"),
+    (["train", "rn", "--data", "DATA", "--out", "OUT", "--learning-rate", "-1"], "learning_rate must be > 0"),
     (["nets", "summary", "--resolution", "tall"], "--resolution must look like 96x160"),
     (["evaluate", "--data", "DATA"], "nothing to evaluate"),
     (["export", "--mcn", "/nonexistent.pt", "--out", "OUT"], "network file /nonexistent.pt does not exist"),

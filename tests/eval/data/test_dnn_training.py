@@ -64,9 +64,9 @@ def test_a_few_steps_lower_the_loss(tiny_protocol, tmp_path, network):
 def _train(data, out, epochs, resume=False):
     settings = TrainSettings("rn", str(data), epochs=epochs, batch_size=16, samples_per_epoch=64, seed=3)
     trainer = Trainer(settings, out)
-    trainer.start(resume)
-    while trainer.epoch < epochs:
-        trainer.train_epoch()
+    rows = []
+    assert trainer.fit(resume, on_epoch=rows.append) == trainer.network_path
+    assert [r["epoch"] for r in rows] == list(range(epochs - len(rows) + 1, epochs + 1))
     return trainer
 
 

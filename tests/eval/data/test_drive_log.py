@@ -4,10 +4,12 @@ from __future__ import annotations
 
 import json
 import os
+import select
 import signal
 import subprocess
 import sys
 import textwrap
+import time
 from pathlib import Path
 
 import h5py
@@ -79,11 +81,15 @@ WRITER = textwrap.dedent("""
 def test_a_writer_killed_mid_drive_leaves_a_log_readable_up_to_its_last_flush(tmp_path):
     path = tmp_path / "drive.h5"
     proc = subprocess.Popen([sys.executable, "-c", WRITER, str(path)], stdout=subprocess.PIPE, text=True)
-    flushed = 0
+    flushed, deadline = 0, time.monotonic() + 60
     while flushed < 40:
+        ready, _, _ = select.select([proc.stdout], [], [], max(deadline - time.monotonic(), 0.0))
+        if not ready:
+            proc.kill()
+            pytest.fail("the writer printed no progress for 60 s")
         flushed = int(proc.stdout.readline())
     os.kill(proc.pid, signal.SIGKILL)
-    proc.wait()
+    proc.wait(timeout=30)
     log = read_drive_log(tmp_path / "drive.h5.partial")
     assert not log.complete
     assert 40 <= len(log) <= flushed + 5

@@ -93,16 +93,33 @@ def test_run_twice_second_does_nothing_and_a_failing_cell_is_recorded(tmp_path):
     assert (second.done, second.skipped) == (0, 16)
     assert stamps == {p.name: p.stat().st_mtime_ns for p in (out / "results").iterdir()}
 
-    broken = load_spec(write_spec(tmp_path, """
+    # a bad value is refused when the spec loads, before any cell runs ...
+    with pytest.raises(ConfigError, match=r"followers\[0\]: pursuit-kf-v1: PursuitSettings.target_gap_m must be > 0"):
+        load_spec(write_spec(tmp_path, """
+            name: bad
+            followers: [{id: pursuit-kf-v1, params: {target_gap_m: -1.0}}]
+            scenarios: [stand-12]
+            seeds: [0]
+            """, "bad.yaml"))
+    with pytest.raises(ConfigError, match=r"mpc-v1: unknown key 'settings' \(known keys: .*problem"):
+        load_spec(write_spec(tmp_path, """
+            name: bad
+            followers: [{id: mpc-v1, params: {settings: {horizon_steps: 10}}}]
+            scenarios: [stand-12]
+            seeds: [0]
+            """, "bad.yaml"))
+    # ... while a cell that fails only when it runs (a weights file that is not there) is recorded
+    broken = load_spec(write_spec(tmp_path, f"""
         name: broken
-        followers: [{id: pursuit-kf-v1, params: {target_gap_m: -1.0}}, pid-gap-v1]
+        followers: [{{id: dnn-hierarchy-v1, params: {{mcn_weights: {tmp_path / 'none.pt'}}}}}, pid-gap-v1]
         scenarios: [stand-12]
         seeds: [0]
         """, "broken.yaml"))
     counts = run_sweep(broken, tmp_path / "broken")
     assert (counts.done, counts.failed) == (2, 1)
     rows = {r["follower"]: r for r in read_results(tmp_path / "broken").to_pylist()}
-    assert rows["pursuit-kf-v1"]["status"] == "failed" and "target_gap_m" in rows["pursuit-kf-v1"]["error"]
+    failed = rows["dnn-hierarchy-v1"]
+    assert failed["status"] == "failed" and "none.pt does not exist" in failed["error"]
     assert rows["pid-gap-v1"]["status"] == "ok"
 
 
@@ -116,7 +133,7 @@ def test_a_killed_sweep_resumes_without_losing_or_duplicating_rows(tmp_path):
     while time.time() < deadline and len(list((out / "results").glob("*.parquet"))) < 3:
         time.sleep(0.05)
     os.killpg(proc.pid, signal.SIGKILL)
-    proc.wait()
+    proc.wait(timeout=30)
     finished = len(list((out / "results").glob("*.parquet")))
     assert 3 <= finished < 24
     resumed = run_sweep(load_spec(spec_path), out)

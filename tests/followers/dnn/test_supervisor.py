@@ -39,7 +39,7 @@ def test_ten_seconds_of_sweeping_end_in_an_emergency_stop_held_until_reacquired(
     sup = Supervisor()
     sup.step(True, 10.0, 10.0, DT)
     sweep_steps = 0
-    while True:
+    for _ in range(int(60 / DT)):  # far more than the 10 s it should take
         cmd = sup.step(False, 0.0, 10.0, DT)
         if sup.mode != "sweep":
             break
