@@ -9,12 +9,12 @@ from followers.contract import DEFAULT_TARGET_GAP_M, BaseFollower, Follower, Fol
 from followers.registry import FollowerSpec, check_params, make, register, registered, spec
 from vehicle_model.actuators import Command, saturate
 from vehicle_model.errors import (
-                                  ConfigError,
-                                  DataFileError,
-                                  FollowerCheckError,
-                                  FollowerError,
-                                  FtlError,
-                                  ObservationError,
+    ConfigError,
+    DataFileError,
+    FollowerCheckError,
+    FollowerError,
+    FtlError,
+    ObservationError,
 )
 from vehicle_model.sensors import Detection, Observation, Odometry, Sensor, Truth
 

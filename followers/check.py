@@ -219,6 +219,7 @@ def check_follower(follower: Follower, *, seed: int = 0, steps: int = 150,
     unknown = [n for n in names if n not in CHECKS]
     if unknown:
         raise FollowerCheckError(f"unknown check {unknown[0]!r} (checks: {', '.join(CHECKS)})")
-    check_attributes(follower)
+    check_attributes(follower)  # always first: the other checks read these attributes
     for name in names:
-        CHECKS[name](follower, seed=seed, steps=steps, camera=camera)
+        if name != "attributes":
+            CHECKS[name](follower, seed=seed, steps=steps, camera=camera)

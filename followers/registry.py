@@ -144,12 +144,6 @@ def _class_spec(reference: str) -> FollowerSpec:
     return probe
 
 
-def settings_type(follower_id: str) -> type[FollowerSettings] | None:
-    """The settings dataclass of a follower (imports its module); None for a class without one."""
-    cls = spec(follower_id).load()
-    return getattr(cls, "settings_type", None)
-
-
 def check_params(follower_id: str, params: Mapping[str, Any]) -> FollowerSettings | None:
     """Validate parameter overrides by value, without building the follower.
 
@@ -173,17 +167,18 @@ def check_params(follower_id: str, params: Mapping[str, Any]) -> FollowerSetting
         Naming the follower, the key and the value.
     """
     entry = spec(follower_id)
-    kind = settings_type(follower_id)
+    return _settings(entry, entry.load(), params, follower_id)
+
+
+def _settings(entry: FollowerSpec, cls: type, params: Mapping[str, Any], where: str) -> FollowerSettings | None:
+    """The registered settings of ``entry`` with ``params`` applied; errors start with ``where``."""
+    kind = getattr(cls, "settings_type", None)
     if kind is None:
         return None
     calibration = sorted(set(params) & CALIBRATION_KEYWORDS)
     if calibration:
-        raise ConfigError(f"{follower_id}: {calibration[0]!r} is the car's calibration, not a parameter")
-    try:
-        return resolve_settings(kind, None, {**entry.kwargs, **params}, follower_id)
-    except ConfigError as err:
-        message = str(err)
-        raise ConfigError(message if message.startswith(follower_id) else f"{follower_id}: {message}") from None
+        raise ConfigError(f"{where}: {calibration[0]!r} is the car's calibration, not a parameter")
+    return resolve_settings(kind, None, {**entry.kwargs, **params}, where)
 
 
 def make(follower_id: str, **overrides: Any) -> Follower:
@@ -207,8 +202,7 @@ def make(follower_id: str, **overrides: Any) -> Follower:
     calibration = {k: v for k, v in overrides.items() if k in CALIBRATION_KEYWORDS}
     params = {k: v for k, v in overrides.items() if k not in CALIBRATION_KEYWORDS}
     if isinstance(cls, type) and issubclass(cls, BaseFollower):
-        settings = check_params(follower_id, params)
-        return cls(settings, spec=entry, **calibration)
+        return cls(_settings(entry, cls, params, follower_id), spec=entry, **calibration)
     follower = cls(**{**entry.kwargs, **overrides})
     if getattr(follower, "id", None) != entry.id and entry.id != "unregistered-v0":
         raise ConfigError(f"{entry.entry_point} was registered as {entry.id!r} but calls itself "

@@ -78,13 +78,11 @@ def cmd_train(args: argparse.Namespace, out: Output) -> int:
 
 def cmd_evaluate(args: argparse.Namespace, out: Output) -> int:
     """MCN confusion matrix and RN RMSE on the held-out split, with their targets."""
-    from eval.data.offline_eval import evaluate_networks
+    from eval.data.offline_eval import evaluate_networks, summary_of
 
     done = evaluate_networks(args.data, args.out, args.mcn, args.rn, args.shipped)
     if args.json:
-        out.json([{k: v for k, v in result.items() if k != "laps"} | {"files": [str(f) for f in files],
-                  "laps": [{k: v for k, v in lap.items() if k != "series"} for lap in result.get("laps", [])]}
-                  for result, files in done])
+        out.json([summary_of(result) | {"files": [str(f) for f in files]} for result, files in done])
         return 0
     for result, files in done:
         if result["network"] == "mcn":

@@ -10,7 +10,6 @@ only the result (a table, or the JSON of ``--json``).
 from __future__ import annotations
 
 import json
-import math
 import sys
 from typing import Any, Iterable, Sequence, TextIO
 
@@ -19,18 +18,7 @@ from rich.markup import escape
 from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeRemainingColumn
 from rich.table import Table
 
-from eval.tables import markdown_table
-
-
-def jsonable(value: Any) -> Any:
-    """``value`` with non-finite floats as None and tuples as lists, recursively (JSON has no NaN)."""
-    if isinstance(value, float) and not math.isfinite(value):
-        return None
-    if isinstance(value, dict):
-        return {str(k): jsonable(v) for k, v in value.items()}
-    if isinstance(value, (list, tuple)):
-        return [jsonable(v) for v in value]
-    return value
+from eval.tables import jsonable, markdown_table
 
 
 class Output:

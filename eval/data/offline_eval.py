@@ -152,14 +152,19 @@ def plot_rn_laps(result: dict, path: str | Path) -> Path:
     return save_figure(fig, path)
 
 
+def summary_of(result: dict) -> dict:
+    """An evaluation result without the per-frame series of its laps (what its JSON file holds)."""
+    if "laps" not in result:
+        return dict(result)
+    return {**result, "laps": [{k: v for k, v in lap.items() if k != "series"} for lap in result["laps"]]}
+
+
 def write_evaluation(result: dict, out: str | Path) -> list[Path]:
     """``evaluation-<network>.json`` (series dropped) and the network's plot."""
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
-    slim = json.loads(json.dumps(result))
-    for lap in slim.get("laps", []):
-        lap.pop("series", None)
-    paths = [atomic_write_text(out / f"evaluation-{result['network']}.json", json.dumps(slim, indent=2) + "\n")]
+    paths = [atomic_write_text(out / f"evaluation-{result['network']}.json",
+                               json.dumps(summary_of(result), indent=2) + "\n")]
     if result["network"] == "mcn":
         paths.append(plot_confusion(result, out / "mcn-confusion.png"))
     else:

@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import json
-import math
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -11,6 +10,7 @@ from typing import Any
 from eval.episode.metrics import compute_metrics
 from eval.episode.plots import plot_episode
 from eval.episode.trajectory import Trajectory
+from eval.tables import jsonable
 from vehicle_model.atomic import atomic_write_text
 
 
@@ -29,16 +29,11 @@ def episode_stem(follower_id: str, scenario_id: str, seed: int) -> str:
     return f"{follower_id}__{scenario_id}__seed{seed}"
 
 
-def json_ready(metrics: dict[str, Any]) -> dict[str, Any]:
-    """The metrics with every non-finite float replaced by None (JSON has no NaN)."""
-    return {k: None if isinstance(v, float) and not math.isfinite(v) else v for k, v in metrics.items()}
-
-
 def save_episode(trajectory: Trajectory, out: str | Path) -> EpisodeFiles:
     """Write the trajectory (npz), its plot (PNG) and its metrics (JSON) into ``out``."""
     out = Path(out)
     stem = episode_stem(trajectory.follower_id, trajectory.scenario_id, trajectory.seed)
-    metrics = json_ready(compute_metrics(trajectory))
+    metrics = jsonable(compute_metrics(trajectory))
     saved = trajectory.save(out / f"{stem}.npz")
     plot = plot_episode(trajectory, out / f"{stem}.png")
     metrics_json = atomic_write_text(out / f"{stem}.metrics.json", json.dumps(metrics, indent=2) + "\n")
