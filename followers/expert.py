@@ -1,4 +1,4 @@
-"""``expert-v1``: the privileged driver that stands in for the paper's human RC driver.
+"""``expert-v1`` and ``expert-v2``: the privileged drivers that stand in for the paper's human RC driver.
 
 It is the one follower allowed to read the simulator's true state
 (:attr:`Sensor.PRIVILEGED_TRUTH`), as a human driver watching the pedestrian
@@ -19,8 +19,17 @@ import math
 from dataclasses import dataclass
 from typing import Any, ClassVar, cast
 
+import numpy as np
+
 from followers.contract import BaseFollower, FollowerSettings
-from vehicle_model.actuators import Command, rc_from_steering_angle, saturate, throttle_for_speed
+from followers.pure_pursuit import path_aim_point
+from vehicle_model.actuators import (
+    Command,
+    rc_from_steering_angle,
+    saturate,
+    throttle_for_acceleration,
+    throttle_for_speed,
+)
 from vehicle_model.sensors import Observation, Sensor, Truth
 from vehicle_model.validation import require_non_negative, require_positive
 
@@ -127,3 +136,136 @@ class ExpertFollower(BaseFollower):
         throttle = (throttle_for_speed(v_want, self.actuators)
                     + self.settings.speed_gain_rc_per_mps * (v_want - car.speed) + throttle_noise)
         return saturate(Command(steering, throttle))
+
+
+@dataclass(frozen=True)
+class ExpertV2Settings(FollowerSettings):
+    """Tunables of ``expert-v2``.
+
+    Attributes
+    ----------
+    lookahead_min_m, lookahead_gain_s
+        Pure pursuit's look-ahead ``max(lookahead_min_m, lookahead_gain_s * speed)``, m and s.
+    path_spacing_m
+        Spacing of the remembered points of the pedestrian's path, m.
+    path_points
+        Remembered path points.
+    view_keep_rad
+        Beyond this camera bearing the driver steers at the pedestrian itself
+        instead of along the path, so a sharp turn does not take the
+        pedestrian out of the camera's view, rad.
+    turn_around_bearing_rad
+        Beyond this bearing from the rear axle (beside or behind the car) the
+        driver turns on full lock at ``turn_speed_mps``, rad.
+    turn_speed_mps
+        Speed of that turn, m/s.
+    gap_gain_per_s2
+        Acceleration per metre of gap error, (m/s^2)/m.
+    gap_rate_gain_per_s
+        Acceleration per m/s of gap rate (opening positive), (m/s^2)/(m/s).
+    min_gap_m
+        Below this camera-to-pedestrian distance the driver brakes, m.
+    brake_margin
+        Share of the ESC's brake deceleration the driver counts on when
+        capping the closing speed to what it can still stop in the room left.
+    max_speed_mps
+        Highest speed the driver asks for, m/s.
+    """
+
+    lookahead_min_m: float = 1.0
+    lookahead_gain_s: float = 0.6
+    path_spacing_m: float = 0.15
+    path_points: int = 80
+    view_keep_rad: float = 0.5
+    turn_around_bearing_rad: float = 1.2
+    turn_speed_mps: float = 1.8
+    gap_gain_per_s2: float = 1.0
+    gap_rate_gain_per_s: float = 1.6
+    min_gap_m: float = 0.9
+    brake_margin: float = 0.6
+    max_speed_mps: float = 3.0
+
+    def __post_init__(self) -> None:
+        super().__post_init__()
+        require_positive(self, "lookahead_min_m", "lookahead_gain_s", "path_spacing_m", "path_points",
+                         "view_keep_rad", "turn_around_bearing_rad", "turn_speed_mps", "gap_gain_per_s2",
+                         "gap_rate_gain_per_s", "min_gap_m", "brake_margin", "max_speed_mps")
+
+
+class ExpertV2Follower(BaseFollower):
+    """A demonstrator made to be imitated (tunables: :class:`ExpertV2Settings`).
+
+    ``expert-v1`` drives like a person: late (0.2 s), noisy, speed-seeking.
+    A network that imitates it learns the lateness and cannot tell from its
+    frames which speed the driver wanted.  ``expert-v2`` still reads the true
+    state, but drives by what the camera shows:
+
+    - **No reaction delay** and no hand noise, so its labels never teach
+      lateness; exploration noise for DART-style recordings is injected by
+      the recorder on the executed command, never on the label
+      (:class:`eval.data.record.Exploration`).
+    - **Steering**: pure pursuit (:func:`followers.pure_pursuit.path_aim_point`)
+      along the pedestrian's true recent path, switching to the pedestrian
+      itself when its camera bearing passes ``view_keep_rad`` (keeps it in view
+      through sharp turns), full lock at walking pace when it is beside or
+      behind the car.
+    - **Throttle**: a PD law on the camera-to-pedestrian gap and its rate
+      (quantities a camera sees), turned into throttle through the ESC's
+      inverse; the closing speed is capped to what ``brake_margin`` of the
+      ESC's brake can stop before ``min_gap_m``, and below ``min_gap_m`` it
+      brakes, so it stops smoothly behind a standing pedestrian.
+    """
+
+    settings_type: ClassVar[type[FollowerSettings]] = ExpertV2Settings
+    settings: ExpertV2Settings
+    sensors: ClassVar[frozenset[Sensor]] = frozenset({Sensor.ODOMETRY, Sensor.PRIVILEGED_TRUTH})
+    modes: ClassVar[tuple[str, ...]] = ("track", "turn", "stop")
+
+    def _reset(self) -> None:
+        self._path: collections.deque[tuple[float, float]] = collections.deque(maxlen=self.settings.path_points)
+
+    def _remember(self, x: float, y: float) -> None:
+        if not self._path or math.hypot(x - self._path[-1][0], y - self._path[-1][1]) >= self.settings.path_spacing_m:
+            self._path.append((x, y))
+
+    def _act(self, obs: Observation) -> Command:
+        s = self.settings
+        truth = cast(Truth, obs.truth)  # act() checked it is there
+        ped, car = truth.pedestrian, truth.vehicle
+        if not ped.present:
+            self.mode = "stop"
+            return Command(0.0, 0.0)
+        self._remember(ped.x, ped.y)
+        lr = self.vehicle.cog_to_rear_m
+        rear = np.array([car.x - lr * math.cos(car.yaw), car.y - lr * math.sin(car.yaw)])
+        c, si = math.cos(car.yaw), math.sin(car.yaw)
+        cam_fwd, cam_left = self.camera.relative(car.x, car.y, car.yaw, ped.x, ped.y)
+        gap, cam_bearing = self.camera.range_bearing(cam_fwd, cam_left)
+        to_ped = np.array([ped.x, ped.y]) - rear
+        if abs(math.atan2(-si * to_ped[0] + c * to_ped[1], c * to_ped[0] + si * to_ped[1])) \
+                > s.turn_around_bearing_rad:
+            self.mode = "turn"
+            side = -si * to_ped[0] + c * to_ped[1]
+            return Command(math.copysign(100.0, side), throttle_for_speed(s.turn_speed_mps, self.actuators))
+        self.mode = "track"
+        speed = max(car.speed, 0.0)
+        if abs(cam_bearing) > s.view_keep_rad:
+            aim = to_ped
+        else:
+            lookahead = max(s.lookahead_min_m, s.lookahead_gain_s * speed)
+            aim = path_aim_point(np.array(self._path), rear, lookahead) - rear
+        ahead, side = c * aim[0] + si * aim[1], -si * aim[0] + c * aim[1]
+        curvature = 2.0 * side / max(ahead * ahead + side * side, 1e-6)
+        steering = rc_from_steering_angle(math.atan(self.vehicle.wheelbase_m * curvature), self.actuators)
+
+        # Gap rate: the pedestrian's velocity minus the car's, along the line of sight.
+        los_x, los_y = cam_fwd / max(gap, 1e-6), cam_left / max(gap, 1e-6)
+        ped_fwd = ped.speed * math.cos(ped.heading - car.yaw)
+        ped_left = ped.speed * math.sin(ped.heading - car.yaw)
+        gap_rate = (ped_fwd - speed) * los_x + ped_left * los_y
+        closing_cap = math.sqrt(2.0 * s.brake_margin * self.actuators.brake_decel_mps2
+                                * max(gap - s.min_gap_m, 0.0))
+        if gap < s.min_gap_m or -gap_rate > closing_cap or speed > s.max_speed_mps:
+            return saturate(Command(steering, 0.0))
+        accel = s.gap_gain_per_s2 * (gap - self.target_gap_m) + s.gap_rate_gain_per_s * gap_rate
+        return saturate(Command(steering, throttle_for_acceleration(accel, speed, self.actuators)))

@@ -31,6 +31,7 @@ import numpy as np
 
 from followers.classical import ClassicalFollower, ClassicalSettings, steering_rc_for_curvature
 from followers.contract import FollowerSettings
+from followers.pure_pursuit import path_aim_point
 from followers.tracking import TargetView
 from vehicle_model.actuators import Command, throttle_for_acceleration
 from vehicle_model.sensors import Observation
@@ -105,19 +106,8 @@ class PursuitFollower(ClassicalFollower):
         self._integral = 0.0
 
     def aim_point(self, target: TargetView, rear: np.ndarray, lookahead: float) -> np.ndarray:
-        """Where the look-ahead circle around ``rear`` meets the pedestrian's path (newest side)."""
-        path = np.vstack([self.tracker.path()[:, 1:], target.position[None, :]])
-        distances = np.hypot(*(path - rear).T)
-        if distances[-1] <= lookahead:
-            return path[-1]
-        for k in range(len(path) - 1, 0, -1):
-            if distances[k - 1] <= lookahead:
-                # the crossing lies on segment k-1 -> k: solve |p0 + s (p1 - p0) - rear| = lookahead
-                p0, d = path[k - 1] - rear, path[k] - path[k - 1]
-                qa, qb, qc = d @ d, 2 * p0 @ d, p0 @ p0 - lookahead ** 2
-                s = (-qb + math.sqrt(max(qb * qb - 4 * qa * qc, 0.0))) / (2 * qa)
-                return path[k - 1] + s * d
-        return path[-1]
+        """Where the look-ahead circle around ``rear`` meets the tracked path (newest side)."""
+        return path_aim_point(np.vstack([self.tracker.path()[:, 1:], target.position[None, :]]), rear, lookahead)
 
     def _follow(self, obs: Observation, target: TargetView) -> Command:
         speed, heading, rear = max(obs.odometry.speed_mps, 0.0), self.heading(), self.rear_axle()

@@ -213,6 +213,9 @@ def make(follower_id: str, **overrides: Any) -> Follower:
 for _builtin in (
     FollowerSpec("expert-v1", "followers.expert:ExpertFollower",
                  "privileged human-like RC driver that records demonstrations (reads the true state)"),
+    FollowerSpec("expert-v2", "followers.expert:ExpertV2Follower",
+                 "privileged demonstrator made to be imitated: no delay, path pursuit that keeps the "
+                 "pedestrian in view, gap PD throttle (reads the true state)"),
     FollowerSpec("pursuit-kf-v1", "followers.pursuit:PursuitFollower",
                  "Kalman-tracked pure pursuit along the pedestrian's path, LQR distance keeping"),
     FollowerSpec("pid-gap-v1", "followers.pid_gap:PidGapFollower",

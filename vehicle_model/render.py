@@ -118,14 +118,14 @@ def eye_frames(camera: StereoCamera, x: np.ndarray, y: np.ndarray, yaw: np.ndarr
 
     Rows of the axes: image right, image down, optical axis (world directions).
     """
-    x, y, yaw = np.atleast_1d(x), np.atleast_1d(y), np.atleast_1d(yaw)
+    x, y, yaw = (np.atleast_1d(np.asarray(v, dtype=float)) for v in (x, y, yaw))
     c, s, zeros = np.cos(yaw), np.sin(yaw), np.zeros_like(yaw)
     fwd, left = np.stack([c, s, zeros], axis=1), np.stack([-s, c, zeros], axis=1)
     up = np.array([0.0, 0.0, 1.0])
     cp, sp = math.cos(camera.pitch_rad), math.sin(camera.pitch_rad)
     optical, down = cp * fwd + sp * up, sp * fwd - cp * up
     mx, my = camera.mount_position(x, y, yaw)
-    mount = np.stack([mx, my, np.full_like(x, camera.height_m)], axis=1)
+    mount = np.stack([mx, my, np.full(x.shape, camera.height_m)], axis=1)
     half = camera.baseline_m / 2.0
     return (np.stack([mount + half * left, mount - half * left], axis=1),
             np.stack([-left, down, optical], axis=1))
