@@ -230,5 +230,9 @@ for _builtin in (
     FollowerSpec("dnn-hierarchy-v1", "followers.dnn.follower:DnnHierarchyFollower",
                  "the paper's hierarchy: MCN gate + CNN-LSTM RN on stereo frames, sweep search "
                  "(shipped compact weights)"),
+    FollowerSpec("dnn-hierarchy-v2", "followers.dnn.follower:DnnHierarchyFollower",
+                 "the paper's hierarchy retrained to drive: extended protocol with expert-v2, signed brake "
+                 "labels, DAgger; a brake bypasses the throttle average",
+                 {"release": "v2", "supervisor": {"brake_below_rc": 2.0}}),
 ):
     register(_builtin)

@@ -1,7 +1,7 @@
 """The ``ftl`` command line: it parses and renders; the work is the library's.
 
 One module per command group (``episode``: list, run; ``data``: record,
-show; ``nets``: nets summary, train, evaluate, export; ``sweep``: sweep,
+show; ``nets``: nets summary, train, evaluate, export; ``dagger``; ``sweep``: sweep,
 report, demo) and one renderer (:mod:`eval.cli.render`).  User mistakes
 (unknown ids, bad files, bad values) print one line to stderr and exit with
 status 2; nothing already written is touched.  A reader that closes the pipe
@@ -15,7 +15,7 @@ import os
 import sys
 from typing import Sequence
 
-from eval.cli import data, episode, nets, sweep
+from eval.cli import dagger, data, episode, nets, sweep
 from eval.cli.render import Output
 from vehicle_model.errors import FtlError
 
@@ -24,7 +24,7 @@ def build_parser() -> argparse.ArgumentParser:
     """The argument parser of ``ftl``."""
     parser = argparse.ArgumentParser(prog="ftl", description="follow-the-leader: compare follower strategies")
     sub = parser.add_subparsers(dest="command", required=True)
-    for group in (episode, data, nets, sweep):
+    for group in (episode, data, nets, dagger, sweep):
         group.add_parsers(sub)
     return parser
 

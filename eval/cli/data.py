@@ -6,7 +6,7 @@ import argparse
 from pathlib import Path
 
 from eval.cli.render import Output
-from eval.data import DATASETS, SPLITS
+from eval.data import DATASETS, PROTOCOLS, SPLITS
 
 
 def cmd_show(args: argparse.Namespace, out: Output) -> int:
@@ -26,10 +26,10 @@ def cmd_show(args: argparse.Namespace, out: Output) -> int:
 
 def cmd_record(args: argparse.Namespace, out: Output) -> int:
     """Record the logs of a protocol, with a progress bar; resumable."""
-    from eval.data.record import counts_table, paper_protocol, record_protocol
+    from eval.data.record import counts_table, protocol_logs, record_protocol
     from vehicle_model.render import RenderSettings
 
-    plans = paper_protocol(args.scale, args.split, args.dataset)
+    plans = protocol_logs(args.protocol, args.scale, args.split, args.dataset)
     settings = RenderSettings.preset(args.resolution)
     folder = Path(args.out)
     out.note(f"{len(plans)} logs, {sum(p.frames for p in plans):,} frames at {settings.height_px}x"
@@ -42,7 +42,7 @@ def cmd_record(args: argparse.Namespace, out: Output) -> int:
             if skipped:
                 progress.console.print(f"  {name}: already complete, skipped")
 
-        manifest = record_protocol(folder, plans, settings, args.workers, done, args.driver)
+        manifest = record_protocol(folder, plans, settings, args.workers, done, args.driver, args.protocol)
     if args.json:
         out.json({"manifest": str(folder / "manifest.json"), "totals": manifest["totals"],
                   "paper": manifest["paper"]})
@@ -58,8 +58,10 @@ def add_parsers(sub: argparse._SubParsersAction) -> None:
     p.add_argument("log", help="drive log (.h5 or .h5.partial)")
     p.add_argument("--out", default=None, help="folder for the pictures (default: beside the log)")
     p.set_defaults(handler=cmd_show)
-    p = sub.add_parser("record", help="record drive logs of the paper's data protocol with expert-v1")
-    p.add_argument("--protocol", choices=["paper"], required=True, help="the protocol (only 'paper')")
+    p = sub.add_parser("record", help="record drive logs of a data protocol (the paper's, or the extended one)")
+    p.add_argument("--protocol", choices=PROTOCOLS, required=True,
+                   help="paper: the paper's logs with expert-v1; extended: expert-v2 walks for a follower that "
+                        "drives (stops, stop-and-go, short gaps, exits, exploration)")
     p.add_argument("--out", required=True, help="output folder (re-running skips complete logs)")
     p.add_argument("--scale", type=float, default=1.0, help="multiplies every log's frame count (1: the paper's)")
     p.add_argument("--workers", type=int, default=1, help="worker processes (default 1)")
@@ -68,6 +70,6 @@ def add_parsers(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--dataset", choices=DATASETS, default="all",
                    help="record only this data set's logs (default all)")
     p.add_argument("--driver", default=None,
-                   help="a follower that drives while expert-v1 labels the states it visits (DAgger)")
+                   help="a follower that drives while the protocol's expert labels the states it visits (DAgger)")
     p.add_argument("--json", action="store_true", help="print the manifest's counts as JSON")
     p.set_defaults(handler=cmd_record)

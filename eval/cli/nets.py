@@ -5,6 +5,7 @@ from __future__ import annotations
 import argparse
 
 from eval.cli.render import Output
+from followers.dnn.labels import THROTTLE_LABELS
 from vehicle_model.errors import FtlError
 
 
@@ -47,7 +48,8 @@ def cmd_train(args: argparse.Namespace, out: Output) -> int:
                              batch_size=args.batch_size, learning_rate=args.learning_rate,
                              momentum=args.momentum, seed=args.seed, samples_per_epoch=args.samples_per_epoch,
                              loader_workers=args.loader_workers,
-                             memory_limit_bytes=int(args.memory_gb * 2**30), init=args.init)
+                             memory_limit_bytes=int(args.memory_gb * 2**30), init=args.init,
+                             throttle_label=args.throttle_label)
     trainer = Trainer(settings, args.out, threads=args.threads)
     rows: list[dict] = []
     with out.progress("info") as progress:
@@ -143,6 +145,9 @@ def add_parsers(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--learning-rate", type=float, default=0.01, help="static SGD learning rate (0.01)")
     p.add_argument("--momentum", type=float, default=0.0, help="SGD momentum (0: plain SGD, the paper's)")
     p.add_argument("--seed", type=int, default=0)
+    p.add_argument("--throttle-label", choices=THROTTLE_LABELS, default="rc",
+                   help="RN throttle target: rc (the recorded throttle, the paper's) or signed-brake "
+                        "(brake frames labelled -25 RC)")
     p.add_argument("--samples-per-epoch", type=int, default=None, help="shuffled subset per epoch (default all)")
     p.add_argument("--threads", type=int, default=None, help="torch threads (default torch's)")
     p.add_argument("--loader-workers", type=int, default=0, help="reader processes when streaming from disk")

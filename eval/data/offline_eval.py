@@ -24,6 +24,7 @@ from followers.dnn.labels import denormalise
 from followers.dnn.nets import ClassifierNet, RegressionNet
 from followers.dnn.shipped import shipped
 from followers.dnn.weights_io import load_mcn, load_rn
+from vehicle_model.actuators import THROTTLE_RANGE_RC
 from vehicle_model.atomic import atomic_write_text
 from vehicle_model.errors import ConfigError
 
@@ -91,6 +92,7 @@ def evaluate_rn(net: RegressionNet, data: str | Path) -> dict:
     samples = load_samples(data, "regression", "test", net.config.input_hw)
     ends, outputs = rn_predictions(net, samples)
     pred_steer, pred_throttle = denormalise(outputs)
+    pred_throttle = np.clip(pred_throttle, *THROTTLE_RANGE_RC)  # what reaches the car (signed-brake RNs ask < 0)
     true_steer, true_throttle = denormalise(samples.targets[ends])
     laps: list[dict] = []
     groups: dict[str, list[int]] = {}

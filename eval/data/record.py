@@ -37,16 +37,19 @@ from typing import Callable, Iterable
 import numpy as np
 
 import followers
-from eval.data import DATASETS, SPLITS
+from eval.data import BOTH, DATASETS, PROTOCOLS, SPLITS
 from eval.data.drive_log import DriveLogError, DriveLogMeta, DriveLogWriter, log_info
 from eval.episode.scenarios import DEFAULT_CLUTTER, Scenario
-from eval.episode.walks import lap_walk, stand_walk
+from eval.episode.walks import lap_walk, meander, stand_walk
+from vehicle_model.actuators import Command, saturate
 from vehicle_model.atomic import atomic_write_text
 from vehicle_model.backend import MATH
 from vehicle_model.errors import ConfigError
-from vehicle_model.pedestrian import WalkPlan, Waypoint, appearance
+from vehicle_model.pedestrian import Leg, Pause, WalkPlan, Waypoint
 from vehicle_model.render import FrameSpec, RenderSettings
 from vehicle_model.sensors import Sensor
+from vehicle_model.validation import require_non_negative, require_positive
+from vehicle_model.world import World
 
 PAPER_COUNTS = {"regression_train_frames": 31_440, "regression_train_logs": 18,
                 "classifier_train_frames": 13_639, "classifier_train_logs": 16}
@@ -80,6 +83,10 @@ class LogPlan:
         Frames to record.
     seed
         Episode seed.
+    driver
+        The follower that drives and labels (``expert-v1``: the paper's protocol).
+    explore
+        Drive with :class:`Exploration` noise on the executed commands (the labels stay clean).
     """
 
     name: str
@@ -91,6 +98,8 @@ class LogPlan:
     haze_per_m: float
     frames: int
     seed: int
+    driver: str = "expert-v1"
+    explore: bool = False
 
     def scenario(self) -> Scenario:
         """The scenario this log drives through."""
@@ -105,6 +114,13 @@ class LogPlan:
             kind = "no_collision"
         elif self.direction == "lateral-exit":
             walk, kind = exit_drills(duration), "follow"
+        elif self.direction in EXTENDED_WALKS:
+            walk, kind = EXTENDED_WALKS[self.direction](duration), "follow"
+        elif self.direction.startswith("lap-stop-"):
+            # laps for three quarters of the log, then the pedestrian stands: the lap ends in a stop
+            lap_s = 2 * math.pi * 3.0 / 1.2
+            walk, kind = lap_walk(self.clock, self.direction == "lap-stop-cw",
+                                  laps=0.75 * (duration - 2.0) / lap_s), "follow"
         else:
             lap_s = 2 * math.pi * 3.0 / 1.2
             walk, kind = lap_walk(self.clock, self.direction == "cw", laps=int(duration / lap_s) + 2), "follow"
@@ -138,6 +154,49 @@ def exit_drills(duration_s: float):
     return build
 
 
+def approach_drills(duration_s: float):
+    """Short gaps: the pedestrian walks 4-6 m ahead, turns and walks back towards the car, again and again."""
+    def build(rng: np.random.Generator, speed_scale: float, pedestrian_id: str) -> WalkPlan:
+        x, y, t, heading = 2.5, 0.0, 0.0, 0.0
+        legs: list[Leg] = []
+        while t < duration_s:
+            heading += float(rng.uniform(-0.6, 0.6))
+            out = float(rng.uniform(4.0, 6.0))
+            for sign, speed in ((1.0, float(rng.uniform(1.0, 1.5))), (-0.7, float(rng.uniform(0.8, 1.2)))):
+                nx, ny = x + sign * out * math.cos(heading), y + sign * out * math.sin(heading)
+                t += math.hypot(nx - x, ny - y) / (speed * speed_scale)
+                legs.append(Waypoint(nx, ny, speed))
+                x, y = nx, ny
+            legs.append(Pause(float(rng.uniform(0.5, 2.0))))
+        return WalkPlan.from_legs((2.5, 0.0), legs, start_delay_s=1.0, speed_scale=speed_scale,
+                                  pedestrian_id=pedestrian_id)
+    return build
+
+
+def stop_go_drills(duration_s: float):
+    """Straight legs of 2-4 m with turns up to 45 degrees, a pause of 1.5-4 s after most of them."""
+    def build(rng: np.random.Generator, speed_scale: float, pedestrian_id: str) -> WalkPlan:
+        legs_count = max(2, int(duration_s / 4.0))
+        return meander(legs_count, 45.0, (2.0, 4.0), (0.9, 1.6), 0.7, (1.5, 4.0), (2.5, 0.0))(
+            rng, speed_scale, pedestrian_id)
+    return build
+
+
+def leave_drills(duration_s: float):
+    """Walks 6-9 m ahead, turns to a drawn side and leaves the scene at 60% of the log: empty views after."""
+    def build(rng: np.random.Generator, speed_scale: float, pedestrian_id: str) -> WalkPlan:
+        ahead, side = 2.5 + float(rng.uniform(6.0, 9.0)), (1.0 if rng.random() < 0.5 else -1.0)
+        legs = [Waypoint(ahead, 0.0, 1.2), Waypoint(ahead, side * 6.0, 1.3)]
+        return WalkPlan.from_legs((2.5, 0.0), legs, start_delay_s=1.0, speed_scale=speed_scale,
+                                  vanish_at_s=0.6 * duration_s, pedestrian_id=pedestrian_id)
+    return build
+
+
+#: Walks of the extended protocol by their log's ``direction`` (each a function of the log's duration, s).
+EXTENDED_WALKS = {"stop-and-go": stop_go_drills, "approach": approach_drills, "leave": leave_drills}
+EXTENDED_FRAMES = 900
+
+
 def paper_protocol(scale: float = 1.0, split: str = "all", dataset: str = "all") -> list[LogPlan]:
     """The logs of the paper's protocol at ``scale``, optionally only one split's or one data set's.
 
@@ -152,9 +211,64 @@ def paper_protocol(scale: float = 1.0, split: str = "all", dataset: str = "all")
     """
     if not (math.isfinite(scale) and scale > 0):
         raise ConfigError(f"scale must be > 0, got {scale!r}")
+    return _select(_paper_logs(scale), split, dataset)
+
+
+def extended_protocol(scale: float = 1.0, split: str = "all", dataset: str = "all") -> list[LogPlan]:
+    """The extended protocol for a learned follower that drives, at ``scale``, driven by ``expert-v2``.
+
+    What the paper's logs lack (measured: brake labels 3.8% of its regression
+    frames, gaps under 1.2 m 1.8%, no lap that ends in a stop):
+
+    - the paper's classifier logs (standing pedestrians, clear and hazy, 20%
+      empty), as in :func:`paper_protocol`;
+    - walks that serve both networks (``dataset`` ``both``: commands to
+      imitate and a walking pedestrian, often at the edge of the view, for
+      the MCN): per pedestrian, laps from the four clock positions in both
+      directions that end with the pedestrian standing (``lap-stop-*``),
+      stop-and-go legs, approach drills (short gaps, a pedestrian walking
+      towards the car), lateral exits and a pedestrian who leaves the
+      scene (empty cluttered views after); half of the walks are driven with
+      :class:`Exploration` noise (DART) so the logs hold recoveries;
+    - held out: the paper's eight test laps, driven by ``expert-v2``, and its
+      four classifier test logs.
+
+    Every log is ``EXTENDED_FRAMES`` x ``scale`` frames (classifier logs as the paper's).
+    """
+    if not (math.isfinite(scale) and scale > 0):
+        raise ConfigError(f"scale must be > 0, got {scale!r}")
+    frames = max(8, round(EXTENDED_FRAMES * scale))
+    plans = [dataclasses.replace(p, driver="expert-v2", name=p.name.replace("-classifier-", "-classifier-x-"))
+             for p in _paper_logs(scale) if p.dataset == "classifier"]
+    seed = 1000
+    for ped in "AB":
+        walks = [(f"lap-stop-{d}", clock) for d in ("cw", "ccw") for clock in (12, 3, 6, 9)]
+        walks += [("stop-and-go", 0), ("stop-and-go", 1), ("approach", 0), ("lateral-exit", 0), ("leave", 0)]
+        for k, (direction, clock) in enumerate(walks):
+            plans.append(LogPlan(f"train-both-{direction}-{clock}-{ped}", "train", BOTH, ped, direction, clock,
+                                 0.0, frames, seed, "expert-v2", explore=k % 2 == 1))
+            seed += 1
+    for ped in "AB":
+        for direction in ("cw", "ccw"):
+            for clock in (12, 6):
+                plans.append(LogPlan(f"test-regression-x-{direction}-{clock}-{ped}", "test", "regression", ped,
+                                     direction, clock, 0.0, max(8, round(REGRESSION_FRAMES * scale)), seed,
+                                     "expert-v2"))
+                seed += 1
+    return _select(plans, split, dataset)
+
+
+def protocol_logs(protocol: str, scale: float = 1.0, split: str = "all", dataset: str = "all") -> list[LogPlan]:
+    """The logs of a named protocol (:data:`eval.data.PROTOCOLS`)."""
+    if protocol not in PROTOCOLS:
+        raise ConfigError(f"unknown protocol {protocol!r} (known: {', '.join(PROTOCOLS)})")
+    return (paper_protocol if protocol == "paper" else extended_protocol)(scale, split, dataset)
+
+
+def _select(plans: list[LogPlan], split: str, dataset: str) -> list[LogPlan]:
     if split not in SPLITS or dataset not in DATASETS:
         raise ConfigError(f"split must be one of {SPLITS} and dataset one of {DATASETS}, got {split!r}, {dataset!r}")
-    return [p for p in _paper_logs(scale) if split in ("all", p.split) and dataset in ("all", p.dataset)]
+    return [p for p in plans if split in ("all", p.split) and dataset in ("all", p.dataset, BOTH)]
 
 
 def _paper_logs(scale: float) -> list[LogPlan]:
@@ -186,15 +300,72 @@ def _paper_logs(scale: float) -> list[LogPlan]:
     return plans
 
 
+def log_row(world: World, label: Command) -> tuple:
+    """One drive-log row of the world now (after :meth:`DriveLogWriter.append`'s frame): the label and the truth.
+
+    The pedestrian counts as visible (the MCN's class) when present and inside
+    the camera's fields of view and depth range at its detection height.
+    """
+    camera = world.config.sensors.camera
+    car, ped = world.vehicle_truth(), world.pedestrian
+    fwd, left = camera.relative(car.x, car.y, car.yaw, ped.x, ped.y, MATH)
+    visible = bool(ped.present and camera.in_view(fwd, left, world.plan.appearance.detection_height_m, MATH))
+    return (label.steering, label.throttle, visible, world.t_s, (car.x, car.y, car.yaw), car.speed,
+            (ped.x, ped.y, ped.heading), ped.present)
+
+
+@dataclass(frozen=True)
+class Exploration:
+    """Noise on the executed command while the label stays the driver's clean one (DART, Laskey et al. 2017).
+
+    The logs then hold the states a slightly wrong command leads to and the
+    expert's correction from them: recoveries a learner needs.
+
+    Attributes
+    ----------
+    steering_std_rc
+        Stationary standard deviation of the steering noise (Ornstein-Uhlenbeck), RC units.
+    steering_time_s
+        Its correlation time, s.
+    throttle_std_rc
+        Standard deviation of the throttle noise (Ornstein-Uhlenbeck, same time), RC units.
+    """
+
+    steering_std_rc: float = 15.0
+    steering_time_s: float = 0.8
+    throttle_std_rc: float = 6.0
+
+    def __post_init__(self) -> None:
+        require_non_negative(self, "steering_std_rc", "throttle_std_rc")
+        require_positive(self, "steering_time_s")
+
+    def noise(self, rng: np.random.Generator, dt_s: float) -> Callable[[Command], Command]:
+        """A perturbation of successive commands (stateful), drawing from ``rng``."""
+        decay = math.exp(-dt_s / self.steering_time_s)
+        spread = math.sqrt(1.0 - decay * decay)
+        state = [0.0, 0.0]
+
+        def perturb(command: Command) -> Command:
+            draws = rng.standard_normal(2)
+            state[0] = decay * state[0] + self.steering_std_rc * spread * float(draws[0])
+            state[1] = decay * state[1] + self.throttle_std_rc * spread * float(draws[1])
+            return saturate(Command(command.steering + state[0], command.throttle + state[1],
+                                    command.emergency_stop))
+        return perturb
+
+
 def record_drive(path: Path, scenario: Scenario, seed: int, frames: int, settings: RenderSettings,
-                 follower_id: str = "expert-v1", driver_id: str | None = None) -> Path:
+                 follower_id: str = "expert-v1", driver_id: str | None = None,
+                 exploration: Exploration | None = None) -> Path:
     """Drive through ``scenario`` for ``frames`` steps and log every frame with ``follower_id``'s commands.
 
-    The drive runs first, then its frames are rendered in batches and
-    appended.  With ``driver_id`` (DAgger: Ross et al. 2011) that follower
-    drives the car while ``follower_id`` (the expert) labels every visited
-    state with the command it would have given; the log's ``follower_id``
-    attribute then reads ``"<driver>/<labeller>"``.
+    With ``driver_id`` (DAgger: Ross et al. 2011) that follower drives the
+    car while ``follower_id`` (the expert) labels every visited state with
+    the command it would have given; the log's ``follower_id`` attribute then
+    reads ``"<driver>/<labeller>"``.  With ``exploration`` the executed
+    command is perturbed and the label is not.  A driver that reads the
+    camera at the log's resolution has its own frames logged (rendered once);
+    otherwise the drive runs first and its frames are rendered in batches.
     """
     labeller = followers.make(follower_id)
     driver = followers.make(driver_id) if driver_id else labeller
@@ -202,32 +373,35 @@ def record_drive(path: Path, scenario: Scenario, seed: int, frames: int, setting
     sensors = frozenset(labeller.sensors) | frozenset(driver.sensors)
     live = None
     if Sensor.STEREO_CAMERA in driver.sensors:
-        live = scenario.renderer(driver.render_settings or settings)
+        live = renderer if driver.render_settings in (None, settings) else \
+            scenario.renderer(driver.render_settings)
     world = scenario.make_world(renderer=live)
-    camera = world.config.sensors.camera
-    height = appearance(scenario.pedestrian_id).detection_height_m
     labeller.reset(seed)
     if driver is not labeller:
         driver.reset(seed)
+    perturb = exploration.noise(np.random.default_rng([seed, 7]), world.config.control_period_s) \
+        if exploration else None
     obs = world.reset(seed, sensors)
     rows: list[tuple] = []
+    images: list[np.ndarray] = []
     specs: list[FrameSpec] = []
     for _ in range(frames):
         label = labeller.act(obs)
         command = label if driver is labeller else driver.act(obs)
-        car, ped = world.vehicle_truth(), world.pedestrian
-        fwd, left = camera.relative(car.x, car.y, car.yaw, ped.x, ped.y, MATH)
-        visible = bool(ped.present and camera.in_view(fwd, left, height, MATH))
-        specs.append(renderer.frame_of(world))
-        rows.append((label.steering, label.throttle, visible, world.t_s, (car.x, car.y, car.yaw), car.speed,
-                     (ped.x, ped.y, ped.heading), ped.present))
+        if perturb is not None:
+            command = perturb(command)
+        if live is renderer and obs.stereo_frame is not None:
+            images.append(obs.stereo_frame)
+        else:
+            specs.append(renderer.frame_of(world))
+        rows.append(log_row(world, label))
         obs = world.step(command, sensors)
     who = follower_id if driver is labeller else f"{driver_id}/{follower_id}"
     meta = DriveLogMeta(scenario.id, seed, scenario.pedestrian_id, who, world.config.control_rate_hz)
     with DriveLogWriter(path, renderer.camera, settings, meta) as writer:
         for start in range(0, frames, RENDER_BATCH):
-            images = renderer.render(specs[start:start + RENDER_BATCH])
-            for image, row in zip(images, rows[start:start + RENDER_BATCH]):
+            batch = images[start:start + RENDER_BATCH] if images else renderer.render(specs[start:start + RENDER_BATCH])
+            for image, row in zip(batch, rows[start:start + RENDER_BATCH]):
                 writer.append(image, *row)
     return path
 
@@ -243,12 +417,13 @@ def _is_done(path: Path, frames: int) -> bool:
 def _record_one(job: tuple[LogPlan, str, RenderSettings, str | None]) -> str:
     plan, out, settings, driver_id = job
     record_drive(Path(out) / f"{plan.name}.h5", plan.scenario(), plan.seed, plan.frames, settings,
-                 driver_id=driver_id)
+                 follower_id=plan.driver, driver_id=driver_id, exploration=Exploration() if plan.explore else None)
     return plan.name
 
 
 def record_protocol(out: Path, plans: list[LogPlan], settings: RenderSettings, workers: int = 1,
-                    on_done: Callable[[str, bool], None] | None = None, driver_id: str | None = None) -> dict:
+                    on_done: Callable[[str, bool], None] | None = None, driver_id: str | None = None,
+                    protocol: str = "paper") -> dict:
     """Record every log not already complete, then write and return the manifest.
 
     Parameters
@@ -264,7 +439,7 @@ def record_protocol(out: Path, plans: list[LogPlan], settings: RenderSettings, w
     on_done
         Called as ``on_done(name, skipped)`` for every log as it is finished.
     driver_id
-        A follower that drives while ``expert-v1`` labels (DAgger); None: the expert drives.
+        A follower that drives while each log's expert labels (DAgger); None: the expert drives.
     """
     if workers < 1:
         raise ConfigError(f"workers must be >= 1, got {workers}")
@@ -288,7 +463,7 @@ def record_protocol(out: Path, plans: list[LogPlan], settings: RenderSettings, w
             name = _record_one(job)
             if on_done:
                 on_done(name, False)
-    return write_manifest(out, plans, settings)
+    return write_manifest(out, plans, settings, protocol)
 
 
 def counts_table(manifest: dict) -> list[list[str]]:
@@ -303,22 +478,26 @@ def counts_table(manifest: dict) -> list[list[str]]:
     return rows
 
 
-def write_manifest(out: Path, plans: Iterable[LogPlan], settings: RenderSettings) -> dict:
-    """Describe every log (split, pedestrian, direction, frame counts) in ``out/manifest.json``."""
+def write_manifest(out: Path, plans: Iterable[LogPlan], settings: RenderSettings, protocol: str = "paper") -> dict:
+    """Describe every log (split, pedestrian, direction, frame counts) in ``out/manifest.json``.
+
+    Totals count a ``both`` log in either data set.
+    """
     logs = []
     for plan in plans:
         info = log_info(out / f"{plan.name}.h5")
-        logs.append({"file": f"{plan.name}.h5", "split": plan.split, "dataset": plan.dataset,
+        logs.append({"file": f"{plan.name}.h5", "split": plan.split, "dataset": plan.dataset, "driver": plan.driver,
+                     "explore": plan.explore,
                      "pedestrian": plan.pedestrian_id, "direction": plan.direction, "clock": plan.clock,
                      "haze_per_m": plan.haze_per_m, "seed": plan.seed, "frames": info["frames"],
                      "visible_frames": info["visible"]})
     totals = {}
     for dataset in ("classifier", "regression"):
         for split in ("train", "test"):
-            chosen = [log for log in logs if log["dataset"] == dataset and log["split"] == split]
+            chosen = [log for log in logs if log["dataset"] in (dataset, BOTH) and log["split"] == split]
             totals[f"{dataset}_{split}_logs"] = len(chosen)
             totals[f"{dataset}_{split}_frames"] = sum(log["frames"] for log in chosen)
-    manifest = {"protocol": "paper", "renderer": dataclasses.asdict(settings), "logs": logs, "totals": totals,
+    manifest = {"protocol": protocol, "renderer": dataclasses.asdict(settings), "logs": logs, "totals": totals,
                 "paper": PAPER_COUNTS}
     atomic_write_text(out / "manifest.json", json.dumps(manifest, indent=2) + "\n")
     return manifest

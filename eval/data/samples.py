@@ -21,15 +21,19 @@ import h5py
 import numpy as np
 import torch
 
+from eval.data import BOTH
 from eval.data.drive_log import read_drive_log
-from followers.dnn.labels import normalise
+from followers.dnn.labels import normalise, throttle_targets
 from vehicle_model.errors import ConfigError, DataFileError
 
 DEFAULT_MEMORY_LIMIT_BYTES = 6 * 2**30
 
 
 def manifest_logs(folder: str | Path, dataset: str, split: str) -> list[dict]:
-    """The manifest entries of ``dataset`` (``classifier``/``regression``) and ``split`` (``train``/``test``)."""
+    """The manifest entries of ``dataset`` (``classifier``/``regression``) and ``split`` (``train``/``test``).
+
+    Logs marked ``both`` (the extended protocol's walks) serve either data set.
+    """
     path = Path(folder) / "manifest.json"
     if not path.is_file():
         raise DataFileError(f"{path} not found: record the logs into {folder} first")
@@ -37,7 +41,7 @@ def manifest_logs(folder: str | Path, dataset: str, split: str) -> list[dict]:
         logs = json.loads(path.read_text())["logs"]
     except (json.JSONDecodeError, KeyError, TypeError) as err:
         raise DataFileError(f"{path}: not a drive-log manifest ({err})") from None
-    chosen = [log for log in logs if log.get("dataset") == dataset and log.get("split") == split]
+    chosen = [log for log in logs if log.get("dataset") in (dataset, BOTH) and log.get("split") == split]
     if not chosen:
         raise ConfigError(f"{path} lists no {dataset} logs in the {split} split")
     return chosen
@@ -93,11 +97,13 @@ class LogSamples:
 
 
 def load_samples(folder: str | Path | Sequence[str | Path], dataset: str, split: str, input_hw: tuple[int, int],
-                 *, memory_limit_bytes: int = DEFAULT_MEMORY_LIMIT_BYTES) -> LogSamples:
+                 *, memory_limit_bytes: int = DEFAULT_MEMORY_LIMIT_BYTES, throttle_label: str = "rc") -> LogSamples:
     """Labels of a split, and its frames in memory if they fit.
 
     ``folder`` may be several record folders (e.g. the expert's logs and a
-    DAgger round's); their logs are concatenated.
+    DAgger round's); their logs are concatenated.  ``throttle_label`` says
+    how the recorded throttle becomes the RN's target
+    (:func:`followers.dnn.labels.throttle_targets`).
 
     Raises
     ------
@@ -120,7 +126,7 @@ def load_samples(folder: str | Path | Sequence[str | Path], dataset: str, split:
             raise ConfigError(f"{path}: frames are {frame_shape[1]}x{frame_shape[2]} but the network takes "
                               f"{input_hw[0]}x{input_hw[1]} (record at a matching resolution)")
         shape = (int(frame_shape[0]), int(frame_shape[1]), int(frame_shape[2]))
-        targets.append(normalise(log.steering, log.throttle).astype(np.float32))
+        targets.append(normalise(log.steering, throttle_targets(log.throttle, throttle_label)).astype(np.float32))
         visible.append(log.pedestrian_visible.astype(np.int64))
         lengths.append(len(log))
     offsets = np.concatenate([[0], np.cumsum(lengths)]).astype(np.int64)

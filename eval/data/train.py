@@ -31,6 +31,7 @@ import torch
 
 from eval.data.samples import DEFAULT_MEMORY_LIMIT_BYTES, StreamedWindows, gather, load_samples
 from followers.dnn.config import preset
+from followers.dnn.labels import THROTTLE_LABELS
 from followers.dnn.nets import ClassifierNet, RegressionNet
 from followers.dnn.weights_io import load_network, save_network
 from vehicle_model.atomic import atomic_path
@@ -72,6 +73,9 @@ class TrainSettings:
     init
         A network file to start from instead of random weights (fine-tuning,
         e.g. after a DAgger round); its configuration must match.
+    throttle_label
+        How the recorded throttle becomes the RN's target
+        (:data:`followers.dnn.labels.THROTTLE_LABELS`; ``rc``: the paper's).
     """
 
     network: str
@@ -87,6 +91,7 @@ class TrainSettings:
     loader_workers: int = 0
     memory_limit_bytes: int = DEFAULT_MEMORY_LIMIT_BYTES
     init: str | None = None
+    throttle_label: str = "rc"
 
     def __post_init__(self) -> None:
         folders = (self.data,) if isinstance(self.data, (str, Path)) else self.data
@@ -103,6 +108,9 @@ class TrainSettings:
             raise ConfigError(f"learning_rate must be > 0, got {self.learning_rate}")
         if not 0 <= self.momentum < 1:
             raise ConfigError(f"momentum must be in [0, 1), got {self.momentum}")
+        if self.throttle_label not in THROTTLE_LABELS:
+            raise ConfigError(f"throttle_label must be one of {', '.join(THROTTLE_LABELS)}, "
+                              f"got {self.throttle_label!r}")
 
     @property
     def resolved_epochs(self) -> int:
@@ -160,7 +168,8 @@ class Trainer:
         config = self.net.config
         self.sequence = getattr(config, "sequence_frames", 1)
         self.samples = load_samples(settings.data, "classifier" if settings.network == "mcn" else "regression",
-                                    "train", config.input_hw, memory_limit_bytes=settings.memory_limit_bytes)
+                                    "train", config.input_hw, memory_limit_bytes=settings.memory_limit_bytes,
+                                    throttle_label=settings.throttle_label)
         self.ends = self.samples.window_ends(self.sequence)
         if len(self.ends) == 0:
             raise ConfigError(f"{settings.data}: the logs are too short for {self.sequence}-frame windows")
@@ -302,5 +311,6 @@ class Trainer:
                 "seed": self.settings.seed,
                 "batch_size": self.settings.resolved_batch_size, "learning_rate": self.settings.learning_rate,
                 "momentum": self.settings.momentum, "train_samples": int(len(self.ends)),
-                "samples_per_epoch": self.settings.samples_per_epoch}
+                "samples_per_epoch": self.settings.samples_per_epoch,
+                "throttle_label": self.settings.throttle_label}
         save_network(self.network_path, self.net, meta)

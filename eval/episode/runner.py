@@ -11,9 +11,74 @@ import numpy as np
 from eval.episode.scenarios import Scenario
 from eval.episode.trajectory import COLUMNS, Trajectory
 from followers.contract import Follower
+from vehicle_model.actuators import Command
 from vehicle_model.errors import ConfigError
-from vehicle_model.sensors import Sensor
-from vehicle_model.world import Renderer, WorldConfig
+from vehicle_model.sensors import Observation, Sensor
+from vehicle_model.world import Renderer, World, WorldConfig
+
+
+def check_rate(follower: Follower, config: WorldConfig) -> None:
+    """Refuse a follower whose control rate is not the world's."""
+    if not math.isclose(follower.control_rate_hz, config.control_rate_hz):
+        raise ConfigError(f"{follower.id} runs at {follower.control_rate_hz} Hz but the world at "
+                          f"{config.control_rate_hz} Hz")
+
+
+def episode_steps(scenario: Scenario, config: WorldConfig) -> int:
+    """Control steps of one episode of ``scenario``."""
+    return int(round(scenario.duration_s * config.control_rate_hz))
+
+
+class EpisodeLog:
+    """The rows of one episode as it runs; :meth:`trajectory` when it is over.
+
+    Parameters
+    ----------
+    follower
+        The follower being run (its id, modes and target gap go into the trajectory).
+    scenario, seed
+        What runs.
+    world
+        The episode's world (reset).
+    """
+
+    def __init__(self, follower: Follower, scenario: Scenario, seed: int, world: World) -> None:
+        self.follower, self.scenario, self.seed, self.world = follower, scenario, seed, world
+        self.n_steps = episode_steps(scenario, world.config)
+        self.rows = {name: np.zeros(self.n_steps, dtype=dtype) for name, (dtype, _) in COLUMNS.items()}
+        self.mode_index = {name: i for i, name in enumerate(follower.modes)}
+        self.k = 0
+
+    @property
+    def done(self) -> bool:
+        """Every step recorded."""
+        return self.k >= self.n_steps
+
+    def append(self, obs: Observation, command: Command, compute_s: float) -> None:
+        """Record step ``k``: the world now, what the follower saw, its command and its compute time, s."""
+        world, k = self.world, self.k
+        car, ped, det = world.vehicle_truth(), world.pedestrian, obs.detection
+        for name, value in (
+            ("t_s", world.t_s), ("vehicle_x", car.x), ("vehicle_y", car.y), ("vehicle_yaw", car.yaw),
+            ("vehicle_speed", car.speed), ("vehicle_yaw_rate", car.yaw_rate),
+            ("steer_rad", car.steer_rad), ("accel_mps2", world.accel_mps2),
+            ("ped_x", ped.x), ("ped_y", ped.y), ("ped_heading", ped.heading), ("ped_speed", ped.speed),
+            ("ped_present", ped.present), ("detected", det is not None),
+            ("det_range_m", det.range_m if det else math.nan),
+            ("det_bearing_rad", det.bearing_rad if det else math.nan),
+            ("odom_speed", obs.odometry.speed_mps), ("odom_yaw_rate", obs.odometry.yaw_rate_radps),
+            ("cmd_steering", command.steering), ("cmd_throttle", command.throttle),
+            ("cmd_estop", command.emergency_stop), ("compute_s", compute_s),
+            ("mode", self.mode_index[self.follower.mode]),
+        ):
+            self.rows[name][k] = value
+        self.k += 1
+
+    def trajectory(self) -> Trajectory:
+        """The finished episode."""
+        f = self.follower
+        return Trajectory(self.rows, f.id, self.scenario.id, self.seed, tuple(f.modes), float(f.target_gap_m),
+                          self.scenario.success, self.world.plan.pedestrian_id, self.world.config)
 
 
 def run_episode(follower: Follower, scenario: Scenario, seed: int, *,
@@ -41,39 +106,16 @@ def run_episode(follower: Follower, scenario: Scenario, seed: int, *,
     if renderer is None and Sensor.STEREO_CAMERA in frozenset(follower.sensors):
         renderer = scenario.renderer(follower.render_settings, base_config)
     world = scenario.make_world(base_config, renderer)
-    config = world.config
-    follower_rate = follower.control_rate_hz
-    if not math.isclose(follower_rate, config.control_rate_hz):
-        raise ConfigError(f"{follower.id} runs at {follower_rate} Hz but the world at "
-                          f"{config.control_rate_hz} Hz")
+    check_rate(follower, world.config)
     sensors = frozenset(follower.sensors)
-    n_steps = int(round(scenario.duration_s * config.control_rate_hz))
-    rows = {name: np.zeros(n_steps, dtype=dtype) for name, (dtype, _) in COLUMNS.items()}
-    mode_index = {name: i for i, name in enumerate(follower.modes)}
     follower.reset(seed)
     obs = world.reset(seed, sensors)
-    for k in range(n_steps):
-        car, ped = world.vehicle_truth(), world.pedestrian
+    log = EpisodeLog(follower, scenario, seed, world)
+    while not log.done:
         started = time.perf_counter()
         command = follower.act(obs)
-        elapsed = time.perf_counter() - started
-        det = obs.detection
-        for name, value in (
-            ("t_s", world.t_s), ("vehicle_x", car.x), ("vehicle_y", car.y), ("vehicle_yaw", car.yaw),
-            ("vehicle_speed", car.speed), ("vehicle_yaw_rate", car.yaw_rate),
-            ("steer_rad", car.steer_rad), ("accel_mps2", world.accel_mps2),
-            ("ped_x", ped.x), ("ped_y", ped.y), ("ped_heading", ped.heading), ("ped_speed", ped.speed),
-            ("ped_present", ped.present), ("detected", det is not None),
-            ("det_range_m", det.range_m if det else math.nan),
-            ("det_bearing_rad", det.bearing_rad if det else math.nan),
-            ("odom_speed", obs.odometry.speed_mps), ("odom_yaw_rate", obs.odometry.yaw_rate_radps),
-            ("cmd_steering", command.steering), ("cmd_throttle", command.throttle),
-            ("cmd_estop", command.emergency_stop), ("compute_s", elapsed),
-            ("mode", mode_index[follower.mode]),
-        ):
-            rows[name][k] = value
+        log.append(obs, command, time.perf_counter() - started)
         obs = world.step(command, sensors)
         if on_step is not None:
-            on_step(k + 1, n_steps)
-    return Trajectory(rows, follower.id, scenario.id, seed, tuple(follower.modes),
-                      float(follower.target_gap_m), scenario.success, world.plan.pedestrian_id, config)
+            on_step(log.k, log.n_steps)
+    return log.trajectory()

@@ -28,14 +28,17 @@ def circle_point(angle: float, radius: float) -> tuple[float, float]:
     return (CIRCLE_NEAR_M + CIRCLE_RADIUS_M + radius * math.cos(angle), radius * math.sin(angle))
 
 
-def lap_walk(clock: int, clockwise: bool, laps: int = 2) -> WalkBuilder:
-    """``laps`` laps of the circle from a clock position, radius and speed drawn per seed."""
+def lap_walk(clock: int, clockwise: bool, laps: float = 2) -> WalkBuilder:
+    """``laps`` laps of the circle from a clock position (in 10-degree legs), radius and speed drawn per seed.
+
+    The pedestrian stands at the end of the last leg.
+    """
     def build(rng: np.random.Generator, speed_scale: float, pedestrian_id: str) -> WalkPlan:
         radius = CIRCLE_RADIUS_M * float(np.clip(1 + 0.05 * rng.standard_normal(), 0.85, 1.15))
         speed = 1.2 * float(np.clip(1 + 0.08 * rng.standard_normal(), 0.75, 1.25))
         a0 = CLOCK_ANGLES[clock]
         step = -math.radians(10) if clockwise else math.radians(10)
-        legs = [Waypoint(*circle_point(a0 + k * step, radius), speed) for k in range(1, 36 * laps + 1)]
+        legs = [Waypoint(*circle_point(a0 + k * step, radius), speed) for k in range(1, max(1, round(36 * laps)) + 1)]
         return WalkPlan.from_legs(circle_point(a0, radius), legs, start_delay_s=2.0,
                                   start_heading_rad=a0 + math.copysign(math.pi / 2, step),
                                   speed_scale=speed_scale, pedestrian_id=pedestrian_id)

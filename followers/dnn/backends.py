@@ -50,38 +50,69 @@ class StreamingHierarchy(abc.ABC):
 
     def reset(self) -> None:
         """Forget the kept frames (start of an episode)."""
-        self._window: collections.deque[np.ndarray] = collections.deque(maxlen=self.sequence_frames)
+        self._window = self.new_window()
+
+    def new_window(self) -> collections.deque[np.ndarray]:
+        """An empty window of per-frame RN features, for one episode of :meth:`infer_batch`."""
+        return collections.deque(maxlen=self.sequence_frames)
 
     def infer(self, frame: np.ndarray) -> tuple[bool, float, float]:
-        """``(in_view, steering_rc, throttle_rc)`` for one new frame ``(6, H, W)`` uint8."""
-        if frame.shape != (6, *self.input_hw):
+        """``(in_view, steering_rc, throttle_rc)`` for one new frame ``(6, H, W)`` uint8.
+
+        The throttle is the RN's, not clipped: a network trained with signed
+        brake labels asks to brake below 0 RC.
+        """
+        in_view, steering, throttle = self.infer_batch(frame[None], [self._window])
+        return bool(in_view[0]), float(steering[0]), float(throttle[0])
+
+    def infer_batch(self, frames: np.ndarray, windows: list[collections.deque[np.ndarray]]
+                    ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """One new frame for each of several episodes, with one network call per stage.
+
+        Parameters
+        ----------
+        frames
+            ``(B, 6, H, W)`` uint8, frame ``b`` of the episode whose window is ``windows[b]``.
+        windows
+            The episodes' windows (:meth:`new_window`), updated in place.
+
+        Returns
+        -------
+        tuple
+            ``in_view`` (B,) bool, ``steering_rc`` (B,) and ``throttle_rc`` (B,).
+        """
+        if frames.ndim != 4 or frames.shape[1:] != (6, *self.input_hw):
             raise ConfigError(f"the networks take frames of shape (6, {self.input_hw[0]}, {self.input_hw[1]}), "
-                              f"got {tuple(frame.shape)}")
-        batch = np.ascontiguousarray(frame, dtype=np.uint8)[None]
-        in_view = int(np.argmax(self._classify(batch)[0])) != NOT_IN_VIEW
+                              f"got {tuple(frames.shape[1:])}")
+        if len(windows) != len(frames):
+            raise ConfigError(f"{len(frames)} frames but {len(windows)} windows")
+        batch = np.ascontiguousarray(frames, dtype=np.uint8)
+        in_view = np.argmax(self._classify(batch), axis=1) != NOT_IN_VIEW
         features = self._features(batch)
-        if not self._window:
-            self._window.extend([features] * (self.sequence_frames - 1))
-        self._window.append(features)
-        h = np.zeros((1, 1, self.lstm_hidden), np.float32)
+        for window, row in zip(windows, features):
+            if not window:
+                window.extend([row] * (self.sequence_frames - 1))
+            window.append(row)
+        stacked = np.stack([np.stack(w) for w in windows]).astype(np.float32)  # (B, T, F)
+        h = np.zeros((1, len(frames), self.lstm_hidden), np.float32)
         c = np.zeros_like(h)
-        for kept in self._window:
-            out, h, c = self._lstm_step(kept, h, c)
-        steering, throttle = denormalise(out[0])
-        return in_view, float(steering), float(throttle)
+        for t in range(stacked.shape[1]):
+            out, h, c = self._lstm_step(np.ascontiguousarray(stacked[:, t]), h, c)
+        steering, throttle = denormalise(out)
+        return in_view, steering, throttle
 
     @abc.abstractmethod
     def _classify(self, frames: np.ndarray) -> np.ndarray:
-        """MCN logits ``(1, classes)``."""
+        """MCN logits ``(B, classes)``."""
 
     @abc.abstractmethod
     def _features(self, frames: np.ndarray) -> np.ndarray:
-        """RN per-frame features ``(1, F)`` float32."""
+        """RN per-frame features ``(B, F)`` float32."""
 
     @abc.abstractmethod
     def _lstm_step(self, features: np.ndarray, h: np.ndarray, c: np.ndarray
                    ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """One LSTM step and the head: ``(outputs (1, 2), h, c)``."""
+        """One LSTM step and the head: ``(outputs (B, 2), h, c)`` with states ``(1, B, hidden)``."""
 
 
 class TorchHierarchy(StreamingHierarchy):
@@ -152,12 +183,23 @@ class OnnxHierarchy(StreamingHierarchy):
         self._mcn, self._feat, self._step = session("mcn"), session("rn_features"), session("rn_lstm_step")
         self.reset()
 
+    def _run(self, session, feeds: dict[str, np.ndarray], batch_axis: dict[str, int]) -> list[np.ndarray]:
+        """Run ``session``; graphs exported with a fixed batch of 1 (older ``ftl export``) go row by row."""
+        n = next(iter(feeds.values())).shape[batch_axis[next(iter(feeds))]]
+        fixed = session.get_inputs()[0].shape[batch_axis[session.get_inputs()[0].name]] == 1
+        if n == 1 or not fixed:
+            return session.run(None, feeds)
+        rows = [session.run(None, {k: np.take(v, [i], axis=batch_axis[k]) for k, v in feeds.items()})
+                for i in range(n)]
+        axes = [0] * len(rows[0]) if len(rows[0]) == 1 else [0, 1, 1]
+        return [np.concatenate([r[j] for r in rows], axis=axes[j]) for j in range(len(rows[0]))]
+
     def _classify(self, frames: np.ndarray) -> np.ndarray:
-        return self._mcn.run(None, {"frames": frames})[0]
+        return self._run(self._mcn, {"frames": frames}, {"frames": 0})[0]
 
     def _features(self, frames: np.ndarray) -> np.ndarray:
-        return self._feat.run(None, {"frames": frames})[0]
+        return self._run(self._feat, {"frames": frames}, {"frames": 0})[0]
 
     def _lstm_step(self, features, h, c):
-        out, h, c = self._step.run(None, {"features": features, "h": h, "c": c})
+        out, h, c = self._run(self._step, {"features": features, "h": h, "c": c}, {"features": 0, "h": 1, "c": 1})
         return out, h, c

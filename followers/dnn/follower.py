@@ -11,15 +11,16 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any, ClassVar, cast
+from typing import Any, ClassVar, Sequence, cast
 
 import numpy as np
 
 from followers.contract import BaseFollower, FollowerSettings
 from followers.dnn.backends import BACKENDS
+from followers.dnn.shipped import RELEASES
 from followers.dnn.supervisor import MODES, Supervisor, SupervisorParams
 from vehicle_model.actuators import Command, saturate
-from vehicle_model.errors import ConfigError
+from vehicle_model.errors import ConfigError, ObservationError
 from vehicle_model.render import RenderSettings
 from vehicle_model.sensors import Observation, Sensor
 from vehicle_model.validation import require_choice
@@ -33,10 +34,13 @@ class DnnHierarchySettings(FollowerSettings):
     ----------
     backend
         ``"torch"`` (network files) or ``"onnx"`` (a folder from ``ftl export``).
+    release
+        Which shipped networks stand in for the files not given
+        (:data:`followers.dnn.shipped.RELEASES`).
     mcn_weights, rn_weights
-        Network files for the torch backend (None: the shipped ``compact`` ones).
+        Network files for the torch backend (None: the release's shipped ``compact`` ones).
     onnx_dir
-        ONNX folder for the onnx backend (None: the shipped ``compact`` export).
+        ONNX folder for the onnx backend (None: the release's shipped ``compact`` export).
     threads
         Inference threads.  For torch this sets ``torch.set_num_threads`` for
         the process (1 by default: a vehicle computer's budget, and sweeps
@@ -46,6 +50,7 @@ class DnnHierarchySettings(FollowerSettings):
     """
 
     backend: str = "torch"
+    release: str = "v1"
     mcn_weights: str | None = None
     rn_weights: str | None = None
     onnx_dir: str | None = None
@@ -55,6 +60,7 @@ class DnnHierarchySettings(FollowerSettings):
     def __post_init__(self) -> None:
         super().__post_init__()
         require_choice(self, "backend", BACKENDS)
+        require_choice(self, "release", RELEASES)
         if isinstance(self.threads, bool) or not isinstance(self.threads, int) or self.threads < 1:
             raise ConfigError(f"DnnHierarchySettings.threads must be an integer >= 1, got {self.threads!r}")
 
@@ -70,27 +76,65 @@ class DnnHierarchyFollower(BaseFollower):
     def __init__(self, settings: DnnHierarchySettings | None = None, **kwargs: Any) -> None:
         super().__init__(settings, **kwargs)
         from followers.dnn.backends import OnnxHierarchy, TorchHierarchy
-        from followers.dnn.shipped import ONNX_DIR, shipped
+        from followers.dnn.shipped import shipped, shipped_onnx
 
         s = self.settings
         if s.backend == "torch":
             import torch
 
             torch.set_num_threads(s.threads)
-            self.net: TorchHierarchy | OnnxHierarchy = TorchHierarchy(Path(s.mcn_weights or shipped("mcn")),
-                                                                      Path(s.rn_weights or shipped("rn")))
+            self.net: TorchHierarchy | OnnxHierarchy = TorchHierarchy(
+                Path(s.mcn_weights or shipped("mcn", release=s.release)),
+                Path(s.rn_weights or shipped("rn", release=s.release)))
         else:
-            self.net = OnnxHierarchy(Path(s.onnx_dir or ONNX_DIR), s.threads)
+            self.net = OnnxHierarchy(Path(s.onnx_dir or shipped_onnx(s.release)), s.threads)
         h, w = self.net.input_hw
         self.render_settings = RenderSettings(height_px=h, width_px=w)
         self.supervisor = Supervisor(s.supervisor)
 
     def _reset(self) -> None:
-        self.net.reset()
+        self.window = self.net.new_window()
+        self._inferred: tuple[bool, float, float] | None = None
         self.supervisor.reset()
 
+    @staticmethod
+    def act_batch(followers: Sequence["DnnHierarchyFollower"], observations: Sequence[Observation]
+                  ) -> list[Command]:
+        """``act`` of several followers on their observations, with one network call for all of them.
+
+        The followers must share one configuration (the first one's networks
+        run the batch); each keeps its own window and supervisor, so the
+        commands are those of ``[f.act(o) for f, o in zip(followers, observations)]``
+        up to floating-point rounding of the batched network.
+        """
+        if len(followers) != len(observations):
+            raise ConfigError(f"{len(followers)} followers but {len(observations)} observations")
+        if not followers:
+            return []
+        first = followers[0]
+        for other in followers[1:]:
+            if other.id != first.id or other.settings != first.settings:
+                raise ConfigError(f"act_batch needs followers of one configuration, got {first.id} and {other.id}")
+        frames = []
+        for obs in observations:
+            if obs.stereo_frame is None:
+                raise ObservationError(f"{first.id} needs the stereo camera but an observation has no frame")
+            frames.append(obs.stereo_frame)
+        in_view, steering, throttle = first.net.infer_batch(np.stack(frames), [f.window for f in followers])
+        commands = []
+        for k, (follower, obs) in enumerate(zip(followers, observations)):
+            follower._inferred = (bool(in_view[k]), float(steering[k]), float(throttle[k]))
+            commands.append(follower.act(obs))
+        return commands
+
     def _act(self, obs: Observation) -> Command:
-        in_view, steering, throttle = self.net.infer(cast(np.ndarray, obs.stereo_frame))  # checked by act()
+        if self._inferred is None:
+            views, steers, throttles = self.net.infer_batch(cast(np.ndarray, obs.stereo_frame)[None],
+                                                            [self.window])  # act() checked the frame
+            inferred = bool(views[0]), float(steers[0]), float(throttles[0])
+        else:
+            inferred, self._inferred = self._inferred, None
+        in_view, steering, throttle = inferred
         command = self.supervisor.step(in_view, steering, throttle, self.control_period_s)
         self.mode = self.supervisor.mode
         return saturate(command)

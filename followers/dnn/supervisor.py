@@ -21,6 +21,12 @@ The sweep clock counts sweeping time since the pedestrian was last in view,
 so bouncing between ``rn-search`` and ``sweep`` does not restart it.  The
 throttle sent is the moving average of the last ``throttle_window`` throttle
 values the modes asked for (the paper's 10 frames); the stop clears it.
+
+Departure (``brake_below_rc``, off by default and in ``dnn-hierarchy-v1``):
+an RN throttle below it is a request to brake, and the average would delay
+it by up to ``throttle_window`` frames (0.67 s at 15 Hz, about 1.7 m at
+2.6 m/s).  With it set, such a request is sent at once as 0 RC (the ESC
+brakes) and the window is cleared, so driving resumes from fresh frames.
 """
 
 from __future__ import annotations
@@ -54,6 +60,9 @@ class SupervisorParams:
         still steer the search, s (ours; see the module docstring).
     throttle_window
         Frames of the throttle moving average (10: the paper's).
+    brake_below_rc
+        An RN throttle below this bypasses the average and brakes at once,
+        RC units (None: the paper's average for every frame).
     """
 
     steering_threshold_rc: float = 30.0
@@ -62,6 +71,7 @@ class SupervisorParams:
     sweep_timeout_s: float = 10.0
     throttle_window: int = 10
     rn_search_max_s: float = 1.0
+    brake_below_rc: float | None = None
 
     def __post_init__(self) -> None:
         require_in_range(self, "steering_threshold_rc", 0.0, 100.0)
@@ -69,6 +79,8 @@ class SupervisorParams:
         require_in_range(self, "sweep_throttle_rc", 0.0, 100.0)
         require_positive(self, "sweep_timeout_s", "throttle_window")
         require_non_negative(self, "rn_search_max_s")
+        if self.brake_below_rc is not None:
+            require_in_range(self, "brake_below_rc", 0.0, 100.0)
 
 
 class Supervisor:
@@ -112,5 +124,8 @@ class Supervisor:
             steering, throttle = rn_steering, rn_throttle
         if steering != 0.0:
             self.last_direction = math.copysign(1.0, steering)
+        if p.brake_below_rc is not None and self.mode != "sweep" and throttle < p.brake_below_rc:
+            self._throttle.clear()
+            return Command(steering, 0.0)
         self._throttle.append(throttle)
         return Command(steering, sum(self._throttle) / len(self._throttle))

@@ -10,7 +10,7 @@ import pytest
 
 from vehicle_model.camera import StereoCamera
 from vehicle_model.pedestrian import PedestrianState, WalkPlan
-from vehicle_model.render import FrameSpec, RenderSettings, StereoRenderer
+from vehicle_model.render import FrameSpec, RenderSettings, StereoRenderer, eye_frames
 from vehicle_model.scene import Clutter
 from vehicle_model.sensors import Sensor
 from vehicle_model.world import World, WorldConfig
@@ -121,3 +121,11 @@ def test_the_world_renders_for_followers_that_declare_the_camera():
     assert obs.stereo_frame.shape == (6, 64, 128) and obs.stereo_frame.dtype == np.uint8
     again = World(WorldConfig(), WalkPlan.from_legs((3.0, 0.0), []), renderer).reset(4, (Sensor.STEREO_CAMERA,))
     np.testing.assert_array_equal(obs.stereo_frame, again.stereo_frame)
+
+
+def test_eye_frames_of_integer_poses_keep_the_camera_height():
+    camera = StereoCamera()
+    eyes_int, axes_int = eye_frames(camera, np.array([1, 2]), np.array([0, -3]), np.array([0, 1]))
+    eyes, axes = eye_frames(camera, np.array([1.0, 2.0]), np.array([0.0, -3.0]), np.array([0.0, 1.0]))
+    assert np.allclose(eyes_int[..., 2], camera.height_m)
+    assert np.array_equal(eyes_int, eyes) and np.array_equal(axes_int, axes)

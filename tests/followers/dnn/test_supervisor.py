@@ -5,7 +5,9 @@ from __future__ import annotations
 import pytest
 
 from followers.dnn.supervisor import Supervisor, SupervisorParams
+from vehicle_model.actuators import esc_drive_and_brake, saturate
 from vehicle_model.errors import ConfigError
+from vehicle_model.params import ActuatorParams
 
 DT = 1.0 / 15.0
 
@@ -86,3 +88,40 @@ def test_rn_search_lasts_at_most_rn_search_max_s_then_sweeps():
     searched = modes.count("rn-search")
     assert searched == pytest.approx(0.5 / DT, abs=1)
     assert modes[:searched] == ["rn-search"] * searched and set(modes[searched:]) == {"sweep"}
+
+
+def _frames_until_esc_brakes(supervisor: Supervisor, drive_rc: float, brake_rc: float) -> int:
+    """Frames of a brake request after 20 frames of driving until the ESC brakes (throttle below its dead-band)."""
+    deadband = ActuatorParams().throttle_deadband_rc
+    for _ in range(20):
+        supervisor.step(True, 0.0, drive_rc, 1 / 15)
+    for k in range(1, 50):
+        command = supervisor.step(True, 0.0, brake_rc, 1 / 15)
+        drive, brake = esc_drive_and_brake(saturate(command).throttle, command.emergency_stop, ActuatorParams())
+        if brake > 0:
+            assert drive == 0.0 and saturate(command).throttle < deadband
+            return k
+    raise AssertionError("the ESC never braked")
+
+
+def test_with_the_paper_average_a_brake_request_reaches_the_esc_after_nine_frames():
+    # mean of (10 - k) frames at 15 RC and k at 0 drops below the 2 RC dead-band when 15 (10 - k) / 10 < 2: k = 9
+    assert _frames_until_esc_brakes(Supervisor(), 15.0, 0.0) == 9
+
+
+def test_with_the_brake_bypass_a_brake_request_brakes_on_its_first_frame_and_driving_resumes_fresh():
+    supervisor = Supervisor(SupervisorParams(brake_below_rc=2.0))
+    assert _frames_until_esc_brakes(supervisor, 15.0, -25.0) == 1
+    # the window was cleared: the next drive request is sent as it is, not averaged with the old frames
+    assert supervisor.step(True, 0.0, 12.0, 1 / 15).throttle == 12.0
+
+
+def test_the_brake_bypass_leaves_the_sweep_alone():
+    supervisor = Supervisor(SupervisorParams(brake_below_rc=2.0, sweep_throttle_rc=14.0))
+    supervisor.step(False, 0.0, -25.0, 1 / 15)
+    assert supervisor.mode == "sweep" and supervisor.step(False, 0.0, -25.0, 1 / 15).throttle == 14.0
+
+
+def test_a_brake_threshold_outside_the_throttle_range_is_refused():
+    with pytest.raises(ConfigError, match="brake_below_rc"):
+        SupervisorParams(brake_below_rc=-1.0)
