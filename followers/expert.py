@@ -170,6 +170,11 @@ class ExpertV2Settings(FollowerSettings):
         capping the closing speed to what it can still stop in the room left.
     max_speed_mps
         Highest speed the driver asks for, m/s.
+    max_accel_mps2
+        Largest acceleration the driver asks for, m/s^2 (smooth throttle labels).
+    max_overspeed_mps
+        The driver never goes faster than the pedestrian by more than this, m/s
+        (a learner sees the gap, not where the pedestrian will stop).
     """
 
     lookahead_min_m: float = 1.0
@@ -181,15 +186,18 @@ class ExpertV2Settings(FollowerSettings):
     turn_speed_mps: float = 1.8
     gap_gain_per_s2: float = 1.0
     gap_rate_gain_per_s: float = 1.6
-    min_gap_m: float = 0.9
-    brake_margin: float = 0.6
+    min_gap_m: float = 1.0
+    brake_margin: float = 0.35
     max_speed_mps: float = 3.0
+    max_accel_mps2: float = 1.0
+    max_overspeed_mps: float = 0.8
 
     def __post_init__(self) -> None:
         super().__post_init__()
         require_positive(self, "lookahead_min_m", "lookahead_gain_s", "path_spacing_m", "path_points",
                          "view_keep_rad", "turn_around_bearing_rad", "turn_speed_mps", "gap_gain_per_s2",
-                         "gap_rate_gain_per_s", "min_gap_m", "brake_margin", "max_speed_mps")
+                         "gap_rate_gain_per_s", "min_gap_m", "brake_margin", "max_speed_mps", "max_accel_mps2",
+                         "max_overspeed_mps")
 
 
 class ExpertV2Follower(BaseFollower):
@@ -210,10 +218,12 @@ class ExpertV2Follower(BaseFollower):
       through sharp turns), full lock at walking pace when it is beside or
       behind the car.
     - **Throttle**: a PD law on the camera-to-pedestrian gap and its rate
-      (quantities a camera sees), turned into throttle through the ESC's
-      inverse; the closing speed is capped to what ``brake_margin`` of the
-      ESC's brake can stop before ``min_gap_m``, and below ``min_gap_m`` it
-      brakes, so it stops smoothly behind a standing pedestrian.
+      (quantities a camera sees), capped at ``max_accel_mps2``, turned into
+      throttle through the ESC's inverse; the closing speed is capped to what
+      ``brake_margin`` of the ESC's brake can stop before ``min_gap_m``, the
+      speed to the pedestrian's plus ``max_overspeed_mps``, and below
+      ``min_gap_m`` it brakes, so it stops smoothly behind a standing
+      pedestrian with room to spare for a learner's lateness.
     """
 
     settings_type: ClassVar[type[FollowerSettings]] = ExpertV2Settings
@@ -242,11 +252,12 @@ class ExpertV2Follower(BaseFollower):
         cam_fwd, cam_left = self.camera.relative(car.x, car.y, car.yaw, ped.x, ped.y)
         gap, cam_bearing = self.camera.range_bearing(cam_fwd, cam_left)
         to_ped = np.array([ped.x, ped.y]) - rear
-        if abs(math.atan2(-si * to_ped[0] + c * to_ped[1], c * to_ped[0] + si * to_ped[1])) \
-                > s.turn_around_bearing_rad:
+        side = -si * to_ped[0] + c * to_ped[1]
+        if abs(math.atan2(side, c * to_ped[0] + si * to_ped[1])) > s.turn_around_bearing_rad:
             self.mode = "turn"
-            side = -si * to_ped[0] + c * to_ped[1]
-            return Command(math.copysign(100.0, side), throttle_for_speed(s.turn_speed_mps, self.actuators))
+            # turn to face the pedestrian, but never drive while it is within min_gap_m of the camera
+            throttle = throttle_for_speed(s.turn_speed_mps, self.actuators) if gap >= s.min_gap_m else 0.0
+            return Command(math.copysign(100.0, side), throttle)
         self.mode = "track"
         speed = max(car.speed, 0.0)
         if abs(cam_bearing) > s.view_keep_rad:
@@ -265,7 +276,9 @@ class ExpertV2Follower(BaseFollower):
         gap_rate = (ped_fwd - speed) * los_x + ped_left * los_y
         closing_cap = math.sqrt(2.0 * s.brake_margin * self.actuators.brake_decel_mps2
                                 * max(gap - s.min_gap_m, 0.0))
-        if gap < s.min_gap_m or -gap_rate > closing_cap or speed > s.max_speed_mps:
+        if gap < s.min_gap_m or -gap_rate > closing_cap or speed > min(s.max_speed_mps,
+                                                                        ped.speed + s.max_overspeed_mps):
             return saturate(Command(steering, 0.0))
-        accel = s.gap_gain_per_s2 * (gap - self.target_gap_m) + s.gap_rate_gain_per_s * gap_rate
+        accel = min(s.gap_gain_per_s2 * (gap - self.target_gap_m) + s.gap_rate_gain_per_s * gap_rate,
+                    s.max_accel_mps2)
         return saturate(Command(steering, throttle_for_acceleration(accel, speed, self.actuators)))

@@ -232,7 +232,8 @@ for _builtin in (
                  "(shipped compact weights)"),
     FollowerSpec("dnn-hierarchy-v2", "followers.dnn.follower:DnnHierarchyFollower",
                  "the paper's hierarchy retrained to drive: extended protocol with expert-v2, signed brake "
-                 "labels, DAgger; a brake bypasses the throttle average",
-                 {"release": "v2", "supervisor": {"brake_below_rc": 2.0}}),
+                 "labels, DAgger; a brake bypasses the throttle average and a pedestrian lost while braking is "
+                 "waited for, not swept at",
+                 {"release": "v2", "supervisor": {"brake_below_rc": 2.0, "hold_after_brake_s": 3.0}}),
 ):
     register(_builtin)

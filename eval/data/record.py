@@ -41,6 +41,7 @@ from eval.data import BOTH, DATASETS, PROTOCOLS, SPLITS
 from eval.data.drive_log import DriveLogError, DriveLogMeta, DriveLogWriter, log_info
 from eval.episode.scenarios import DEFAULT_CLUTTER, Scenario
 from eval.episode.walks import lap_walk, meander, stand_walk
+from eval.threads import limit_threads, share_of_cores
 from vehicle_model.actuators import Command, saturate
 from vehicle_model.atomic import atomic_write_text
 from vehicle_model.backend import MATH
@@ -454,7 +455,7 @@ def record_protocol(out: Path, plans: list[LogPlan], settings: RenderSettings, w
         else:
             todo.append((plan, str(out), settings, driver_id))
     if workers > 1 and len(todo) > 1:
-        with multiprocessing.get_context("spawn").Pool(workers) as pool:
+        with multiprocessing.get_context("spawn").Pool(workers, limit_threads, (share_of_cores(workers),)) as pool:
             for name in pool.imap_unordered(_record_one, todo):
                 if on_done:
                     on_done(name, False)

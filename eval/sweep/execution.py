@@ -11,7 +11,13 @@ or :func:`read_results`.
 A cell is a pure function of its description (:func:`run_cell`), so local
 workers and Dask workers give the same metrics for the same spec (the
 compute-time metrics measure the machine and differ run to run; see
-:data:`TIMING_METRICS`).
+:data:`TIMING_METRICS`).  Cells of a follower with batched inference (the
+DNN hierarchy) run ``batch_cells`` at a time in one process, stepped
+together (:func:`run_cells`); their networks' batched arithmetic rounds
+differently from a lone episode's (~1e-6 RC), which a closed loop can
+amplify, so such a cell's metrics are those of its batch (grouping is
+deterministic: same spec, same batches).  Every worker process gets its
+share of the cores for numba, torch and BLAS (:mod:`eval.threads`).
 """
 
 from __future__ import annotations
@@ -32,6 +38,7 @@ import pyarrow.parquet as pq
 
 from eval.episode.metrics import METRICS
 from eval.sweep.spec import SweepSpec
+from eval.threads import limit_threads, share_of_cores
 from vehicle_model.atomic import atomic_path, atomic_write_bytes, atomic_write_text
 from vehicle_model.errors import ConfigError, SchedulerError
 
@@ -78,28 +85,93 @@ def run_cell(cell: dict[str, Any]) -> tuple[dict[str, Any], bytes | None]:
     Any exception inside the episode is caught and recorded in the row
     (``status = "failed"``, ``error``), so one bad cell never stops a sweep.
     """
-    import followers
-    from eval.episode.metrics import compute_metrics
     from eval.episode.runner import run_episode
 
     started = time.perf_counter()
     row = _cell_row(cell)
     blob = None
     try:
-        params = dict(cell["params"])
-        if "target_gap_m" in cell["conditions"]:
-            params["target_gap_m"] = cell["conditions"]["target_gap_m"]
-        follower = followers.make(cell["follower"], **params)
+        follower = _cell_follower(cell)
         scenario = cell_scenario(cell)
         row["scenario"] = scenario.id if cell["scenario_text"] is None else cell["scenario"]
-        trajectory = run_episode(follower, scenario, cell["seed"])
-        row.update({k: float(v) for k, v in compute_metrics(trajectory).items()})
-        with tempfile.TemporaryDirectory() as tmp:
-            blob = trajectory.save(Path(tmp) / "t.npz").read_bytes()
+        blob = _finish_row(row, run_episode(follower, scenario, cell["seed"]))
     except Exception as err:  # noqa: BLE001 - a failing cell is data, not a crash
         row.update(status="failed", error=f"{type(err).__name__}: {err}")
     row["wall_s"] = time.perf_counter() - started
     return row, blob
+
+
+def run_cells(cells: list[dict[str, Any]], threads: int | None = None) -> list[tuple[dict[str, Any], bytes | None]]:
+    """Run cells of one follower configuration stepped together (:func:`eval.episode.batch.run_batch`).
+
+    A single cell, or any failure of the batch, falls back to :func:`run_cell`
+    for each cell, so a bad cell is still recorded as failed on its own.
+    ``wall_s`` is the batch's wall time shared among its cells.
+    """
+    from eval.episode.batch import run_batch
+
+    if threads is not None:
+        limit_threads(threads)
+    if len(cells) == 1:
+        return [run_cell(cells[0])]
+    started = time.perf_counter()
+    try:
+        scenarios = [cell_scenario(cell) for cell in cells]
+        trajectories = run_batch(lambda: _cell_follower(cells[0]), [(s, c["seed"]) for s, c in zip(scenarios, cells)],
+                                 batch_size=len(cells))
+    except Exception:  # noqa: BLE001 - let each cell fail (or pass) on its own
+        return [run_cell(cell) for cell in cells]
+    out: list[tuple[dict[str, Any], bytes | None]] = []
+    for cell, scenario, trajectory in zip(cells, scenarios, trajectories):
+        row = _cell_row(cell)
+        row["scenario"] = scenario.id if cell["scenario_text"] is None else cell["scenario"]
+        blob = _finish_row(row, trajectory)
+        row["wall_s"] = (time.perf_counter() - started) / len(cells)
+        out.append((row, blob))
+    return out
+
+
+def _cell_follower(cell: dict[str, Any]):
+    import followers
+
+    params = dict(cell["params"])
+    if "target_gap_m" in cell["conditions"]:
+        params["target_gap_m"] = cell["conditions"]["target_gap_m"]
+    return followers.make(cell["follower"], **params)
+
+
+def _finish_row(row: dict[str, Any], trajectory) -> bytes:
+    """Put the trajectory's metrics into ``row``; return the trajectory file's bytes."""
+    from eval.episode.metrics import compute_metrics
+
+    row.update({k: float(v) for k, v in compute_metrics(trajectory).items()})
+    with tempfile.TemporaryDirectory() as tmp:
+        return trajectory.save(Path(tmp) / "t.npz").read_bytes()
+
+
+def batch_tasks(cells: list[dict[str, Any]], batch_cells: int) -> list[list[dict[str, Any]]]:
+    """Cells grouped into tasks, each run by :func:`run_cells`.
+
+    Cells of a follower with a batched ``act_batch`` (the DNN) and the same
+    parameters and conditions go ``batch_cells`` at a time; every other cell alone.
+    """
+    import followers
+
+    groups: dict[str, list[dict[str, Any]]] = {}
+    tasks = []
+    for cell in cells:
+        try:
+            batchable = batch_cells > 1 and hasattr(followers.spec(cell["follower"]).load(), "act_batch")
+        except Exception:  # noqa: BLE001 - run_cell records the error
+            batchable = False
+        if batchable:
+            key = json.dumps([cell["follower"], cell["params"], cell["conditions"]], sort_keys=True)
+            groups.setdefault(key, []).append(cell)
+        else:
+            tasks.append([cell])
+    for group in groups.values():
+        tasks += [group[i:i + batch_cells] for i in range(0, len(group), batch_cells)]
+    return tasks
 
 
 def _cell_row(cell: dict[str, Any]) -> dict[str, Any]:
@@ -171,7 +243,7 @@ class SweepProgress:
 def run_sweep(spec: SweepSpec, out: str | Path, *, workers: int = 1, scheduler: str | None = None,
               on_cell: Callable[[dict[str, Any], SweepProgress], None] | None = None,
               on_start: Callable[[SweepProgress], None] | None = None,
-              connect_timeout_s: float = 20.0) -> SweepProgress:
+              connect_timeout_s: float = 20.0, batch_cells: int = 12) -> SweepProgress:
     """Run every cell of ``spec`` not yet finished in ``out``.
 
     Parameters
@@ -191,6 +263,9 @@ def run_sweep(spec: SweepSpec, out: str | Path, *, workers: int = 1, scheduler: 
         Called once with the counts before the first cell runs.
     connect_timeout_s
         How long to try reaching ``scheduler``, s.
+    batch_cells
+        Cells of a camera follower with batched inference (the DNN) run this
+        many at a time in one process (:func:`run_cells`); 1: one at a time.
     """
     if workers < 1:
         raise ConfigError(f"workers must be >= 1, got {workers}")
@@ -211,29 +286,34 @@ def run_sweep(spec: SweepSpec, out: str | Path, *, workers: int = 1, scheduler: 
 
     if not todo:
         return progress
+    tasks = batch_tasks(todo, batch_cells)
     if scheduler:
-        _run_on_dask(todo, scheduler, record, connect_timeout_s)
+        _run_on_dask(tasks, scheduler, record, connect_timeout_s)
     elif workers == 1:
-        for cell in todo:
-            record(*run_cell(cell))
+        for task in tasks:
+            for result in run_cells(task, share_of_cores(1)):
+                record(*result)
     else:
         context = multiprocessing.get_context("spawn")
-        with concurrent.futures.ProcessPoolExecutor(workers, mp_context=context) as pool:
-            futures = {pool.submit(run_cell, cell): cell for cell in todo}
+        with concurrent.futures.ProcessPoolExecutor(workers, mp_context=context, initializer=limit_threads,
+                                                    initargs=(share_of_cores(workers),)) as pool:
+            futures = {pool.submit(run_cells, task): task for task in tasks}
             for future in concurrent.futures.as_completed(futures):
-                record(*_result_or_failure(future, futures[future]))
+                for result in _results_or_failures(future, futures[future]):
+                    record(*result)
     return progress
 
 
-def _result_or_failure(future, cell: dict[str, Any]) -> tuple[dict[str, Any], bytes | None]:
-    """A worker that died (not an exception inside the episode) still yields a failed row."""
+def _results_or_failures(future, task: list[dict[str, Any]]) -> list[tuple[dict[str, Any], bytes | None]]:
+    """A worker that died (not an exception inside the episode) still yields a failed row per cell."""
     try:
         return future.result()
     except Exception as err:  # noqa: BLE001 - lost worker, unpicklable result...
-        return dict(_cell_row(cell), status="failed", error=f"worker lost: {type(err).__name__}: {err}"), None
+        return [(dict(_cell_row(cell), status="failed", error=f"worker lost: {type(err).__name__}: {err}"), None)
+                for cell in task]
 
 
-def _run_on_dask(todo: list[dict[str, Any]], scheduler: str, record, timeout_s: float) -> None:
+def _run_on_dask(todo: list[list[dict[str, Any]]], scheduler: str, record, timeout_s: float) -> None:
     from dask.distributed import Client, as_completed
 
     try:
@@ -241,7 +321,8 @@ def _run_on_dask(todo: list[dict[str, Any]], scheduler: str, record, timeout_s: 
     except (OSError, TimeoutError) as err:
         raise SchedulerError(f"cannot reach the Dask scheduler at {scheduler!r} ({err})") from None
     with client:
-        futures = client.map(run_cell, todo, pure=False)
-        cells = {f.key: c for f, c in zip(futures, todo)}
+        futures = client.map(run_cells, todo, threads=1, pure=False)
+        tasks = {f.key: t for f, t in zip(futures, todo)}
         for future in as_completed(futures):
-            record(*_result_or_failure(future, cells[future.key]))
+            for result in _results_or_failures(future, tasks[future.key]):
+                record(*result)

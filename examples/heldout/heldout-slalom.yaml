@@ -1,7 +1,7 @@
 # Held-out walk: never trained on, never used to select a model or a setting; run only to report (README, model card).
 name: heldout-slalom
 version: 1
-description: a slalom ahead: 1.5 m either side, a 6 m period, 30 m long
+description: "a slalom ahead, 1.5 m either side, a 6 m period, 30 m long"
 duration_s: 40.0
 pedestrian: B
 walk:

@@ -27,6 +27,13 @@ an RN throttle below it is a request to brake, and the average would delay
 it by up to ``throttle_window`` frames (0.67 s at 15 Hz, about 1.7 m at
 2.6 m/s).  With it set, such a request is sent at once as 0 RC (the ESC
 brakes) and the window is cleared, so driving resumes from fresh frames.
+
+Departure (``hold_after_brake_s``, off by default and in ``dnn-hierarchy-v1``;
+needs ``brake_below_rc``): a pedestrian the MCN loses while the RN is
+braking is most likely right in front of the car, below the camera's view;
+sweeping would drive into them.  The car then holds its brake (mode
+``hold``) for up to ``hold_after_brake_s`` after the MCN last saw the
+pedestrian, and searches as usual after that.
 """
 
 from __future__ import annotations
@@ -36,9 +43,10 @@ import math
 from dataclasses import dataclass
 
 from vehicle_model.actuators import Command
+from vehicle_model.errors import ConfigError
 from vehicle_model.validation import require_in_range, require_non_negative, require_positive
 
-MODES = ("track", "rn-search", "sweep", "stop")
+MODES = ("track", "rn-search", "sweep", "stop", "hold")
 
 
 @dataclass(frozen=True)
@@ -63,6 +71,9 @@ class SupervisorParams:
     brake_below_rc
         An RN throttle below this bypasses the average and brakes at once,
         RC units (None: the paper's average for every frame).
+    hold_after_brake_s
+        Longest brake hold after the MCN lost the pedestrian while the RN was
+        braking, s (None: no hold, the paper's).
     """
 
     steering_threshold_rc: float = 30.0
@@ -72,6 +83,7 @@ class SupervisorParams:
     throttle_window: int = 10
     rn_search_max_s: float = 1.0
     brake_below_rc: float | None = None
+    hold_after_brake_s: float | None = None
 
     def __post_init__(self) -> None:
         require_in_range(self, "steering_threshold_rc", 0.0, 100.0)
@@ -81,6 +93,10 @@ class SupervisorParams:
         require_non_negative(self, "rn_search_max_s")
         if self.brake_below_rc is not None:
             require_in_range(self, "brake_below_rc", 0.0, 100.0)
+        if self.hold_after_brake_s is not None:
+            require_non_negative(self, "hold_after_brake_s")
+            if self.brake_below_rc is None:
+                raise ConfigError("SupervisorParams.hold_after_brake_s needs brake_below_rc (what counts as braking)")
 
 
 class Supervisor:
@@ -96,6 +112,7 @@ class Supervisor:
         self.sweep_time_s = 0.0
         self.unseen_s = 0.0
         self.last_direction = 1.0
+        self.braking = False
         self._throttle: collections.deque[float] = collections.deque(maxlen=self.params.throttle_window)
 
     def step(self, in_view: bool, rn_steering: float, rn_throttle: float, dt_s: float) -> Command:
@@ -104,8 +121,12 @@ class Supervisor:
         if in_view:
             self.sweep_time_s = self.unseen_s = 0.0
             self.mode = "track"
+            self.braking = p.brake_below_rc is not None and rn_throttle < p.brake_below_rc
         elif self.mode == "stop":
             pass
+        elif self.braking and p.hold_after_brake_s is not None and self.unseen_s < p.hold_after_brake_s:
+            self.mode = "hold"
+            self.unseen_s += dt_s
         elif abs(rn_steering) > p.steering_threshold_rc and self.unseen_s < p.rn_search_max_s:
             self.mode = "rn-search"
             self.unseen_s += dt_s
@@ -118,6 +139,9 @@ class Supervisor:
         if self.mode == "stop":
             self._throttle.clear()
             return Command(0.0, 0.0, emergency_stop=True)
+        if self.mode == "hold":
+            self._throttle.clear()
+            return Command(rn_steering, 0.0)
         if self.mode == "sweep":
             steering, throttle = math.copysign(p.sweep_steering_rc, self.last_direction), p.sweep_throttle_rc
         else:
