@@ -22,3 +22,14 @@ def tiny_protocol(tmp_path_factory):
     out = tmp_path_factory.mktemp("protocol")
     record_protocol(out, paper_protocol(0.02), RenderSettings(), workers=2)
     return out
+
+
+@pytest.fixture(scope="session")
+def tiny_extended(tmp_path_factory):
+    """The extended protocol at scale 0.03 (13-52 frames per log), once per session."""
+    from eval.data.record import extended_protocol, record_protocol
+    from vehicle_model.render import RenderSettings
+
+    out = tmp_path_factory.mktemp("extended")
+    record_protocol(out, extended_protocol(0.03), RenderSettings(), workers=2, protocol="extended")
+    return out

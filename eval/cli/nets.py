@@ -93,6 +93,10 @@ def cmd_evaluate(args: argparse.Namespace, out: Output) -> int:
                       [["true \\ predicted", "not in view", "in view"]]
                       + [[name, *(f"{c} ({p:.3f})" for c, p in zip(counts, prec))] for name, counts, prec in
                          zip(("not in view", "in view"), result["confusion"], result["precision_normalised"])])
+            walking = result["walking"]
+            out.line(f"walking pedestrian (held-out laps, {walking['frames']} frames): accuracy "
+                     f"{100 * walking['accuracy']:.2f}%, near the edge of the view ({walking['edge_frames']} "
+                     f"frames) {100 * walking['edge_accuracy']:.2f}%")
         else:
             out.table(f"RN RMSE on held-out laps, % of range (target <= {result['target_rmse_pct']:g}%); worst lap "
                       f"{result['worst_lap_rmse_pct']:.1f}%", [["lap", "frames", "steering", "throttle"]]

@@ -18,6 +18,7 @@ from pathlib import Path
 import numpy as np
 import torch
 
+from eval.data.drive_log import read_drive_log
 from eval.data.samples import LogSamples, gather, load_samples
 from eval.figures import save_figure, subplots
 from followers.dnn.labels import denormalise
@@ -68,7 +69,31 @@ def evaluate_mcn(net: ClassifierNet, data: str | Path) -> dict:
     return {"network": "mcn", "frames": len(samples), "confusion": matrix.tolist(),
             "precision_normalised": precision_normalised(matrix).tolist(),
             "accuracy": float(np.trace(matrix) / matrix.sum()), "per_log": per_log,
-            "target_accuracy": MCN_TARGET_ACCURACY}
+            "target_accuracy": MCN_TARGET_ACCURACY, "walking": walking_accuracy(net, data)}
+
+
+def walking_accuracy(net: ClassifierNet, data: str | Path, edge_share: float = 0.6) -> dict:
+    """The MCN on the held-out laps: a walking pedestrian, overall and near the edge of the view.
+
+    The classifier set shows standing pedestrians only; these frames show
+    one walking.  Edge frames have the pedestrian visible at a camera
+    bearing beyond ``edge_share`` of the half field of view (bearings from
+    the logged poses through the log's camera).
+    """
+    samples = load_samples(data, "regression", "test", net.config.input_hw)
+    predicted = mcn_predictions(net, samples)
+    correct = predicted == samples.visible
+    edge = []
+    for path in samples.paths:
+        log = read_drive_log(path, frames=False)
+        car, ped = log.series["vehicle_pose"], log.series["pedestrian_pose"]
+        fwd, left = log.camera.relative(car[:, 0], car[:, 1], car[:, 2], ped[:, 0], ped[:, 1])
+        _, bearing = log.camera.range_bearing(fwd, left)
+        edge.append(log.pedestrian_visible & (np.abs(bearing) > edge_share * log.camera.hfov_rad / 2))
+    at_edge = np.concatenate(edge)
+    return {"frames": len(samples), "accuracy": float(correct.mean()), "edge_frames": int(at_edge.sum()),
+            "edge_accuracy": float(correct[at_edge].mean()) if at_edge.any() else float("nan"),
+            "edge_share_of_half_fov": edge_share}
 
 
 def rn_predictions(net: RegressionNet, samples: LogSamples) -> tuple[np.ndarray, np.ndarray]:

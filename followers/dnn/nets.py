@@ -16,7 +16,18 @@ from followers.dnn.config import McnConfig, RnConfig
 
 
 def _scale(frames: torch.Tensor) -> torch.Tensor:
-    return frames.float() * (1.0 / 255.0)
+    """uint8 frames -> float in [0, 1]; a batch of several frames laid out channels-last.
+
+    The layout changes the values only by float rounding (~1e-7) and lets
+    oneDNN's convolutions and max-pools run 3x faster on a batch on a CPU
+    (``python -m benchmarks.dnn_batch_eval``).  A single frame keeps the
+    default layout, so one-at-a-time episodes of ``dnn-hierarchy-v1`` stay
+    bit for bit what they were.
+    """
+    scaled = frames.float() * (1.0 / 255.0)
+    if scaled.dim() == 4 and scaled.shape[0] > 1:
+        return scaled.contiguous(memory_format=torch.channels_last)
+    return scaled
 
 
 class ClassifierNet(nn.Module):

@@ -16,7 +16,7 @@ import pytest
 from eval.cli import main
 from eval.data.dagger import DaggerRun, DaggerSettings, read_rows
 from eval.data.drive_log import read_drive_log
-from eval.data.record import extended_protocol, record_drive, record_protocol
+from eval.data.record import record_drive
 from followers.dnn.shipped import shipped
 from followers.dnn.weights_io import load_network
 from vehicle_model.render import RenderSettings
@@ -29,14 +29,6 @@ walk:
   legs:
     - {to: [6.0, 0.0], speed: 1.2}
 """
-
-
-@pytest.fixture(scope="module")
-def tiny_extended(tmp_path_factory):
-    """The extended protocol at scale 0.03 (13-52 frames per log)."""
-    out = tmp_path_factory.mktemp("extended")
-    record_protocol(out, extended_protocol(0.03), RenderSettings(), workers=2, protocol="extended")
-    return out
 
 
 @pytest.fixture(scope="module")
@@ -94,7 +86,7 @@ def test_with_beta_one_the_expert_drives_and_labels_every_state(tiny_extended, v
 def _cli(data, validation, out, *extra) -> list[str]:
     return ["dagger", "--data", str(data), "--mcn", str(shipped("mcn")), "--rn", str(shipped("rn")),
             "--out", str(out), "--rounds", "1", "--rollout-scale", "0.03", "--validation", str(validation),
-            "--validation-seeds", "100", "--rn-epochs", "1", "--mcn-epochs", "1", *extra]
+            "--validation-seeds", "100", "--rn-epochs", "1", "--mcn-epochs", "1", "--threads", "1", *extra]
 
 
 @pytest.mark.parametrize("change, message", [

@@ -8,7 +8,14 @@ import numpy as np
 import pytest
 import torch
 
-from eval.data.offline_eval import confusion, evaluate_mcn, evaluate_rn, precision_normalised, write_evaluation
+from eval.data.offline_eval import (
+    confusion,
+    evaluate_mcn,
+    evaluate_rn,
+    precision_normalised,
+    walking_accuracy,
+    write_evaluation,
+)
 from eval.data.samples import StreamedWindows, gather, load_samples
 from eval.data.train import Trainer, TrainSettings, loss_of
 from vehicle_model.errors import ConfigError, DataFileError
@@ -118,3 +125,7 @@ def test_evaluation_reports_every_test_lap_and_writes_its_files(tiny_protocol, t
     result = evaluate_mcn(mcn, tiny_protocol)
     assert np.array(result["confusion"]).sum() == result["frames"]
     assert [p.suffix for p in write_evaluation(result, tmp_path / "ev")] == [".json", ".png"]
+    walking = result["walking"]
+    everyone = walking_accuracy(mcn, tiny_protocol, edge_share=0.0)  # every visible frame is "at the edge"
+    visible = load_samples(tiny_protocol, "regression", "test", (64, 128)).visible
+    assert everyone["edge_frames"] == int(visible.sum()) >= walking["edge_frames"]

@@ -15,7 +15,7 @@ from eval.episode.runner import run_episode
 from eval.episode.scenarios import get_scenario
 from followers.dnn.backends import OnnxHierarchy, TorchHierarchy
 from followers.dnn.export import export_hierarchy
-from followers.dnn.shipped import WEIGHTS_DIR, shipped
+from followers.dnn.shipped import WEIGHTS_DIR, shipped, shipped_onnx
 from followers.dnn.weights_io import load_network
 from vehicle_model.errors import ConfigError, DataFileError
 
@@ -40,7 +40,7 @@ def test_a_network_file_of_the_wrong_kind_or_format_is_refused(tmp_path):
 def test_the_follower_drives_a_lap_and_records_its_modes():
     follower = followers.make("dnn-hierarchy-v1")
     traj = run_episode(follower, get_scenario("lap-ccw-12"), seed=0)
-    assert traj.modes == ("track", "rn-search", "sweep", "stop")
+    assert traj.modes == ("track", "rn-search", "sweep", "stop", "hold")  # v1 never holds (no brake_below_rc)
     assert np.all(np.isfinite(traj.columns["cmd_steering"]))
     assert (traj.columns["mode"] == 0).mean() > 0.5  # the MCN sees the pedestrian most of a lap
 
@@ -69,6 +69,18 @@ def test_onnx_export_matches_torch_on_recorded_frames(tmp_path, recorded_frames)
         a, b = torch_net.infer(frame), onnx_net.infer(frame)
         assert a[0] == b[0]
         assert abs(a[1] - b[1]) < 1e-2 and abs(a[2] - b[2]) < 1e-2  # RC units
+
+
+def test_onnx_graphs_take_a_batch_and_old_fixed_batch_exports_still_do(tmp_path, recorded_frames):
+    export_hierarchy(shipped("mcn"), shipped("rn"), tmp_path)
+    torch_net = TorchHierarchy(shipped("mcn"), shipped("rn"))
+    frames = recorded_frames[:4]
+    reference = torch_net.infer_batch(frames, [torch_net.new_window() for _ in frames])
+    for folder in (tmp_path, shipped_onnx("v1")):  # dynamic batch; the v1 export has a batch of 1
+        onnx_net = OnnxHierarchy(folder)
+        got = onnx_net.infer_batch(frames, [onnx_net.new_window() for _ in frames])
+        assert np.array_equal(got[0], reference[0])
+        assert np.allclose(got[1], reference[1], atol=1e-2) and np.allclose(got[2], reference[2], atol=1e-2)
 
 
 def test_the_shipped_onnx_export_is_current(recorded_frames):

@@ -125,3 +125,29 @@ def test_the_brake_bypass_leaves_the_sweep_alone():
 def test_a_brake_threshold_outside_the_throttle_range_is_refused():
     with pytest.raises(ConfigError, match="brake_below_rc"):
         SupervisorParams(brake_below_rc=-1.0)
+
+
+def test_a_pedestrian_lost_while_braking_is_waited_for_then_searched():
+    supervisor = Supervisor(SupervisorParams(brake_below_rc=2.0, hold_after_brake_s=1.0))
+    supervisor.step(True, 10.0, -25.0, DT)  # braking, then the pedestrian drops out of the view
+    commands, modes = [], []
+    for _ in range(20):
+        commands.append(supervisor.step(False, 60.0, 20.0, DT))
+        modes.append(supervisor.mode)
+    held = modes.count("hold")
+    assert held in (15, 16) and modes[:held] == ["hold"] * held  # 1 s at 15 Hz (to float rounding)
+    assert all(c.throttle == 0.0 and not c.emergency_stop for c in commands[:held])
+    # then search as usual: the RN-steered search is over too (the pedestrian unseen for 1 s)
+    assert set(modes[held:]) == {"sweep"}
+
+
+def test_a_pedestrian_lost_while_driving_is_searched_at_once():
+    supervisor = Supervisor(SupervisorParams(brake_below_rc=2.0, hold_after_brake_s=1.0))
+    supervisor.step(True, 10.0, 20.0, DT)
+    supervisor.step(False, 60.0, 20.0, DT)
+    assert supervisor.mode == "rn-search"
+
+
+def test_the_hold_needs_a_brake_threshold():
+    with pytest.raises(ConfigError, match="hold_after_brake_s needs brake_below_rc"):
+        SupervisorParams(hold_after_brake_s=1.0)
