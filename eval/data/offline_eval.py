@@ -89,7 +89,7 @@ def walking_accuracy(net: ClassifierNet, data: str | Path, edge_share: float = 0
         car, ped = log.series["vehicle_pose"], log.series["pedestrian_pose"]
         fwd, left = log.camera.relative(car[:, 0], car[:, 1], car[:, 2], ped[:, 0], ped[:, 1])
         _, bearing = log.camera.range_bearing(fwd, left)
-        edge.append(log.pedestrian_visible & (np.abs(bearing) > edge_share * log.camera.hfov_rad / 2))
+        edge.append(log.pedestrian_visible & (np.abs(bearing) >= edge_share * log.camera.hfov_rad / 2))
     at_edge = np.concatenate(edge)
     return {"frames": len(samples), "accuracy": float(correct.mean()), "edge_frames": int(at_edge.sum()),
             "edge_accuracy": float(correct[at_edge].mean()) if at_edge.any() else float("nan"),
