@@ -21,11 +21,15 @@ from vehicle_model.errors import ConfigError, DataFileError
 
 
 def test_shipped_networks_load_with_their_provenance():
-    for kind in ("mcn", "rn"):
-        net, meta = load_network(shipped(kind), kind)
-        assert net.config.input_hw == (64, 128)
-        assert meta["epochs"] >= 1 and "data" in meta
-    assert (WEIGHTS_DIR / "MODEL_CARD.md").is_file()
+    for release in ("v1", "v2"):
+        for kind in ("mcn", "rn"):
+            net, meta = load_network(shipped(kind, release=release), kind)
+            assert net.config.input_hw == (64, 128)
+            assert meta["epochs"] >= 1 and "data" in meta
+    assert load_network(shipped("rn", release="v2"), "rn")[1]["throttle_label"] == "signed-brake"
+    assert (WEIGHTS_DIR / "MODEL_CARD.md").is_file() and (WEIGHTS_DIR / "MODEL_CARD-v2.md").is_file()
+    with pytest.raises(ConfigError, match="unknown network release 'v9'"):
+        shipped("mcn", release="v9")
 
 
 def test_a_network_file_of_the_wrong_kind_or_format_is_refused(tmp_path):
@@ -83,9 +87,10 @@ def test_onnx_graphs_take_a_batch_and_old_fixed_batch_exports_still_do(tmp_path,
         assert np.allclose(got[1], reference[1], atol=1e-2) and np.allclose(got[2], reference[2], atol=1e-2)
 
 
-def test_the_shipped_onnx_export_is_current(recorded_frames):
-    onnx_net = OnnxHierarchy(WEIGHTS_DIR / "onnx-compact")
-    torch_net = TorchHierarchy(shipped("mcn"), shipped("rn"))
+@pytest.mark.parametrize("release", ["v1", "v2"])
+def test_the_shipped_onnx_export_is_current(recorded_frames, release):
+    onnx_net = OnnxHierarchy(shipped_onnx(release))
+    torch_net = TorchHierarchy(shipped("mcn", release=release), shipped("rn", release=release))
     for frame in recorded_frames[:10]:
         a, b = torch_net.infer(frame), onnx_net.infer(frame)
         assert a[0] == b[0] and abs(a[1] - b[1]) < 1e-2 and abs(a[2] - b[2]) < 1e-2
