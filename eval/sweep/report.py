@@ -109,6 +109,11 @@ def summary_tables(rows: list[dict[str, Any]]) -> dict[str, list[list[str]]]:
     return tables
 
 
+def plot_stem(scenario: str) -> str:
+    """A file-name stem for a scenario: its id, or a scenario file's stem (no folders in a file name)."""
+    return Path(scenario).stem if scenario.endswith((".yaml", ".yml")) else scenario.replace("/", "_")
+
+
 def write_report(out: str | Path, report_dir: str | Path | None = None) -> dict[str, Any]:
     """Write ``report.md``, the PNGs and the GIF; returns the tables and the files written."""
     out = Path(out)
@@ -125,7 +130,7 @@ def write_report(out: str | Path, report_dir: str | Path | None = None) -> dict[
         for scenario, chosen in sorted(by_scenario.items()):
             seed = min(r["seed"] for r in chosen)
             files.append(plot_scenario(out, scenario, [r for r in chosen if r["seed"] == seed] or chosen,
-                                       target / f"scenario-{scenario}.png"))
+                                       target / f"scenario-{plot_stem(scenario)}.png"))
         files.append(plot_boxes(rows, target / "metrics-boxplots.png"))
         files.append(plot_success_heatmap(rows, target / "success-heatmap.png"))
         modes = plot_mode_timelines(out, rows, target / "dnn-modes.png")
