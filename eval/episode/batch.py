@@ -78,7 +78,7 @@ def run_batch(make_follower: Callable[[], Follower], jobs: Sequence[tuple[Scenar
     """
     if batch_size < 1:
         raise ConfigError(f"batch_size must be >= 1, got {batch_size}")
-    renderers: dict[str, StereoRenderer] = {}
+    renderers: dict[tuple, StereoRenderer] = {}
     out: list[Trajectory | None] = [None] * len(jobs)
     queue = list(enumerate(jobs))[::-1]
     slots: list[_Slot] = []
@@ -92,8 +92,8 @@ def run_batch(make_follower: Callable[[], Follower], jobs: Sequence[tuple[Scenar
         sensors = (frozenset(follower.sensors) | frozenset(extra_sensors)) - {Sensor.STEREO_CAMERA}
         world = scenario.make_world(base_config)
         check_rate(follower, world.config)
-        if camera and scenario.id not in renderers:
-            renderers[scenario.id] = scenario.renderer(follower.render_settings, base_config)
+        if camera and _scene(scenario, world) not in renderers:
+            renderers[_scene(scenario, world)] = scenario.renderer(follower.render_settings, base_config)
         follower.reset(seed)
         obs = world.reset(seed, sensors)
         return _Slot(index, follower, EpisodeLog(follower, scenario, seed, world), obs,
@@ -120,11 +120,16 @@ def run_batch(make_follower: Callable[[], Follower], jobs: Sequence[tuple[Scenar
     return [t for t in out if t is not None]
 
 
-def _attach_frames(slots: list[_Slot], renderers: dict[str, StereoRenderer]) -> None:
+def _scene(scenario: Scenario, world: World) -> tuple:
+    """What a renderer depends on besides the frame: the scenario's clutter and the world's camera."""
+    return scenario.clutter, world.config.sensors.camera
+
+
+def _attach_frames(slots: list[_Slot], renderers: dict[tuple, StereoRenderer]) -> None:
     """Render every slot's current frame, one render call per scene, into its observation."""
-    by_scene: dict[str, list[_Slot]] = {}
+    by_scene: dict[tuple, list[_Slot]] = {}
     for slot in slots:
-        by_scene.setdefault(slot.log.scenario.id, []).append(slot)
+        by_scene.setdefault(_scene(slot.log.scenario, slot.log.world), []).append(slot)
     for scene, group in by_scene.items():
         renderer = renderers[scene]
         frames = renderer.render([renderer.frame_of(s.log.world) for s in group])
