@@ -1,4 +1,4 @@
-"""Recording drive logs: one drive of a follower through a scenario, and the paper's protocol.
+"""Recording drive logs: one drive of a follower through a scenario, the paper's protocol and the extended one.
 
 The paper's data (DESIGN.md, "Data protocol"), reproduced by
 :func:`paper_protocol` at a chosen scale:
@@ -22,6 +22,9 @@ The paper's data (DESIGN.md, "Data protocol"), reproduced by
 The paper does not give its frame rate; here a log's length in frames at
 15 Hz sets how many laps the pedestrian walks.  ``scale`` multiplies every
 log's frame count (at least 8 frames).
+
+:func:`extended_protocol` (``ftl record --protocol extended``) documents the
+extended protocol, driven by ``expert-v2`` for a learned follower that drives.
 """
 
 from __future__ import annotations
@@ -234,7 +237,8 @@ def extended_protocol(scale: float = 1.0, split: str = "all", dataset: str = "al
     - held out: the paper's eight test laps, driven by ``expert-v2``, and its
       four classifier test logs.
 
-    Every log is ``EXTENDED_FRAMES`` x ``scale`` frames (classifier logs as the paper's).
+    Every walk is ``EXTENDED_FRAMES`` x ``scale`` frames; classifier and test logs are as long as the
+    paper's.
     """
     if not (math.isfinite(scale) and scale > 0):
         raise ConfigError(f"scale must be > 0, got {scale!r}")
