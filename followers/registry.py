@@ -178,7 +178,20 @@ def _settings(entry: FollowerSpec, cls: type, params: Mapping[str, Any], where: 
     calibration = sorted(set(params) & CALIBRATION_KEYWORDS)
     if calibration:
         raise ConfigError(f"{where}: {calibration[0]!r} is the car's calibration, not a parameter")
-    return resolve_settings(kind, None, {**entry.kwargs, **params}, where)
+    return resolve_settings(kind, None, merged_params(entry.kwargs, params), where)
+
+
+def merged_params(registered: Mapping[str, Any], given: Mapping[str, Any]) -> dict[str, Any]:
+    """A spec's registered parameters with ``given`` on top; a mapping given for a mapping merges into it.
+
+    So ``supervisor={"throttle_window": 1}`` on ``dnn-hierarchy-v2`` changes that one
+    field and keeps the release's other supervisor settings.
+    """
+    out = dict(registered)
+    for key, value in given.items():
+        base = out.get(key)
+        out[key] = merged_params(base, value) if isinstance(base, Mapping) and isinstance(value, Mapping) else value
+    return out
 
 
 def make(follower_id: str, **overrides: Any) -> Follower:

@@ -259,3 +259,10 @@ def test_random_observations_respect_the_declared_sensors():
     obs = random_observation(rng, 1.0, frozenset({Sensor.ODOMETRY, Sensor.STEREO_CAMERA}), cam)
     assert obs.detection is None and obs.truth is None
     assert obs.stereo_frame.shape == (6, 16, 32) and obs.stereo_frame.dtype == np.uint8
+
+
+def test_a_nested_override_changes_one_field_and_keeps_the_releases_others():
+    settings = followers.check_params("dnn-hierarchy-v2", {"supervisor": {"throttle_window": 1}})
+    assert settings.supervisor.throttle_window == 1
+    assert settings.supervisor.brake_below_rc == 2.0 and settings.supervisor.hold_after_brake_s == 3.0
+    assert followers.check_params("dnn-hierarchy-v1", {}).supervisor.brake_below_rc is None
