@@ -382,6 +382,7 @@ class DaggerRun:
                     label="RN worst held-out lap RMSE [%]")
         bottom.plot(rounds, [row["gap_error_rms_m"] * 100 for row in rows], "s--", label="gap error RMS [cm]")
         bottom.set_xlabel("round")
+        bottom.set_xticks(rounds)
         bottom.legend(fontsize=8)
         save_figure(fig, self.out / "learning-curve.png")
 
