@@ -6,6 +6,7 @@ import argparse
 
 from eval.cli.render import Output
 from followers.dnn.labels import THROTTLE_LABELS
+from followers.dnn.shipped import RELEASES
 from vehicle_model.errors import FtlError
 
 
@@ -82,7 +83,7 @@ def cmd_evaluate(args: argparse.Namespace, out: Output) -> int:
     """MCN confusion matrix and RN RMSE on the held-out split, with their targets."""
     from eval.data.offline_eval import evaluate_networks, summary_of
 
-    done = evaluate_networks(args.data, args.out, args.mcn, args.rn, args.shipped)
+    done = evaluate_networks(args.data, args.out, args.mcn, args.rn, args.shipped, args.release)
     if args.json:
         out.json([summary_of(result) | {"files": [str(f) for f in files]} for result, files in done])
         return 0
@@ -165,6 +166,8 @@ def add_parsers(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--mcn", default=None, help="MCN network file")
     p.add_argument("--rn", default=None, help="RN network file")
     p.add_argument("--shipped", action="store_true", help="evaluate the shipped compact networks")
+    p.add_argument("--release", choices=RELEASES, default="v1",
+                   help="which shipped networks --shipped means: v1 (dnn-hierarchy-v1) or v2")
     p.add_argument("--out", default="runs/evaluate", help="folder for JSON and plots (runs/evaluate)")
     p.add_argument("--json", action="store_true", help="print the results as JSON")
     p.set_defaults(handler=cmd_evaluate)

@@ -200,7 +200,8 @@ def write_evaluation(result: dict, out: str | Path) -> list[Path]:
 
 
 def evaluate_networks(data: str | Path, out: str | Path, mcn: str | Path | None = None,
-                      rn: str | Path | None = None, use_shipped: bool = False) -> list[tuple[dict, list[Path]]]:
+                      rn: str | Path | None = None, use_shipped: bool = False,
+                      release: str = "v1") -> list[tuple[dict, list[Path]]]:
     """Evaluate the MCN and/or the RN on the held-out split of ``data`` and write each one's files.
 
     Parameters
@@ -214,6 +215,8 @@ def evaluate_networks(data: str | Path, out: str | Path, mcn: str | Path | None 
         shipped ones when ``use_shipped``.
     use_shipped
         Evaluate the shipped compact networks for those not given.
+    release
+        Which shipped networks (:data:`followers.dnn.shipped.RELEASES`).
 
     Returns
     -------
@@ -229,7 +232,7 @@ def evaluate_networks(data: str | Path, out: str | Path, mcn: str | Path | None 
         raise ConfigError("nothing to evaluate: give an MCN and/or an RN network file, or use the shipped ones")
     results = []
     if mcn is not None or use_shipped:
-        results.append(evaluate_mcn(load_mcn(mcn or shipped("mcn")), data))
+        results.append(evaluate_mcn(load_mcn(mcn or shipped("mcn", release=release)), data))
     if rn is not None or use_shipped:
-        results.append(evaluate_rn(load_rn(rn or shipped("rn")), data))
+        results.append(evaluate_rn(load_rn(rn or shipped("rn", release=release)), data))
     return [(result, write_evaluation(result, out)) for result in results]

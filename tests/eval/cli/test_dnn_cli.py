@@ -30,3 +30,13 @@ def test_nets_summary_json_has_both_sizes_and_the_papers_figures(capsys):
     assert {(r["network"], r["size"]) for r in rows} == {(n, s) for n in ("MCN", "RN") for s in ("compact", "paper")}
     assert all(r["params_grouped"] < r["params_standard"] for r in rows)
     assert {r["paper_params_pct"] for r in rows if r["network"] == "RN"} == {-19.84}
+
+
+def test_evaluate_scores_the_shipped_networks_of_the_release_asked_for(tiny_extended, tmp_path, capsys):
+    assert main(["evaluate", "--data", str(tiny_extended), "--shipped", "--release", "v2", "--out", str(tmp_path),
+                 "--json"]) == 0
+    mcn, rn = json.loads(capsys.readouterr().out)
+    assert mcn["network"] == "mcn" and 0.0 <= mcn["walking"]["accuracy"] <= 1.0
+    assert rn["network"] == "rn" and len(rn["laps"]) == 8
+    with pytest.raises(SystemExit):
+        main(["evaluate", "--data", str(tiny_extended), "--shipped", "--release", "v9"])
