@@ -7,6 +7,7 @@ import json
 import pytest
 
 from eval.cli import main
+from followers.dnn.shipped import shipped
 
 
 @pytest.mark.parametrize("args, message", [
@@ -38,5 +39,11 @@ def test_evaluate_scores_the_shipped_networks_of_the_release_asked_for(tiny_exte
     mcn, rn = json.loads(capsys.readouterr().out)
     assert mcn["network"] == "mcn" and 0.0 <= mcn["walking"]["accuracy"] <= 1.0
     assert rn["network"] == "rn" and len(rn["laps"]) == 8
+    files = ["--mcn", str(shipped("mcn", release="v2")), "--rn", str(shipped("rn", release="v2"))]
+    assert main(["evaluate", "--data", str(tiny_extended), *files, "--out", str(tmp_path / "f"), "--json"]) == 0
+    by_file = json.loads(capsys.readouterr().out)[1]
+    assert by_file["worst_lap_rmse_pct"] == rn["worst_lap_rmse_pct"]
+    assert main(["evaluate", "--data", str(tiny_extended), "--shipped", "--out", str(tmp_path / "v1"), "--json"]) == 0
+    assert json.loads(capsys.readouterr().out)[1]["worst_lap_rmse_pct"] != rn["worst_lap_rmse_pct"]
     with pytest.raises(SystemExit):
         main(["evaluate", "--data", str(tiny_extended), "--shipped", "--release", "v9"])
