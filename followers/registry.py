@@ -28,6 +28,7 @@ from typing import Any, Mapping, cast
 
 from followers.contract import BaseFollower, Follower, FollowerSettings, resolve_settings
 from vehicle_model.errors import ConfigError
+from vehicle_model.params import ActuatorParams
 
 ID_PATTERN = re.compile(r"^[a-z][a-z0-9-]*-v\d+$")
 ENTRY_POINT_GROUP = "ftl.followers"
@@ -247,6 +248,7 @@ for _builtin in (
                  "the paper's hierarchy retrained to drive: extended protocol with expert-v2, signed brake "
                  "labels, DAgger; a brake bypasses the throttle average and a pedestrian lost while braking is "
                  "waited for, not swept at",
-                 {"release": "v2", "supervisor": {"brake_below_rc": 2.0, "hold_after_brake_s": 3.0}}),
+                 {"release": "v2", "supervisor": {"brake_below_rc": ActuatorParams().throttle_deadband_rc,
+                                                  "hold_after_brake_s": 3.0}}),
 ):
     register(_builtin)

@@ -284,8 +284,8 @@ class DaggerRun:
             plan, hook = plans[index], hooks.pop(index)
             scenario = jobs[index][0]
             meta = DriveLogMeta(scenario.id, plan.seed, scenario.pedestrian_id, plan.driver, probe.control_rate_hz)
-            with DriveLogWriter(folder / f"{plan.name}.h5", scenario.renderer(settings).camera, settings,
-                                meta) as writer:
+            camera = trajectory.config.sensors.camera.scaled(settings.width_px, settings.height_px)  # the frames'
+            with DriveLogWriter(folder / f"{plan.name}.h5", camera, settings, meta) as writer:
                 for frame, row in zip(hook.frames, hook.rows):
                     writer.append(frame, *row)
             if on_episode:

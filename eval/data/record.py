@@ -35,7 +35,7 @@ import math
 import multiprocessing
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Callable, Iterable
+from typing import Callable, Iterable, cast
 
 import numpy as np
 
@@ -395,8 +395,8 @@ def record_drive(path: Path, scenario: Scenario, seed: int, frames: int, setting
         command = label if driver is labeller else driver.act(obs)
         if perturb is not None:
             command = perturb(command)
-        if live is renderer and obs.stereo_frame is not None:
-            images.append(obs.stereo_frame)
+        if live is renderer:
+            images.append(cast(np.ndarray, obs.stereo_frame))  # the driver declared the camera
         else:
             specs.append(renderer.frame_of(world))
         rows.append(log_row(world, label))
