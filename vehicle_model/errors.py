@@ -47,3 +47,7 @@ class ExportError(FtlError, RuntimeError):
 
 class SchedulerError(FtlError, ConnectionError):
     """A compute cluster (the Dask scheduler) cannot be reached or used."""
+
+
+class LinkError(FtlError, ConnectionError):
+    """A link to the car (serial port, camera, control session) cannot be opened or answers garbage."""

@@ -1,0 +1,58 @@
+"""A fixed-rate loop on absolute monotonic deadlines (openpilot's ``Ratekeeper``).
+
+Tick ``k`` is due at ``start + k * period``; the deadlines never drift with
+the time the work takes.  A tick whose work runs past the next deadline
+skips to the first deadline still ahead (never a burst of catch-up ticks)
+and counts every deadline it skipped as missed.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+
+
+class Ratekeeper:
+    """Sleeps until each tick's deadline and keeps score.
+
+    Parameters
+    ----------
+    rate_hz
+        Ticks per second, Hz.
+
+    Attributes
+    ----------
+    k
+        The current tick (0 before the first wait).
+    deadline_misses
+        Deadlines skipped because a tick ran over.
+    jitter_s
+        Lateness of every wake-up after its deadline, s.
+    """
+
+    def __init__(self, rate_hz: float) -> None:
+        self.period_s = 1.0 / rate_hz
+        self.start = time.monotonic()
+        self.k = 0
+        self.deadline_misses = 0
+        self.jitter_s: list[float] = []
+
+    def deadline(self, k: int) -> float:
+        """Monotonic time tick ``k`` is due, s."""
+        return self.start + k * self.period_s
+
+    def wait(self) -> int:
+        """Sleep until the next tick's deadline; the tick number (later ticks are skipped after an overrun)."""
+        target = self.k + 1
+        now = time.monotonic()
+        if now > self.deadline(target):
+            # overrun: the next deadline still ahead, counting those passed
+            ahead = math.floor((now - self.start) / self.period_s) + 1
+            self.deadline_misses += ahead - target
+            target = ahead
+        delay = self.deadline(target) - time.monotonic()
+        if delay > 0:
+            time.sleep(delay)
+        self.jitter_s.append(max(time.monotonic() - self.deadline(target), 0.0))
+        self.k = target
+        return target

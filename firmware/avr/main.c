@@ -1,0 +1,103 @@
+/*
+ * Bare ATmega2560 build of the car board (the same behaviour as the Arduino
+ * sketch, without the Arduino core), for simavr and for flashing with avrdude.
+ *
+ * Steering servo on OC1A (PB5, Arduino pin 11), ESC on OC1B (PB6, pin 12):
+ * Timer1 fast PWM with ICR1 as TOP, 0.5 us ticks, 20 ms period (50 Hz).
+ * Timer0 gives a 1 ms clock for the failsafe.  UART0 at 115200 baud.
+ */
+#include <avr/interrupt.h>
+#include <avr/io.h>
+#include <stdint.h>
+
+#include "../ftl_car/ftl_protocol.h"
+
+#ifndef F_CPU
+#define F_CPU 16000000UL
+#endif
+#define BAUD 115200UL
+#define TELEMETRY_PERIOD_MS 100u
+
+static volatile uint32_t millis_count;
+static volatile uint8_t rx_ring[64];
+static volatile uint8_t rx_head, rx_tail;
+
+ISR(TIMER0_COMPA_vect) { millis_count++; }
+
+ISR(USART0_RX_vect) {
+    uint8_t byte = UDR0;
+    uint8_t next = (uint8_t)((rx_head + 1u) & 63u);
+    if (next != rx_tail) {
+        rx_ring[rx_head] = byte;
+        rx_head = next;
+    }
+}
+
+static uint32_t now_ms(void) {
+    uint32_t t;
+    uint8_t sreg = SREG;
+    cli();
+    t = millis_count;
+    SREG = sreg;
+    return t;
+}
+
+static void uart_send(const uint8_t *data, size_t len) {
+    for (size_t i = 0; i < len; ++i) {
+        while (!(UCSR0A & _BV(UDRE0))) {
+        }
+        UDR0 = data[i];
+    }
+}
+
+static void apply_pulses(const ftl_core *core) {
+    OCR1A = (uint16_t)(core->steering_us * 2u);
+    OCR1B = (uint16_t)(core->throttle_us * 2u);
+}
+
+int main(void) {
+    /* UART0, double speed */
+    UCSR0A = _BV(U2X0);
+    UBRR0 = (uint16_t)(F_CPU / (8UL * BAUD) - 1UL);
+    UCSR0B = _BV(RXEN0) | _BV(TXEN0) | _BV(RXCIE0);
+    UCSR0C = _BV(UCSZ01) | _BV(UCSZ00);
+    /* Timer0: CTC at 1 kHz */
+    TCCR0A = _BV(WGM01);
+    TCCR0B = _BV(CS01) | _BV(CS00);
+    OCR0A = (uint8_t)(F_CPU / 64UL / 1000UL - 1UL);
+    TIMSK0 = _BV(OCIE0A);
+    /* Timer1: fast PWM, TOP = ICR1, clear on compare, prescaler 8 */
+    DDRB |= _BV(PB5) | _BV(PB6);
+    TCCR1A = _BV(COM1A1) | _BV(COM1B1) | _BV(WGM11);
+    TCCR1B = _BV(WGM13) | _BV(WGM12) | _BV(CS11);
+    ICR1 = (uint16_t)(F_CPU / 8UL / 50UL - 1UL);
+
+    ftl_core core;
+    ftl_core_init(&core, 0);
+    apply_pulses(&core);
+    sei();
+
+    uint8_t out[FTL_TX_MAX];
+    uart_send(out, ftl_core_ready(out));
+    uint32_t last_telemetry = 0;
+    for (;;) {
+        uint32_t now = now_ms();
+        int answered = 0;
+        while (rx_tail != rx_head) {
+            uint8_t byte = rx_ring[rx_tail];
+            rx_tail = (uint8_t)((rx_tail + 1u) & 63u);
+            if (ftl_core_rx(&core, byte, now)) {
+                if (ftl_core_take_sync(&core)) {
+                    uart_send(out, ftl_core_ready(out));
+                }
+                answered = 1;
+            }
+        }
+        ftl_core_tick(&core, now);
+        apply_pulses(&core);
+        if (answered || (uint32_t)(now - last_telemetry) >= TELEMETRY_PERIOD_MS) {
+            uart_send(out, ftl_core_telemetry(&core, now, out));
+            last_telemetry = now;
+        }
+    }
+}

@@ -1,0 +1,92 @@
+/*
+ * Runs the ATmega2560 build in simavr, in real time, with UART0 bridged to a
+ * pty (simavr's uart_pty part), and reports the PWM pulses the board puts on
+ * PB5 (steering) and PB6 (ESC) as it generates them.
+ *
+ * Usage: ftl_simavr FIRMWARE.elf
+ * stdout: "pty <path>" once, then "pwm <t_ms> <channel> <width_us>" for every
+ * completed pulse whose width differs from the previous one on that channel,
+ * and "pwm <t_ms> <channel> <width_us>" at least every 100 ms per channel.
+ */
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <time.h>
+
+#include "avr_ioport.h"
+#include "sim_avr.h"
+#include "sim_elf.h"
+#include "uart_pty.h"
+
+#define FREQ 16000000UL
+
+static avr_t *avr;
+static uart_pty_t uart_pty;
+static avr_cycle_count_t rise[2];
+static long last_width[2] = {-1, -1};
+static avr_cycle_count_t last_print[2];
+
+static void on_pin(struct avr_irq_t *irq, uint32_t value, void *param) {
+    (void)irq;
+    int ch = (int)(intptr_t)param;
+    if (value) {
+        rise[ch] = avr->cycle;
+        return;
+    }
+    if (!rise[ch]) return;
+    long width = (long)((avr->cycle - rise[ch]) * 1000000ULL / FREQ);
+    if (width != last_width[ch] || avr->cycle - last_print[ch] > FREQ / 10) {
+        printf("pwm %.3f %d %ld\n", (double)avr->cycle * 1000.0 / FREQ, ch, width);
+        fflush(stdout);
+        last_width[ch] = width;
+        last_print[ch] = avr->cycle;
+    }
+}
+
+static double wall_s(void) {
+    struct timespec ts;
+    clock_gettime(CLOCK_MONOTONIC, &ts);
+    return (double)ts.tv_sec + ts.tv_nsec * 1e-9;
+}
+
+int main(int argc, char **argv) {
+    if (argc != 2) {
+        fprintf(stderr, "usage: %s FIRMWARE.elf\n", argv[0]);
+        return 2;
+    }
+    elf_firmware_t fw;
+    memset(&fw, 0, sizeof fw);
+    if (elf_read_firmware(argv[1], &fw) != 0) {
+        fprintf(stderr, "cannot read %s\n", argv[1]);
+        return 2;
+    }
+    avr = avr_make_mcu_by_name("atmega2560");
+    if (!avr) return 2;
+    avr_init(avr);
+    fw.frequency = FREQ;
+    avr_load_firmware(avr, &fw);
+    avr->frequency = FREQ;
+    avr->log = 0;
+    uart_pty_init(avr, &uart_pty);
+    uart_pty_connect(&uart_pty, '0');
+    printf("pty %s\n", uart_pty.pty.slavename);
+    fflush(stdout);
+    avr_irq_register_notify(avr_io_getirq(avr, AVR_IOCTL_IOPORT_GETIRQ('B'), 5), on_pin, (void *)(intptr_t)0);
+    avr_irq_register_notify(avr_io_getirq(avr, AVR_IOCTL_IOPORT_GETIRQ('B'), 6), on_pin, (void *)(intptr_t)1);
+    double start = wall_s();
+    avr_cycle_count_t next_sync = FREQ / 1000;
+    for (;;) {
+        int state = avr_run(avr);
+        if (state == cpu_Done || state == cpu_Crashed) break;
+        if (avr->cycle >= next_sync) {
+            /* real time: never let emulated time run ahead of the wall clock */
+            double ahead = (double)avr->cycle / FREQ - (wall_s() - start);
+            if (ahead > 0.0005) {
+                struct timespec ts = {0, (long)(ahead * 1e9)};
+                nanosleep(&ts, NULL);
+            }
+            next_sync = avr->cycle + FREQ / 1000;
+        }
+    }
+    return 0;
+}
