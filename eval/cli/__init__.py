@@ -15,7 +15,7 @@ import os
 import sys
 from typing import Sequence
 
-from eval.cli import dagger, data, episode, nets, sweep
+from eval.cli import dagger, data, episode, nets, onboard, sweep
 from eval.cli.render import Output
 from vehicle_model.errors import FtlError
 
@@ -24,7 +24,7 @@ def build_parser() -> argparse.ArgumentParser:
     """The argument parser of ``ftl``."""
     parser = argparse.ArgumentParser(prog="ftl", description="follow-the-leader: compare follower strategies")
     sub = parser.add_subparsers(dest="command", required=True)
-    for group in (episode, data, nets, dagger, sweep):
+    for group in (episode, data, nets, dagger, sweep, onboard):
         group.add_parsers(sub)
     return parser
 
