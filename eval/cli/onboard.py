@@ -68,17 +68,19 @@ def cmd_onboard(args: argparse.Namespace, out: Output) -> int:
         else:
             if args.port is None:
                 raise ConfigError("--vehicle serial needs --port (e.g. /dev/ttyACM0)")
-            from eval.onboard.sources import ReplaySource, ZedSource
+            from eval.onboard.sources import ReplaySource, SimCameraSource, ZedSource
 
             link = SerialLink(args.port, calibration)
             closers.append(link)
             kind, _, where = (args.camera or "").partition(":")
             if kind == "replay":
                 source = ReplaySource(where)
+            elif kind == "sim":
+                source = SimCameraSource(where)
             elif kind == "zed":
                 source = ZedSource(int(where) if where.isdigit() else where, (64, 128))
             else:
-                raise ConfigError(f"--camera wants zed:DEVICE or replay:LOG.h5, got {args.camera!r}")
+                raise ConfigError(f"--camera wants zed:DEVICE, replay:LOG.h5 or sim:SOCKET, got {args.camera!r}")
             meta = {"scenario": ""}
         closers.append(source)
         if args.log is not None:
@@ -198,7 +200,7 @@ def add_parsers(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--vehicle", choices=("sim", "serial"), default="sim",
                    help="sim: the simulated car behind a pty; serial: a board on --port")
     p.add_argument("--port", help="the board's serial port (--vehicle serial), e.g. /dev/ttyACM0")
-    p.add_argument("--camera", help="--vehicle serial: zed:DEVICE (UVC) or replay:LOG.h5")
+    p.add_argument("--camera", help="--vehicle serial: zed:DEVICE (UVC), replay:LOG.h5, or sim:SOCKET (a simulated car's camera)")
     p.add_argument("--scenario", default="random-walk", help="the simulated car's scenario")
     p.add_argument("--seed", type=int, default=0)
     p.add_argument("--follower", required=True, help="the follower to start with")

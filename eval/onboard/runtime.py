@@ -238,6 +238,8 @@ class Onboard:
             return
         worker = swap.worker
         worker.poll(0)
+        if swap.phase == "handover":
+            return
         if worker.error is not None:
             self._refuse(worker.error.splitlines()[0])
             return
@@ -259,7 +261,7 @@ class Onboard:
                             throttle=result.command.throttle, mode=result.mode)
         worker.results = worker.results[-1:]
         if swap.shadow_done >= self.settings.shadow_ticks:
-            self._hand_over(k)
+            swap.phase = "handover"  # at the end of this tick: the next tick's command is the new follower's
         elif obs is not None:
             worker.submit(k, [obs])
 
@@ -400,6 +402,8 @@ class Onboard:
         t_send = time.monotonic()
         self._record(k, message, result, follower_mode, source, shaped, (steering_us, throttle_us, flags), mode,
                      (tick_start, t_sense, t_act, t_mux, t_send))
+        if self.swap is not None and self.swap.phase == "handover":
+            self._hand_over(k)
 
     def _record(self, k: int, message: Any, result: Result | None, follower_mode: str, source: str,
                 shaped: Command, pulses: tuple[int, int, int], mode: str, times: tuple[float, ...]) -> None:

@@ -34,12 +34,13 @@ class SensorMessage:
     observation
         Everything the car senses (frame included when it renders one).
     applied
-        Steering and throttle pulse widths (us) and the board state the car was driven with over the last step.
+        The board over the last step: steering and throttle pulse widths (us), its state and its time
+        since the last valid command (ms).
     """
 
     k: int
     observation: Observation
-    applied: tuple[int, int, int]
+    applied: tuple[int, int, int, int]
 
 
 def encode(message: SensorMessage) -> bytes:

@@ -32,6 +32,7 @@ from vehicle_model.errors import LinkError
 from vehicle_model.sensors import Sensor
 
 TELEMETRY_PERIOD_S = 0.1
+BOARD_TICK_S = 0.005
 SENSORS = (Sensor.ODOMETRY, Sensor.DETECTOR, Sensor.STEREO_CAMERA, Sensor.PRIVILEGED_TRUTH)
 
 
@@ -71,7 +72,7 @@ def run_car(scenario_name: str, seed: int, height_px: int, width_px: int, calibr
 
     client: socket.socket | None = None
     obs = world.reset(seed, SENSORS)
-    k, applied = 0, (calibration.steering_center_us, calibration.throttle_neutral_us, 0)
+    k, applied = 0, (calibration.steering_center_us, calibration.throttle_neutral_us, 0, 0xFFFF)
     last_telemetry = 0.0
     _write_all(master, board.ready())
     while duration_s is None or k * period < duration_s:
@@ -91,7 +92,8 @@ def run_car(scenario_name: str, seed: int, height_px: int, width_px: int, calibr
             left = deadline - time.monotonic()
             if left <= 0:
                 break
-            ready, _, _ = select.select([master], [], [], left)
+            # wake at least every BOARD_TICK_S so the failsafe fires on time, as the firmware's loop does
+            ready, _, _ = select.select([master], [], [], min(left, BOARD_TICK_S))
             if ready:
                 try:
                     data = os.read(master, 4096)
@@ -99,14 +101,14 @@ def run_car(scenario_name: str, seed: int, height_px: int, width_px: int, calibr
                     data = b""
                 for reply in board.receive(data, now_ms()):
                     _write_all(master, reply)
+            board.tick(now_ms())
             if time.monotonic() - last_telemetry >= TELEMETRY_PERIOD_S:
-                board.tick(now_ms())
                 _write_all(master, board.telemetry_frame(now_ms()))
                 last_telemetry = time.monotonic()
         board.tick(now_ms())
         state = board.telemetry(now_ms())
-        applied = (state.steering_us, state.throttle_us, state.state)
-        obs = world.step(calibration.command(*applied), SENSORS)
+        applied = (state.steering_us, state.throttle_us, state.state, state.ms_since_valid)
+        obs = world.step(calibration.command(*applied[:3]), SENSORS)
         k += 1
 
 

@@ -148,7 +148,7 @@ class ZedSource:
         frame = pack_side_by_side(image, *self.frame_size)
         self._k += 1
         obs = Observation(time.monotonic() - self._start, Odometry(0.0, 0.0), None, frame)
-        return SensorMessage(self._k, obs, (0, 0, 0))
+        return SensorMessage(self._k, obs, (0, 0, 0, 0))
 
     def close(self) -> None:
         """Release the camera."""
@@ -196,7 +196,7 @@ class ReplaySource:
         truth = Truth(VehicleTruth(x, y, yaw, speed, float(self._yaw_rate[i]), math.nan),
                       PedestrianState(px, py, heading, math.nan, present))
         obs = Observation(t_s, Odometry(speed, float(self._yaw_rate[i])), detection, self.log.frames[i], truth)
-        return SensorMessage(i, obs, (0, 0, 0))
+        return SensorMessage(i, obs, (0, 0, 0, 0))
 
     def poll(self) -> SensorMessage | None:
         """The frame due now (frames skipped if the loop fell behind), or None."""
