@@ -200,7 +200,8 @@ def add_parsers(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--vehicle", choices=("sim", "serial"), default="sim",
                    help="sim: the simulated car behind a pty; serial: a board on --port")
     p.add_argument("--port", help="the board's serial port (--vehicle serial), e.g. /dev/ttyACM0")
-    p.add_argument("--camera", help="--vehicle serial: zed:DEVICE (UVC), replay:LOG.h5, or sim:SOCKET (a simulated car's camera)")
+    p.add_argument("--camera", help="--vehicle serial: zed:DEVICE (UVC), replay:LOG.h5, or sim:SOCKET "
+                   "(a simulated car's camera)")
     p.add_argument("--scenario", default="random-walk", help="the simulated car's scenario")
     p.add_argument("--seed", type=int, default=0)
     p.add_argument("--follower", required=True, help="the follower to start with")

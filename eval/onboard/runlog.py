@@ -122,13 +122,18 @@ class RunLog:
 
 def _segment_messages(path: Path) -> Iterator[tuple[str, dict[str, Any]]]:
     from mcap.exceptions import McapError
-    from mcap.reader import NonSeekingReader
+    from mcap.records import Channel, Message
+    from mcap.stream_reader import StreamReader
 
+    topics: dict[int, str] = {}
     with open(path, "rb") as stream:
         try:
-            # read front to back: a crashed segment has no summary for a seeking reader to use
-            for _, channel, message in NonSeekingReader(stream).iter_messages():
-                yield channel.topic, json.loads(message.data)
+            # record by record, front to back: a crashed segment has no summary to seek with
+            for record in StreamReader(stream, skip_magic=False).records:
+                if isinstance(record, Channel):
+                    topics[record.id] = record.topic
+                elif isinstance(record, Message):
+                    yield topics[record.channel_id], json.loads(record.data)
         except (McapError, EOFError, ValueError, KeyError, OSError):
             return  # a segment cut short by a crash: everything up to its last whole chunk
 

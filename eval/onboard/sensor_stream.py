@@ -70,7 +70,7 @@ def decode(head: bytes, frame: bytes) -> SensorMessage:
     if h["frame_shape"] is not None:
         image = np.frombuffer(frame, np.uint8).reshape(h["frame_shape"])
     obs = Observation(h["t_s"], Odometry(*h["odometry"]), det, image, truth)
-    return SensorMessage(int(h["k"]), obs, tuple(h["applied"]))  # type: ignore[arg-type]
+    return SensorMessage(int(h["k"]), obs, tuple(h["applied"]))
 
 
 class StreamReceiver:

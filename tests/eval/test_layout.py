@@ -31,6 +31,8 @@ def loaded_after(imports: str, env: dict[str, str] | None = None) -> set[str]:
     ("import eval.data.drive_log, eval.data.record, eval.data.show", {"h5py"}),
     ("import eval.data.train, eval.data.offline_eval", {"h5py", "torch"}),
     ("import eval.cli", set()),
+    ("import eval.onboard.runtime, eval.onboard.link, eval.onboard.sources, eval.onboard.control, "
+     "eval.onboard.runlog, eval.onboard.results, eval.onboard.simcar", set()),
 ])
 def test_each_subpackage_imports_only_its_own_dependencies(imports, allowed):
     assert loaded_after(imports) <= allowed
@@ -64,3 +66,13 @@ def test_importing_the_project_leaves_the_matplotlib_backend_alone():
             "print(matplotlib.get_backend())")
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True, cwd=ROOT, env=env)
     assert out.stdout.strip() == "svg"
+
+
+def test_the_onboard_runtime_is_not_imported_below_it():
+    code = ("import sys, followers, vehicle_model.world; followers.make('pursuit-kf-v1'); "
+            "print(' '.join(m for m in ('eval.onboard', 'zenoh', 'serial', 'mcap', 'foxglove') if m in sys.modules))")
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True, cwd=ROOT)
+    assert out.stdout.split() == []
+    for package in ("vehicle_model", "followers"):
+        for path in (ROOT / package).rglob("*.py"):
+            assert "eval.onboard" not in path.read_text(), path

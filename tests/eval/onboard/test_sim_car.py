@@ -42,7 +42,8 @@ def run_onboard(follower: str, duration: float, swaps=(), **settings):
     with SimCar("random-walk", 0) as car:
         link = SerialLink(car.serial_port, Calibration())
         source = SimCameraSource(car.socket_path)
-        onboard = Onboard(source, link, follower, settings=OnboardSettings(**settings), meta={"scenario": "random-walk"})
+        onboard = Onboard(source, link, follower, settings=OnboardSettings(**settings),
+                          meta={"scenario": "random-walk"})
         stats = onboard.run(duration, list(swaps))
         link.close()
         source.close()
