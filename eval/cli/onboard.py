@@ -22,6 +22,16 @@ def _swap_at(text: str) -> tuple[float, str]:
         raise argparse.ArgumentTypeError(f"--swap-at wants SECONDS:FOLLOWER (e.g. 10:mpc-v1), got {text!r}") from None
 
 
+def _frame_size(text: str) -> tuple[int, int]:
+    try:
+        height, width = (int(v) for v in text.lower().split("x"))
+        if height <= 0 or width <= 0:
+            raise ValueError
+        return height, width
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"--frame-size wants HxW in px (e.g. 64x128), got {text!r}") from None
+
+
 def _host_port(text: str) -> tuple[str, int]:
     host, _, port = text.rpartition(":")
     try:
@@ -59,7 +69,7 @@ def cmd_onboard(args: argparse.Namespace, out: Output) -> int:
             from eval.onboard.simcar import SimCar
             from eval.onboard.sources import SimCameraSource
 
-            car = SimCar(args.scenario, args.seed, calibration=args.calibration)
+            car = SimCar(args.scenario, args.seed, frame_size=args.frame_size, calibration=args.calibration)
             closers.append(car)
             link = SerialLink(car.serial_port, calibration)
             closers.append(link)
@@ -75,10 +85,11 @@ def cmd_onboard(args: argparse.Namespace, out: Output) -> int:
             kind, _, where = (args.camera or "").partition(":")
             if kind == "replay":
                 source = ReplaySource(where)
+                args.frame_size = source.log.frames.shape[2:]
             elif kind == "sim":
                 source = SimCameraSource(where)
             elif kind == "zed":
-                source = ZedSource(int(where) if where.isdigit() else where, (64, 128))
+                source = ZedSource(int(where) if where.isdigit() else where, args.frame_size)
             else:
                 raise ConfigError(f"--camera wants zed:DEVICE, replay:LOG.h5 or sim:SOCKET, got {args.camera!r}")
             meta = {"scenario": ""}
@@ -92,7 +103,7 @@ def cmd_onboard(args: argparse.Namespace, out: Output) -> int:
             safe = make(args.safe_follower)
             safe.reset(args.seed)
         onboard = Onboard(source, link, args.follower, calibration=calibration, settings=settings, log=log,
-                          safe_follower=safe, meta=meta)
+                          safe_follower=safe, meta=meta, frame_size=tuple(args.frame_size))
         if not args.no_control:
             from eval.onboard.control import CarControl
 
@@ -203,6 +214,8 @@ def add_parsers(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--camera", help="--vehicle serial: zed:DEVICE (UVC), replay:LOG.h5, or sim:SOCKET "
                    "(a simulated car's camera)")
     p.add_argument("--scenario", default="random-walk", help="the simulated car's scenario")
+    p.add_argument("--frame-size", type=_frame_size, default=(64, 128), metavar="HxW",
+                   help="camera frames packed at this size, px (default 64x128, the shipped networks' input)")
     p.add_argument("--seed", type=int, default=0)
     p.add_argument("--follower", required=True, help="the follower to start with")
     p.add_argument("--swap-at", type=_swap_at, action="append", default=[], metavar="SECONDS:FOLLOWER",

@@ -33,7 +33,8 @@ class LinkStats:
     frames_sent
         CMD frames written.
     frames_received, frames_rejected
-        Frames from the board the host accepted and rejected.
+        Frames from the board the host accepted and rejected (bad COBS, CRC, type or length; longer
+        than the board ever sends; telemetry older than telemetry already received).
     board_frames_ok, board_frames_rejected
         The board's own counts of our frames (from its latest telemetry).
     board_ms_since_valid
@@ -49,6 +50,11 @@ class LinkStats:
     board_frames_rejected: int = 0
     board_ms_since_valid: int = 0
     board_state: str = "unknown"
+
+
+def _frames(telemetry: protocol.Telemetry) -> int:
+    """Frames the board has seen; it never decreases between two READYs."""
+    return telemetry.frames_ok + telemetry.frames_rejected
 
 
 class SerialLink:
@@ -86,6 +92,7 @@ class SerialLink:
         self.stats = LinkStats()
         self.telemetry: protocol.Telemetry | None = None
         self.seq = 0
+        self._replayed = 0
         self._arm_frames = ARM_FRAMES
         try:
             self.ready = self._wait_ready(ready_timeout_s)
@@ -149,10 +156,16 @@ class SerialLink:
     def poll(self) -> protocol.Telemetry | None:
         """Read what the board sent; its latest telemetry (None before the first)."""
         for message in self.reader.feed(self._read()):
-            if isinstance(message, protocol.Telemetry):
-                self.telemetry = message
+            if isinstance(message, protocol.Ready):
+                self.telemetry = None  # the board restarted: its counters start again
+            elif isinstance(message, protocol.Telemetry):
+                if self.telemetry is not None and _frames(message) < _frames(self.telemetry):
+                    self._replayed += 1  # older than what the board already told us: a replayed frame
+                else:
+                    self.telemetry = message
         s, t = self.stats, self.telemetry
-        s.frames_received, s.frames_rejected = self.reader.frames_ok, self.reader.frames_rejected
+        s.frames_received = self.reader.frames_ok - self._replayed
+        s.frames_rejected = self.reader.frames_rejected + self._replayed
         if t is not None:
             s.board_frames_ok, s.board_frames_rejected = t.frames_ok, t.frames_rejected
             s.board_ms_since_valid, s.board_state = t.ms_since_valid, t.state_name

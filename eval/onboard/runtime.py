@@ -152,6 +152,9 @@ class Onboard:
         The run's MCAP log (None: no log).
     meta
         What the run is about, logged first (``scenario`` for a simulated car).
+    frame_size
+        ``(height, width)`` of the camera's frames, px; a follower that reads
+        frames of another size is refused (None: not checked).
     safe_follower
         What drives after a watchdog trip (default :class:`StopAndHold`);
         it runs in the loop's process and must be fast.
@@ -160,9 +163,11 @@ class Onboard:
     def __init__(self, source: ObservationSource, link: SerialLink, follower_id: str, *,
                  params: dict[str, Any] | None = None, calibration: Calibration | None = None,
                  settings: OnboardSettings | None = None, log: RunLog | None = None,
-                 safe_follower: Any = None, meta: dict[str, Any] | None = None) -> None:
+                 safe_follower: Any = None, meta: dict[str, Any] | None = None,
+                 frame_size: tuple[int, int] | None = None) -> None:
         self.source, self.link, self.log = source, link, log
         self.meta = dict(meta or {})
+        self.frame_size = frame_size
         self.settings = settings or OnboardSettings()
         self.calibration = calibration or link.calibration
         self.period_s = 1.0 / self.settings.rate_hz
@@ -173,6 +178,7 @@ class Onboard:
         self.stats = Stats()
         self.swap: Swap | None = None
         self.mode = "follow"
+        self.tick_mode = "idle"
         self.requests: collections.deque[tuple[str, dict[str, Any], Callable[[dict[str, Any]], None]]] = \
             collections.deque()
         #: Every record goes to each sink ``sink(topic, message)``: the MCAP log, zenoh, the run's memory.
@@ -195,10 +201,13 @@ class Onboard:
         deadline = time.monotonic() + 120.0
         while worker.info is None and worker.error is None and time.monotonic() < deadline:
             worker.poll(0.1)
-        if worker.info is None:
+        try:
+            if worker.info is None:
+                raise ConfigError(f"follower {follower_id!r} failed to build: {worker.error or 'timed out'}")
+            self._check_compatible(worker)
+        except ConfigError:
             worker.stop()
-            raise ConfigError(f"follower {follower_id!r} failed to build: {worker.error or 'timed out'}")
-        self._check_compatible(worker)
+            raise
         return worker
 
     def _check_compatible(self, worker: FollowerProcess) -> None:
@@ -206,6 +215,9 @@ class Onboard:
         assert info is not None
         if not math.isclose(info.control_rate_hz, self.settings.rate_hz):
             raise ConfigError(f"{info.id} runs at {info.control_rate_hz} Hz, the loop at {self.settings.rate_hz} Hz")
+        if info.frame_size is not None and self.frame_size is not None and info.frame_size != self.frame_size:
+            raise ConfigError(f"{info.id} reads {info.frame_size[0]}x{info.frame_size[1]} frames, the camera gives "
+                              f"{self.frame_size[0]}x{self.frame_size[1]} (--frame-size)")
 
     def request_swap(self, to: str, params: dict[str, Any] | None = None) -> None:
         """Start a swap to follower ``to``.
@@ -317,7 +329,7 @@ class Onboard:
     def status(self) -> dict[str, Any]:
         """What the car is doing now."""
         s = self.link.stats
-        return {"car": self.settings.car, "tick": self.k, "mode": self.mode, "follower": self.active_id,
+        return {"car": self.settings.car, "tick": self.k, "mode": self.tick_mode, "follower": self.active_id,
                 "swap": None if self.swap is None else {"to": self.swap.to, "phase": self.swap.phase},
                 "estop": self.mux.estop_cause, "board_state": s.board_state,
                 "deadline_misses": self.rate.deadline_misses if hasattr(self, "rate") else 0}
@@ -396,6 +408,7 @@ class Onboard:
         shaped = self.slew(command)
         mode = {"estop": "estop", "teleop": "teleop"}.get(source, "fallback" if self.mode == "fallback" else
                                                          ("follow" if source == "follower" else "idle"))
+        self.tick_mode = mode
         t_mux = time.monotonic()
         steering_us, throttle_us, flags = self.link.send(shaped)
         self.link.poll()
@@ -403,7 +416,9 @@ class Onboard:
         self._record(k, message, result, follower_mode, source, shaped, (steering_us, throttle_us, flags), mode,
                      (tick_start, t_sense, t_act, t_mux, t_send))
         if self.swap is not None and self.swap.phase == "handover":
+            started = time.monotonic()
             self._hand_over(k)
+            self.stats.swaps[-1]["handover_ms"] = round((time.monotonic() - started) * 1e3, 3)
 
     def _record(self, k: int, message: Any, result: Result | None, follower_mode: str, source: str,
                 shaped: Command, pulses: tuple[int, int, int], mode: str, times: tuple[float, ...]) -> None:

@@ -123,3 +123,64 @@ def test_estop_latches_the_brake_until_rearmed():
     assert applied(board, 1000)[2] == "estop"
     board.receive(p.command_frame(3, 1800, 1800, p.FLAG_ARM), 1010)
     assert applied(board, 1010) == (1800, 1800, "running")
+
+
+def link_to_a_board_on_a_pty(board: BoardCore, calibration=None):
+    """A SerialLink to a pty whose other end announces ``board``'s READY until the link is up."""
+    import os
+    import threading
+    import time
+
+    from eval.onboard.calibration import Calibration
+    from eval.onboard.link import SerialLink
+
+    master, slave = os.openpty()
+    stop = threading.Event()
+
+    def serve_ready():
+        while not stop.is_set():
+            os.write(master, board.ready())
+            time.sleep(0.05)
+
+    server = threading.Thread(target=serve_ready, daemon=True)
+    server.start()
+    link = SerialLink(os.ttyname(slave), calibration or Calibration(), ready_timeout_s=2.0)
+    stop.set()
+    server.join()
+    os.read(master, 4096)
+    return link, master
+
+
+def test_the_esc_is_held_at_neutral_while_it_arms():
+    import time
+
+    from eval.onboard.calibration import Calibration
+    from vehicle_model.actuators import Command
+
+    link, _ = link_to_a_board_on_a_pty(BoardCore(0), Calibration(arming_s=0.3))
+    assert link.send(Command(20.0, 50.0))[:2] == (1600, 1500)
+    time.sleep(0.35)
+    assert link.send(Command(20.0, 50.0))[:2] == (1600, 1750)
+    assert link.send(Command(0.0, 50.0, True))[1] == 1000
+    link.close()
+
+
+def test_the_host_rejects_bad_and_replayed_telemetry_and_counts_it():
+    import os
+    import time
+
+    board = BoardCore(0)
+    link, master = link_to_a_board_on_a_pty(board)
+    board.receive(p.command_frame(1, 1600, 1500), 10)
+    old = board.telemetry_frame(10)
+    board.receive(p.command_frame(2, 1700, 1500), 20)
+    current = board.telemetry_frame(20)
+    flipped = bytearray(current)
+    flipped[6] ^= 0x04
+    oversized = p.cobs_encode(bytes(range(1, 60))) + b"\x00"
+    os.write(master, current + bytes(flipped) + current[:7] + b"\x00" + oversized + old)
+    time.sleep(0.1)
+    link.poll()
+    assert link.telemetry is not None and link.telemetry.steering_us == 1700
+    assert link.stats.frames_rejected == 4 and link.stats.frames_received >= 1
+    link.close()

@@ -70,6 +70,8 @@ def test_a_swap_mid_drive_is_bumpless_and_logged_from_the_handover_tick(tmp_path
     for key in ("success", "collisions", "distance_error_rms_m"):
         assert metrics[key] == summary[key]
     assert summary["link_frames_sent"] == summary["steps"] and summary["link_frames_rejected"]["by_board"] == 0
+    assert max(m["throttle_us"] for m in topics["/command"]) > cal.throttle_neutral_us
+    assert swap["handover_ms"] < 1000 / 15
 
 
 def test_a_follower_that_raises_in_shadow_is_refused_and_the_running_one_keeps_driving():
@@ -191,6 +193,12 @@ def test_swap_estop_status_and_the_deadman_over_zenoh(tmp_path):
         while client.call("status")["follower"] != "mpc-v1":
             assert time.monotonic() < deadline
             time.sleep(0.2)
+        for _ in range(5):              # teleop wins over the follower while fresh
+            client.teleop(-30.0, 12.0)
+            time.sleep(0.05)
+        assert client.call("status")["mode"] == "teleop"
+        time.sleep(0.4)
+        assert client.call("status")["mode"] == "follow"
         unreachable = ftl("status", "--connect", f"tcp/127.0.0.1:{free_port()}")
         assert unreachable.returncode == 2 and "not reachable" in unreachable.stderr
         for _ in range(10):             # an operator attaches...
@@ -207,3 +215,18 @@ def test_swap_estop_status_and_the_deadman_over_zenoh(tmp_path):
     assert car.returncode == 0, err
     summary = json.loads(out)
     assert [s["to"] for s in summary["swaps"]] == ["mpc-v1"]
+
+
+def test_the_live_view_serves_the_run_records_on_a_websocket_port():
+    from eval.onboard.live_view import FoxgloveView
+
+    view = FoxgloveView(port=0)
+    try:
+        with socket.create_connection(("127.0.0.1", view.port), timeout=2.0) as conn:
+            conn.sendall(b"GET / HTTP/1.1\r\nHost: x\r\nUpgrade: websocket\r\nConnection: Upgrade\r\n"
+                         b"Sec-WebSocket-Key: dGhlIHNhbXBsZSBub25jZQ==\r\nSec-WebSocket-Version: 13\r\n"
+                         b"Sec-WebSocket-Protocol: foxglove.sdk.v1\r\n\r\n")
+            assert conn.recv(4096).startswith(b"HTTP/1.1 101")
+        view("/mode", {"tick": 0, "t_s": 0.0, "mode": "follow", "follower": "x", "follower_mode": "y"})
+    finally:
+        view.close()
