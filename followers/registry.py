@@ -250,5 +250,12 @@ for _builtin in (
                  "waited for, not swept at",
                  {"release": "v2", "supervisor": {"brake_below_rc": ActuatorParams().throttle_deadband_rc,
                                                   "hold_after_brake_s": 3.0}}),
+    FollowerSpec("pursuit-kf-vision-v1", "followers.vision.follower:PursuitVisionFollower",
+                 "pursuit-kf-v1 seeing through the camera: the learned stereo detector (shipped weights) feeds "
+                 "its tracker, with the detector's predicted noise"),
+    FollowerSpec("mpc-vision-v1", "followers.vision.follower:MpcVisionFollower",
+                 "mpc-v1 on the learned stereo detector's detections from the camera"),
+    FollowerSpec("l-psi-vision-v1", "followers.vision.follower:LPsiVisionFollower",
+                 "l-psi-v1 on the learned stereo detector's detections from the camera"),
 ):
     register(_builtin)

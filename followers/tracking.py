@@ -200,13 +200,21 @@ class PedestrianTracker:
         return f, big
 
     def measurement(self, detection: Detection) -> tuple[np.ndarray, np.ndarray]:
-        """A detection as a point in the odometry frame and its 2x2 covariance."""
+        """A detection as a point in the odometry frame and its 2x2 covariance.
+
+        The range and bearing standard deviations are the detection's own when
+        it carries them (a learned detector's prediction), else the sensor
+        model's; both are floored.
+        """
         x, y, yaw = self.odometry.pose_at(detection.stamp_s)
         mx, my = self.camera.mount_position(x, y, yaw)
         r, angle = detection.range_m, yaw + detection.bearing_rad
         c, s = math.cos(angle), math.sin(angle)
-        sigma_r = max(self.sensors.range_sigma_m(r), self.params.min_range_sigma_m)
-        sigma_b = max(self.sensors.noise_scale * self.sensors.bearing_noise_rad, self.params.min_bearing_sigma_rad)
+        model_r = self.sensors.range_sigma_m(r) if detection.range_sigma_m is None else detection.range_sigma_m
+        model_b = (self.sensors.noise_scale * self.sensors.bearing_noise_rad if detection.bearing_sigma_rad is None
+                   else detection.bearing_sigma_rad)
+        sigma_r = max(model_r, self.params.min_range_sigma_m)
+        sigma_b = max(model_b, self.params.min_bearing_sigma_rad)
         jac = np.array([[c, -r * s], [s, r * c]])
         # the floor keeps the covariance invertible for a detection at (almost) zero range
         cov = jac @ np.diag([sigma_r ** 2, sigma_b ** 2]) @ jac.T + np.eye(2) * self.params.min_range_sigma_m ** 2

@@ -114,11 +114,17 @@ class Detection:
     stamp_s
         Time the frame was taken, s (earlier than the observation's time by
         the detector latency).
+    range_sigma_m, bearing_sigma_rad
+        The detector's own standard deviation of this reading, m and rad
+        (a learned detector predicts them; None: the tracker uses its
+        sensor model's noise law).
     """
 
     range_m: float
     bearing_rad: float
     stamp_s: float
+    range_sigma_m: float | None = None
+    bearing_sigma_rad: float | None = None
 
 
 @dataclass(frozen=True)

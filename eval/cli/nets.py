@@ -50,7 +50,7 @@ def cmd_train(args: argparse.Namespace, out: Output) -> int:
                              momentum=args.momentum, seed=args.seed, samples_per_epoch=args.samples_per_epoch,
                              loader_workers=args.loader_workers,
                              memory_limit_bytes=int(args.memory_gb * 2**30), init=args.init,
-                             throttle_label=args.throttle_label)
+                             throttle_label=args.throttle_label, optimizer=args.optimizer)
     trainer = Trainer(settings, args.out, threads=args.threads)
     rows: list[dict] = []
     with out.progress("info") as progress:
@@ -59,7 +59,7 @@ def cmd_train(args: argparse.Namespace, out: Output) -> int:
 
         def started(t: Trainer) -> None:
             where = "in memory" if t.samples.in_memory else "streamed from disk"
-            progress.console.print(f"{args.network.upper()} ({args.size}, groups {args.groups}): "
+            progress.console.print(f"{args.network} ({args.size}, groups {args.groups}): "
                                    f"{len(t.ends):,} samples ({where}), batch {settings.resolved_batch_size}, "
                                    f"epochs {t.epoch + 1}-{settings.resolved_epochs}")
             progress.update(run, completed=t.epoch)
@@ -79,10 +79,60 @@ def cmd_train(args: argparse.Namespace, out: Output) -> int:
     return 0
 
 
+def _detector_for(where: str):
+    """``(raw outputs function, config)`` of a detector network file (torch) or export folder (onnxruntime)."""
+    from pathlib import Path
+
+    if where != "shipped" and Path(where).is_file():
+        import torch
+
+        from followers.dnn.weights_io import load_detector_net
+
+        net = load_detector_net(where)
+
+        def raw(frames):
+            with torch.inference_mode():
+                return net(torch.from_numpy(frames)).numpy()
+        return raw, net.config
+    from followers.vision.detector import load_detector
+
+    detector = load_detector(where)
+    return detector.raw, detector.config
+
+
+def cmd_evaluate_detector(args: argparse.Namespace, out: Output) -> int:
+    """The stereo detector's errors by range, detection rates and calibration on a split."""
+    from eval.data.detector_eval import evaluate_detector
+
+    raw, config = _detector_for(args.detector)
+    result, files = evaluate_detector(raw, config, args.data, args.out, args.threshold)
+    if args.json:
+        out.json(result | {"files": [str(f) for f in files]})
+        return 0
+    out.table(f"detector on {result['frames']} frames ({result['in_view_frames']} in view): accuracy "
+              f"{100 * result['in_view_accuracy']:.2f}%, precision {100 * result['precision']:.2f}%, recall "
+              f"{100 * result['recall']:.2f}%; within 1 sigma: range {100 * result['within_1sigma']['range']:.1f}%, "
+              f"bearing {100 * result['within_1sigma']['bearing']:.1f}%",
+              [["range [m]", "frames", "range err median", "p90", "(simulated)", "bearing err median", "p90",
+                "(simulated)"]]
+              + [[f"{b['range_m'][0]:g}-{b['range_m'][1]:g}", str(b["frames"]),
+                  f"{b['range_error_pct']['median']:.1f}%", f"{b['range_error_pct']['p90']:.1f}%",
+                  f"{b['simulated_detector']['range_error_pct']['median']:.1f}%",
+                  f"{b['bearing_error_rad']['median']:.4f}", f"{b['bearing_error_rad']['p90']:.4f}",
+                  f"{b['simulated_detector']['bearing_error_rad']['median']:.4f}"]
+                 for b in result["bins"] if b["frames"]], right_from=1)
+    out.line(f"median range error at 1-4 m {result['median_range_error_pct_1_4m']:.1f}% (target <= 8%), median "
+             f"bearing error {result['median_bearing_error_rad']:.4f} rad (target <= 0.03)")
+    out.line("written: " + ", ".join(str(p) for p in files))
+    return 0
+
+
 def cmd_evaluate(args: argparse.Namespace, out: Output) -> int:
     """MCN confusion matrix and RN RMSE on the held-out split, with their targets."""
     from eval.data.offline_eval import evaluate_networks, summary_of
 
+    if args.detector:
+        return cmd_evaluate_detector(args, out)
     done = evaluate_networks(args.data, args.out, args.mcn, args.rn, args.shipped, args.release)
     if args.json:
         out.json([summary_of(result) | {"files": [str(f) for f in files]} for result, files in done])
@@ -110,7 +160,7 @@ def cmd_evaluate(args: argparse.Namespace, out: Output) -> int:
 
 
 def cmd_export(args: argparse.Namespace, out: Output) -> int:
-    """ONNX of both networks, checked against torch with onnxruntime."""
+    """ONNX of both networks (or of the detector), checked against torch with onnxruntime."""
     from followers.dnn.export import export_hierarchy
     from followers.dnn.shipped import shipped
 
@@ -118,6 +168,15 @@ def cmd_export(args: argparse.Namespace, out: Output) -> int:
     if args.check_log:
         from eval.data.drive_log import read_drive_log
         frames = read_drive_log(args.check_log).frames[:args.check_frames]
+    if args.detector:
+        from followers.vision.export import export_detector
+
+        difference = export_detector(args.detector, args.out, frames)
+        if args.json:
+            out.json({"out": str(args.out), "max_abs_difference": difference})
+        else:
+            out.line(f"detector ONNX in {args.out}; largest |onnxruntime - torch| {difference:.2e}")
+        return 0
     worst = export_hierarchy(args.mcn or shipped("mcn"), args.rn or shipped("rn"), args.out, frames)
     if args.json:
         out.json({"out": str(args.out), "max_abs_difference": worst})
@@ -138,7 +197,7 @@ def add_parsers(sub: argparse._SubParsersAction) -> None:
     q.set_defaults(handler=cmd_nets_summary)
 
     p = sub.add_parser("train", help="train the MCN or the RN on recorded drive logs")
-    p.add_argument("network", choices=["mcn", "rn"])
+    p.add_argument("network", choices=["mcn", "rn", "detector"])
     p.add_argument("--data", required=True, action="append",
                    help="folder written by ftl record (logs + manifest.json); repeat to pool several")
     p.add_argument("--out", required=True, help="run folder: train.csv, checkpoint.pt, mcn.pt/rn.pt")
@@ -147,7 +206,10 @@ def add_parsers(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--groups", type=int, default=4, help="grouped-convolution cardinality (4; 1 = standard)")
     p.add_argument("--epochs", type=int, default=None, help="default: the paper's (MCN 100, RN 500)")
     p.add_argument("--batch-size", type=int, default=None, help="default: the paper's (MCN 8, RN 1)")
-    p.add_argument("--learning-rate", type=float, default=0.01, help="static SGD learning rate (0.01)")
+    p.add_argument("--learning-rate", type=float, default=None,
+                   help="static learning rate (default 0.01 with SGD, 0.001 with Adam)")
+    p.add_argument("--optimizer", choices=["sgd", "adam"], default=None,
+                   help="default: SGD (the paper's) for the MCN and RN, Adam for the detector")
     p.add_argument("--momentum", type=float, default=0.0, help="SGD momentum (0: plain SGD, the paper's)")
     p.add_argument("--seed", type=int, default=0)
     p.add_argument("--throttle-label", choices=THROTTLE_LABELS, default="rc",
@@ -168,6 +230,9 @@ def add_parsers(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--shipped", action="store_true", help="evaluate the shipped compact networks")
     p.add_argument("--release", choices=RELEASES, default="v1",
                    help="which shipped networks --shipped means: v1 (dnn-hierarchy-v1) or v2")
+    p.add_argument("--detector", default=None,
+                   help="evaluate the stereo detector instead: a network file, an export folder, or 'shipped'")
+    p.add_argument("--threshold", type=float, default=0.5, help="the detector's in-view threshold (0.5)")
     p.add_argument("--out", default="runs/evaluate", help="folder for JSON and plots (runs/evaluate)")
     p.add_argument("--json", action="store_true", help="print the results as JSON")
     p.set_defaults(handler=cmd_evaluate)
@@ -176,6 +241,7 @@ def add_parsers(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--mcn", default=None, help="MCN network file (default: shipped)")
     p.add_argument("--rn", default=None, help="RN network file (default: shipped)")
     p.add_argument("--out", required=True, help="output folder (for --backend onnx / onnx_dir)")
+    p.add_argument("--detector", default=None, help="export this detector network file instead of the hierarchy")
     p.add_argument("--check-log", default=None, help="drive log whose frames check the export (default random)")
     p.add_argument("--check-frames", type=int, default=32, help="frames of --check-log to check (32)")
     p.add_argument("--json", action="store_true", help="print the largest differences as JSON")

@@ -41,13 +41,14 @@ import numpy as np
 
 import followers
 from eval.data import BOTH, DATASETS, PROTOCOLS, SPLITS
+from eval.data.detector_data import DATASET as DETECTOR_DATASET
+from eval.data.detector_data import HAZE_LEVELS, record_detector_log, visible_label
 from eval.data.drive_log import DriveLogError, DriveLogMeta, DriveLogWriter, log_info
 from eval.episode.scenarios import DEFAULT_CLUTTER, Scenario
 from eval.episode.walks import lap_walk, meander, stand_walk
 from eval.threads import limit_threads, share_of_cores
 from vehicle_model.actuators import Command, saturate
 from vehicle_model.atomic import atomic_write_text
-from vehicle_model.backend import MATH
 from vehicle_model.errors import ConfigError
 from vehicle_model.pedestrian import Leg, Pause, WalkPlan, Waypoint
 from vehicle_model.render import FrameSpec, RenderSettings
@@ -82,7 +83,7 @@ class LogPlan:
     clock
         Start or standing clock position (0 for lateral-exit).
     haze_per_m
-        Haze extinction, 1/m.
+        Haze extinction, 1/m (a detector-protocol log mixes levels per frame: the highest).
     frames
         Frames to record.
     seed
@@ -267,7 +268,32 @@ def protocol_logs(protocol: str, scale: float = 1.0, split: str = "all", dataset
     """The logs of a named protocol (:data:`eval.data.PROTOCOLS`)."""
     if protocol not in PROTOCOLS:
         raise ConfigError(f"unknown protocol {protocol!r} (known: {', '.join(PROTOCOLS)})")
-    return (paper_protocol if protocol == "paper" else extended_protocol)(scale, split, dataset)
+    return {"paper": paper_protocol, "extended": extended_protocol, "detector": detector_protocol}[protocol](
+        scale, split, dataset)
+
+
+#: Frames of one detector-protocol log at scale 1, and logs per pedestrian and split.
+DETECTOR_LOG_FRAMES, DETECTOR_LOGS = {"train": 2000, "test": 500}, 8
+
+
+def detector_protocol(scale: float = 1.0, split: str = "all", dataset: str = "all") -> list[LogPlan]:
+    """The stereo detector's logs (:mod:`eval.data.detector_data`): random poses, both pedestrians.
+
+    At scale 1: 8 logs of 2000 frames per pedestrian for training, 8 of 500
+    for testing, seeds 1000+ (train) and 2000+ (test), none shared with the
+    closed-loop protocols.
+    """
+    plans = []
+    for split_name, base in (("train", 1000), ("test", 2000)):
+        frames = max(16, round(DETECTOR_LOG_FRAMES[split_name] * scale))
+        for p, ped in enumerate("AB"):
+            for k in range(DETECTOR_LOGS):
+                plans.append(LogPlan(f"det-{split_name}-{ped}-{k:02d}", split_name, DETECTOR_DATASET, ped,
+                                     "random-poses", 0, max(HAZE_LEVELS), frames, base + 100 * p + k,
+                                     driver="none"))
+    if dataset not in ("all", DETECTOR_DATASET):
+        return []
+    return [p for p in plans if split in ("all", p.split)]
 
 
 def _select(plans: list[LogPlan], split: str, dataset: str) -> list[LogPlan]:
@@ -311,10 +337,8 @@ def log_row(world: World, label: Command) -> tuple:
     The pedestrian counts as visible (the MCN's class) when present and inside
     the camera's fields of view and depth range at its detection height.
     """
-    camera = world.config.sensors.camera
     car, ped = world.vehicle_truth(), world.pedestrian
-    fwd, left = camera.relative(car.x, car.y, car.yaw, ped.x, ped.y, MATH)
-    visible = bool(ped.present and camera.in_view(fwd, left, world.plan.appearance.detection_height_m, MATH))
+    visible = visible_label(world.config.sensors.camera, car.x, car.y, car.yaw, ped, world.plan.pedestrian_id)
     return (label.steering, label.throttle, visible, world.t_s, (car.x, car.y, car.yaw), car.speed,
             (ped.x, ped.y, ped.heading), ped.present)
 
@@ -421,6 +445,9 @@ def _is_done(path: Path, frames: int) -> bool:
 
 def _record_one(job: tuple[LogPlan, str, RenderSettings, str | None]) -> str:
     plan, out, settings, driver_id = job
+    if plan.dataset == DETECTOR_DATASET:
+        record_detector_log(Path(out) / f"{plan.name}.h5", plan.pedestrian_id, plan.seed, plan.frames, settings)
+        return plan.name
     record_drive(Path(out) / f"{plan.name}.h5", plan.scenario(), plan.seed, plan.frames, settings,
                  follower_id=plan.driver, driver_id=driver_id, exploration=Exploration() if plan.explore else None)
     return plan.name
@@ -480,6 +507,10 @@ def counts_table(manifest: dict) -> list[list[str]]:
                      str(paper[f"{dataset}_train_logs"]), f"{paper[f'{dataset}_train_frames']:,}"])
     for dataset in ("regression", "classifier"):
         rows.append([f"{dataset} test", str(t[f"{dataset}_test_logs"]), f"{t[f'{dataset}_test_frames']:,}", "", ""])
+    for split in ("train", "test"):
+        if t.get(f"{DETECTOR_DATASET}_{split}_logs"):
+            rows.append([f"detector {split}", str(t[f"detector_{split}_logs"]), f"{t[f'detector_{split}_frames']:,}",
+                         "", ""])
     return rows
 
 
@@ -497,9 +528,10 @@ def write_manifest(out: Path, plans: Iterable[LogPlan], settings: RenderSettings
                      "haze_per_m": plan.haze_per_m, "seed": plan.seed, "frames": info["frames"],
                      "visible_frames": info["visible"]})
     totals = {}
-    for dataset in ("classifier", "regression"):
+    for dataset in ("classifier", "regression", DETECTOR_DATASET):
         for split in ("train", "test"):
-            chosen = [log for log in logs if log["dataset"] in (dataset, BOTH) and log["split"] == split]
+            kinds = (dataset,) if dataset == DETECTOR_DATASET else (dataset, BOTH)
+            chosen = [log for log in logs if log["dataset"] in kinds and log["split"] == split]
             totals[f"{dataset}_{split}_logs"] = len(chosen)
             totals[f"{dataset}_{split}_frames"] = sum(log["frames"] for log in chosen)
     manifest = {"protocol": protocol, "renderer": dataclasses.asdict(settings), "logs": logs, "totals": totals,

@@ -24,15 +24,19 @@ import torch
 from eval.data import BOTH
 from eval.data.drive_log import read_drive_log
 from followers.dnn.labels import normalise, throttle_targets
+from followers.vision.labels import detector_targets
 from vehicle_model.errors import ConfigError, DataFileError
 
 DEFAULT_MEMORY_LIMIT_BYTES = 6 * 2**30
+#: The pseudo data set of the stereo detector: every log of a split.
+DETECTOR = "detector"
 
 
 def manifest_logs(folder: str | Path, dataset: str, split: str) -> list[dict]:
     """The manifest entries of ``dataset`` (``classifier``/``regression``) and ``split`` (``train``/``test``).
 
-    Logs marked ``both`` (the extended protocol's walks) serve either data set.
+    Logs marked ``both`` (the extended protocol's walks) serve either data set;
+    the ``detector`` data set is every log of the split (its labels come from the poses).
     """
     path = Path(folder) / "manifest.json"
     if not path.is_file():
@@ -41,7 +45,8 @@ def manifest_logs(folder: str | Path, dataset: str, split: str) -> list[dict]:
         logs = json.loads(path.read_text())["logs"]
     except (json.JSONDecodeError, KeyError, TypeError) as err:
         raise DataFileError(f"{path}: not a drive-log manifest ({err})") from None
-    chosen = [log for log in logs if log.get("dataset") in (dataset, BOTH) and log.get("split") == split]
+    chosen = [log for log in logs if (dataset == DETECTOR or log.get("dataset") in (dataset, BOTH))
+              and log.get("split") == split]
     if not chosen:
         raise ConfigError(f"{path} lists no {dataset} logs in the {split} split")
     return chosen
@@ -63,6 +68,9 @@ class LogSamples:
         ``(N, 2)`` float32 steering and throttle normalised to [-1, 1].
     visible
         ``(N,)`` int64 MCN class (1: pedestrian in view).
+    detection
+        ``(N, 3)`` float32 detector targets: in view, log range, bearing
+        (:func:`followers.vision.labels.detector_targets`).
     frame_shape
         ``(6, H, W)``.
     frames
@@ -74,6 +82,7 @@ class LogSamples:
     offsets: np.ndarray
     targets: np.ndarray
     visible: np.ndarray
+    detection: np.ndarray
     frame_shape: tuple[int, int, int]
     frames: torch.Tensor | None
 
@@ -117,7 +126,7 @@ def load_samples(folder: str | Path | Sequence[str | Path], dataset: str, split:
         chosen = manifest_logs(here, dataset, split)
         entries += chosen
         paths += [here / entry["file"] for entry in chosen]
-    targets, visible, lengths = [], [], []
+    targets, visible, detection, lengths = [], [], [], []
     shape: tuple[int, int, int] = (6, *input_hw)
     for path in paths:
         log = read_drive_log(path, frames=False)
@@ -128,6 +137,8 @@ def load_samples(folder: str | Path | Sequence[str | Path], dataset: str, split:
         shape = (int(frame_shape[0]), int(frame_shape[1]), int(frame_shape[2]))
         targets.append(normalise(log.steering, throttle_targets(log.throttle, throttle_label)).astype(np.float32))
         visible.append(log.pedestrian_visible.astype(np.int64))
+        detection.append(detector_targets(log.camera, log.series["vehicle_pose"], log.series["pedestrian_pose"],
+                                          log.pedestrian_visible))
         lengths.append(len(log))
     offsets = np.concatenate([[0], np.cumsum(lengths)]).astype(np.int64)
     total_bytes = int(offsets[-1]) * int(np.prod(shape))
@@ -137,7 +148,8 @@ def load_samples(folder: str | Path | Sequence[str | Path], dataset: str, split:
         for path, start, stop in zip(paths, offsets[:-1], offsets[1:]):
             with h5py.File(path, "r") as f:
                 f["frames"].read_direct(frames[start:stop].numpy(), np.s_[:stop - start])
-    return LogSamples(paths, entries, offsets, np.concatenate(targets), np.concatenate(visible), shape, frames)
+    return LogSamples(paths, entries, offsets, np.concatenate(targets), np.concatenate(visible),
+                      np.concatenate(detection), shape, frames)
 
 
 class StreamedWindows(torch.utils.data.Dataset):

@@ -1,10 +1,15 @@
-"""Training the MCN and the RN on recorded drive logs (``ftl train mcn|rn``).
+"""Training the MCN, the RN and the stereo detector on recorded drive logs (``ftl train mcn|rn|detector``).
 
 The paper's recipe is the default: SGD with a static learning rate,
 cross-entropy for the MCN (batch 8, 100 epochs, shuffled frames) and the
 additive L2 loss over steering and throttle for the RN (batch 1, 500 epochs,
 shuffled 5-frame sequences); every number can be overridden.  A momentum
-term is available (0 by default: plain SGD, as in the paper).
+term is available (0 by default: plain SGD, as in the paper).  The stereo
+detector (not in the paper) trains on every log of the split, its targets
+from the logged poses, with the in-view cross-entropy plus the Gaussian
+negative log-likelihood of range and bearing; Adam by default (the
+likelihood's scale changes as the predicted spread shrinks, which plain SGD
+at one static rate follows badly).
 
 A run writes into its folder ``train.csv`` (one row per finished epoch),
 ``checkpoint.pt`` (weights, optimiser, epoch; replaced atomically after every
@@ -29,15 +34,22 @@ from typing import Callable, Iterator
 import numpy as np
 import torch
 
-from eval.data.samples import DEFAULT_MEMORY_LIMIT_BYTES, StreamedWindows, gather, load_samples
+from eval.data.samples import DEFAULT_MEMORY_LIMIT_BYTES, DETECTOR, StreamedWindows, gather, load_samples
 from followers.dnn.config import preset
 from followers.dnn.labels import THROTTLE_LABELS
 from followers.dnn.nets import ClassifierNet, RegressionNet
-from followers.dnn.weights_io import load_network, save_network
+from followers.dnn.weights_io import Network, load_network, save_network
+from followers.vision.config import DetectorConfig
+from followers.vision.net import DetectorNet, detector_loss
 from vehicle_model.atomic import atomic_path
 from vehicle_model.errors import ConfigError, TrainingError
 
 PAPER_DEFAULTS = {"mcn": {"batch_size": 8, "epochs": 100}, "rn": {"batch_size": 1, "epochs": 500}}
+#: Defaults per network: the paper's for its two, ours for the detector.
+DEFAULTS = {**PAPER_DEFAULTS, "detector": {"batch_size": 32, "epochs": 12}}
+#: The data set each network trains on.
+DATASETS = {"mcn": "classifier", "rn": "regression", "detector": DETECTOR}
+OPTIMIZERS = ("sgd", "adam")
 CSV_FIELDS = ("epoch", "loss", "samples", "seconds", "samples_per_s", "learning_rate")
 
 
@@ -48,7 +60,7 @@ class TrainSettings:
     Attributes
     ----------
     network
-        ``"mcn"`` or ``"rn"``.
+        ``"mcn"``, ``"rn"`` or ``"detector"``.
     data
         Folders of ``ftl record`` (drive logs and ``manifest.json``); their
         training logs are pooled.
@@ -57,9 +69,9 @@ class TrainSettings:
     groups
         Cardinality of the grouped convolution (4 or 1).
     epochs, batch_size
-        None: the paper's (MCN 100 and 8, RN 500 and 1).
+        None: the paper's (MCN 100 and 8, RN 500 and 1), the detector's 12 and 32.
     learning_rate
-        Static SGD learning rate.
+        Static learning rate; None: 0.01 for SGD (the paper does not give one), 0.001 for Adam.
     momentum
         SGD momentum (0: plain SGD).
     seed
@@ -76,6 +88,8 @@ class TrainSettings:
     throttle_label
         How the recorded throttle becomes the RN's target
         (:data:`followers.dnn.labels.THROTTLE_LABELS`; ``rc``: the paper's).
+    optimizer
+        ``sgd`` (the paper's) or ``adam``; None: SGD for the MCN and RN, Adam for the detector.
     """
 
     network: str
@@ -84,7 +98,7 @@ class TrainSettings:
     groups: int = 4
     epochs: int | None = None
     batch_size: int | None = None
-    learning_rate: float = 0.01
+    learning_rate: float | None = None
     momentum: float = 0.0
     seed: int = 0
     samples_per_epoch: int | None = None
@@ -92,19 +106,22 @@ class TrainSettings:
     memory_limit_bytes: int = DEFAULT_MEMORY_LIMIT_BYTES
     init: str | None = None
     throttle_label: str = "rc"
+    optimizer: str | None = None
 
     def __post_init__(self) -> None:
         folders = (self.data,) if isinstance(self.data, (str, Path)) else self.data
         object.__setattr__(self, "data", tuple(str(f) for f in folders))
         if not self.data:
             raise ConfigError("give at least one data folder")
-        if self.network not in PAPER_DEFAULTS:
-            raise ConfigError(f"network must be mcn or rn, got {self.network!r}")
+        if self.network not in DEFAULTS:
+            raise ConfigError(f"network must be mcn, rn or detector, got {self.network!r}")
+        if self.optimizer is not None and self.optimizer not in OPTIMIZERS:
+            raise ConfigError(f"optimizer must be one of {', '.join(OPTIMIZERS)}, got {self.optimizer!r}")
         for name, value in (("epochs", self.epochs), ("batch_size", self.batch_size),
                             ("samples_per_epoch", self.samples_per_epoch)):
             if value is not None and value < 1:
                 raise ConfigError(f"--{name.replace('_', '-')} must be >= 1, got {value}")
-        if not (math.isfinite(self.learning_rate) and self.learning_rate > 0):
+        if not (math.isfinite(self.resolved_learning_rate) and self.resolved_learning_rate > 0):
             raise ConfigError(f"learning_rate must be > 0, got {self.learning_rate}")
         if not 0 <= self.momentum < 1:
             raise ConfigError(f"momentum must be in [0, 1), got {self.momentum}")
@@ -115,32 +132,50 @@ class TrainSettings:
     @property
     def resolved_epochs(self) -> int:
         """Epochs, the paper's when not given."""
-        return self.epochs or PAPER_DEFAULTS[self.network]["epochs"]
+        return self.epochs or DEFAULTS[self.network]["epochs"]
 
     @property
     def resolved_batch_size(self) -> int:
         """Batch size, the paper's when not given."""
-        return self.batch_size or PAPER_DEFAULTS[self.network]["batch_size"]
+        return self.batch_size or DEFAULTS[self.network]["batch_size"]
 
-    def build_network(self) -> ClassifierNet | RegressionNet:
+    @property
+    def resolved_optimizer(self) -> str:
+        """The optimiser: SGD for the paper's networks, Adam for the detector, unless given."""
+        return self.optimizer or ("adam" if self.network == "detector" else "sgd")
+
+    @property
+    def resolved_learning_rate(self) -> float:
+        """The learning rate, the optimiser's default when not given."""
+        if self.learning_rate is not None:
+            return self.learning_rate
+        return 0.001 if self.resolved_optimizer == "adam" else 0.01
+
+    def build_network(self) -> Network:
         """A freshly initialised network (seeded)."""
         torch.manual_seed(self.seed)
         mcn, rn = preset(self.size, groups=self.groups)
-        net = ClassifierNet(mcn) if self.network == "mcn" else RegressionNet(rn)
+        net: Network
+        if self.network == "detector":
+            net = DetectorNet(DetectorConfig(input_hw=mcn.input_hw))
+        else:
+            net = ClassifierNet(mcn) if self.network == "mcn" else RegressionNet(rn)
         if self.init:
             start, _ = load_network(self.init, self.network)
             if start.config != net.config:
-                raise ConfigError(f"{self.init} is a {self.network.upper()} of another size or groups "
+                raise ConfigError(f"{self.init} is a {self.network} network of another size or groups "
                                   f"({start.config}) than size {self.size}, groups {self.groups}")
             net.load_state_dict(start.state_dict())
         return net
 
 
 def loss_of(net: torch.nn.Module, inputs: torch.Tensor, labels: torch.Tensor) -> torch.Tensor:
-    """Cross-entropy (MCN, integer classes) or additive L2 over both outputs, batch mean (RN)."""
+    """Batch mean of the cross-entropy (MCN), the additive L2 over both outputs (RN) or the detector's loss."""
     outputs = net(inputs)
     if isinstance(net, ClassifierNet):
         return torch.nn.functional.cross_entropy(outputs, labels)
+    if isinstance(net, DetectorNet):
+        return detector_loss(outputs, labels)
     return ((outputs - labels) ** 2).sum(dim=-1).mean()
 
 
@@ -167,14 +202,18 @@ class Trainer:
         self.net = settings.build_network()
         config = self.net.config
         self.sequence = getattr(config, "sequence_frames", 1)
-        self.samples = load_samples(settings.data, "classifier" if settings.network == "mcn" else "regression",
-                                    "train", config.input_hw, memory_limit_bytes=settings.memory_limit_bytes,
+        self.samples = load_samples(settings.data, DATASETS[settings.network], "train", config.input_hw,
+                                    memory_limit_bytes=settings.memory_limit_bytes,
                                     throttle_label=settings.throttle_label)
         self.ends = self.samples.window_ends(self.sequence)
         if len(self.ends) == 0:
             raise ConfigError(f"{settings.data}: the logs are too short for {self.sequence}-frame windows")
-        self.optimizer = torch.optim.SGD(self.net.parameters(), lr=settings.learning_rate,
-                                         momentum=settings.momentum)
+        self.optimizer: torch.optim.Optimizer
+        if settings.resolved_optimizer == "adam":
+            self.optimizer = torch.optim.Adam(self.net.parameters(), lr=settings.resolved_learning_rate)
+        else:
+            self.optimizer = torch.optim.SGD(self.net.parameters(), lr=settings.resolved_learning_rate,
+                                             momentum=settings.momentum)
         self.epoch = 0
 
     @property
@@ -232,7 +271,8 @@ class Trainer:
         order = self.ends[np.random.default_rng([self.settings.seed, epoch]).permutation(len(self.ends))]
         if self.settings.samples_per_epoch:
             order = order[:self.settings.samples_per_epoch]
-        labels = self.samples.visible if self.settings.network == "mcn" else self.samples.targets
+        labels = {"mcn": self.samples.visible, "rn": self.samples.targets,
+                  "detector": self.samples.detection}[self.settings.network]
         size = self.settings.resolved_batch_size
         chunks = [order[i:i + size] for i in range(0, len(order), size)]
         if self.samples.in_memory:
@@ -263,7 +303,7 @@ class Trainer:
                 on_batch(k + 1, value)
         seconds = time.perf_counter() - started
         row = {"epoch": epoch, "loss": total / count, "samples": count, "seconds": round(seconds, 3),
-               "samples_per_s": round(count / seconds, 2), "learning_rate": self.settings.learning_rate}
+               "samples_per_s": round(count / seconds, 2), "learning_rate": self.settings.resolved_learning_rate}
         if not math.isfinite(row["loss"]):
             raise TrainingError(f"the loss diverged to {row['loss']} in epoch {epoch}: lower the learning rate")
         self.epoch = epoch
@@ -309,8 +349,8 @@ class Trainer:
             torch.save(state, tmp)
         meta = {"data": list(self.settings.data), "init": self.settings.init, "epochs": self.epoch,
                 "seed": self.settings.seed,
-                "batch_size": self.settings.resolved_batch_size, "learning_rate": self.settings.learning_rate,
+                "batch_size": self.settings.resolved_batch_size, "learning_rate": self.settings.resolved_learning_rate,
                 "momentum": self.settings.momentum, "train_samples": int(len(self.ends)),
                 "samples_per_epoch": self.settings.samples_per_epoch,
-                "throttle_label": self.settings.throttle_label}
+                "throttle_label": self.settings.throttle_label, "optimizer": self.settings.resolved_optimizer}
         save_network(self.network_path, self.net, meta)

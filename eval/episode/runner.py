@@ -57,7 +57,9 @@ class EpisodeLog:
     def append(self, obs: Observation, command: Command, compute_s: float) -> None:
         """Record step ``k``: the world now, what the follower saw, its command and its compute time, s."""
         world, k = self.world, self.k
-        car, ped, det = world.vehicle_truth(), world.pedestrian, obs.detection
+        # the world's detection, or a camera follower's own (its ``detection`` attribute, set by its act)
+        det = obs.detection if obs.detection is not None else getattr(self.follower, "detection", None)
+        car, ped = world.vehicle_truth(), world.pedestrian
         for name, value in (
             ("t_s", world.t_s), ("vehicle_x", car.x), ("vehicle_y", car.y), ("vehicle_yaw", car.yaw),
             ("vehicle_speed", car.speed), ("vehicle_yaw_rate", car.yaw_rate),

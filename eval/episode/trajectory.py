@@ -35,6 +35,7 @@ COLUMNS: dict[str, tuple[str, str]] = {
     "steer_rad": ("f8", "rad (wheel angle)"), "accel_mps2": ("f8", "m/s^2"),
     "ped_x": ("f8", "m"), "ped_y": ("f8", "m"), "ped_heading": ("f8", "rad"),
     "ped_speed": ("f8", "m/s"), "ped_present": ("?", "bool"),
+    # the detection the follower used: the world's detector's, or a camera follower's own
     "detected": ("?", "bool"), "det_range_m": ("f8", "m (NaN: none)"),
     "det_bearing_rad": ("f8", "rad (NaN: none)"),
     "odom_speed": ("f8", "m/s"), "odom_yaw_rate": ("f8", "rad/s"),

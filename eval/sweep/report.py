@@ -89,6 +89,9 @@ def summary_tables(rows: list[dict[str, Any]]) -> dict[str, list[list[str]]]:
                         _fmt(*mean_ci([r["collisions"] for r in rs])),
                         _fmt(*mean_ci([r["compute_ms_p50"] for r in rs]), 3)])
     tables = {"ranking (success rate, then gap error)": ranking, "per follower x scenario": per_cell}
+    perception = perception_table(ok)
+    if perception:
+        tables["perception: simulated detector vs camera (success rate)"] = perception
     conditions = sorted({k[5:] for r in rows for k in r if k.startswith("cond_")})
     for name in conditions:
         values = sorted({r[f"cond_{name}"] for r in ok})
@@ -107,6 +110,31 @@ def summary_tables(rows: list[dict[str, Any]]) -> dict[str, list[list[str]]]:
         tables["failed cells"] = [["follower", "scenario", "seed", "error"]] + [
             [r["label"], r["scenario"], str(r["seed"]), r["error"]] for r in failed]
     return tables
+
+
+def perception_table(ok: list[dict[str, Any]]) -> list[list[str]] | None:
+    """Per scenario, each controller's success with the simulated detector and with the camera, the DNNs beside.
+
+    None when the sweep ran no vision follower beside its twin.
+    """
+    from followers.vision import TWINS
+
+    followers = {r["follower"] for r in ok}
+    pairs = [(vision, twin) for vision, twin in TWINS.items() if vision in followers and twin in followers]
+    if not pairs:
+        return None
+    dnns = sorted(f for f in followers if f.startswith("dnn-"))
+    header = ["scenario"] + [f"{twin}: detector / camera" for _, twin in pairs] + dnns
+
+    def rate(follower: str, scenario: str | None) -> str:
+        rs = [r["success"] for r in ok if r["follower"] == follower and scenario in (None, r["scenario"])]
+        return f"{100 * np.mean(rs):.0f}%" if rs else "n/a"
+
+    table = [header]
+    for scenario in [*sorted({r["scenario"] for r in ok}), None]:
+        table.append([scenario or "all"] + [f"{rate(twin, scenario)} / {rate(vision, scenario)}"
+                                            for vision, twin in pairs] + [rate(d, scenario) for d in dnns])
+    return table
 
 
 def plot_stem(scenario: str) -> str:

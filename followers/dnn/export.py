@@ -40,7 +40,7 @@ class _LstmStep(nn.Module):
         return self.rn.lstm_step(features, h, c)
 
 
-def _export(module: nn.Module, args: tuple, path: Path, inputs: list[str], outputs: list[str],
+def export_graph(module: nn.Module, args: tuple, path: Path, inputs: list[str], outputs: list[str],
             batch_axes: dict[str, int]) -> None:
     """Export with a dynamic batch dimension (``batch_axes``: axis of each named input and output)."""
     with warnings.catch_warnings():
@@ -81,12 +81,12 @@ def export_hierarchy(mcn_path: str | Path, rn_path: str | Path, out: str | Path,
     out.mkdir(parents=True, exist_ok=True)
     h, w = ref.input_hw
     frame = torch.zeros(1, 6, h, w, dtype=torch.uint8)
-    _export(ref.mcn, (frame,), out / ONNX_FILES["mcn"], ["frames"], ["logits"], {"frames": 0, "logits": 0})
-    _export(_Features(ref.rn), (frame,), out / ONNX_FILES["rn_features"], ["frames"], ["features"],
+    export_graph(ref.mcn, (frame,), out / ONNX_FILES["mcn"], ["frames"], ["logits"], {"frames": 0, "logits": 0})
+    export_graph(_Features(ref.rn), (frame,), out / ONNX_FILES["rn_features"], ["frames"], ["features"],
             {"frames": 0, "features": 0})
     state = ref.rn.zero_state()
     feats = torch.zeros(1, ref.rn.config.feature_size)
-    _export(_LstmStep(ref.rn), (feats, *state), out / ONNX_FILES["rn_lstm_step"], ["features", "h", "c"],
+    export_graph(_LstmStep(ref.rn), (feats, *state), out / ONNX_FILES["rn_lstm_step"], ["features", "h", "c"],
             ["outputs", "h_out", "c_out"],
             {"features": 0, "h": 1, "c": 1, "outputs": 0, "h_out": 1, "c_out": 1})
     info = {"input_hw": [h, w], "sequence_frames": ref.sequence_frames, "lstm_hidden": ref.lstm_hidden,

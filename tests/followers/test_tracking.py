@@ -118,3 +118,17 @@ def test_detections_are_placed_with_the_pose_of_their_frame_time():
     point, _ = tracker.measurement(Detection(2.0, 0.0, stamp))
     x_then = 1.0 * stamp  # trapezoid of constant readings: exact
     assert point == pytest.approx([x_then + SENSORS.camera.forward_offset_m + 2.0, 0.0])
+
+
+def test_a_detection_carrying_its_own_sigmas_sets_the_measurement_noise():
+    tracker = PedestrianTracker()
+    tracker.update(Observation(0.0, Odometry(0.0, 0.0)))
+    floor = tracker.params.min_range_sigma_m
+    own = tracker.measurement(Detection(2.0, 0.0, 0.0, range_sigma_m=0.3, bearing_sigma_rad=0.05))[1]
+    # bearing 0: the range error lies along x, the bearing error (r sigma_b) along y, plus the floor on both
+    assert own == pytest.approx(np.diag([0.3 ** 2 + floor ** 2, (2.0 * 0.05) ** 2 + floor ** 2]))
+    model = tracker.measurement(Detection(2.0, 0.0, 0.0))[1]
+    sigma_r = max(tracker.sensors.range_sigma_m(2.0), floor)
+    assert model[0, 0] == pytest.approx(sigma_r ** 2 + floor ** 2)
+    tiny = tracker.measurement(Detection(2.0, 0.0, 0.0, range_sigma_m=1e-6, bearing_sigma_rad=1e-6))[1]
+    assert math.sqrt(tiny[0, 0]) >= floor  # the floors hold for an over-confident detector

@@ -1,0 +1,54 @@
+"""ONNX export of the stereo detector, checked against PyTorch with onnxruntime."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import numpy as np
+import torch
+
+from followers.dnn.export import OPSET, export_graph
+from followers.dnn.weights_io import load_detector_net
+from followers.vision.detector import INFO_FILE, NETWORK, ONNX_FILE, CameraDetector
+from vehicle_model.errors import ExportError
+
+
+def export_detector(net_path: str | Path, out: str | Path, check_frames: np.ndarray | None = None,
+                    tolerance: float = 1e-4) -> float:
+    """Write ``detector.onnx`` and ``export.json`` into ``out``; the largest |onnxruntime - torch| over the outputs.
+
+    Parameters
+    ----------
+    net_path
+        A detector network file (``ftl train detector``).
+    out
+        Output folder.
+    check_frames
+        Frames ``(N, 6, H, W)`` uint8 run through both (default 16 random frames).
+    tolerance
+        Largest allowed absolute difference of any output.
+
+    Raises
+    ------
+    ExportError
+        If onnxruntime disagrees with PyTorch by more than ``tolerance``.
+    """
+    net = load_detector_net(net_path)
+    out = Path(out)
+    out.mkdir(parents=True, exist_ok=True)
+    h, w = net.config.input_hw
+    export_graph(net, (torch.zeros(1, 6, h, w, dtype=torch.uint8),), out / ONNX_FILE, ["frames"], ["outputs"],
+                 {"frames": 0, "outputs": 0})
+    info = {"network": NETWORK, "config": net.config.to_dict(), "opset": OPSET, "source": Path(net_path).name}
+    (out / INFO_FILE).write_text(json.dumps(info, indent=2) + "\n")
+    if check_frames is None:
+        check_frames = np.random.default_rng(0).integers(0, 256, (16, 6, h, w), dtype=np.uint8)
+    with torch.inference_mode():
+        expected = net(torch.from_numpy(check_frames)).numpy()
+    worst = float(np.abs(CameraDetector(out).raw(check_frames) - expected).max())
+    if worst > tolerance:
+        raise ExportError(f"onnxruntime differs from PyTorch by {worst:.2e} > {tolerance}")
+    info["max_abs_difference"] = worst
+    (out / INFO_FILE).write_text(json.dumps(info, indent=2) + "\n")
+    return worst

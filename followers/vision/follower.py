@@ -1,0 +1,118 @@
+"""Classical controllers that see through the camera: the ``*-vision-v1`` followers.
+
+Each is its classical twin (same tracker, lost-target policy and control
+law, same tunables) whose detections come from the learned stereo detector
+on the camera frame instead of the simulated detector: it declares the
+stereo camera (and odometry), runs :class:`~followers.vision.detector.CameraDetector`
+on every frame, and hands the tracker a detection carrying the detector's
+predicted standard deviations, which the tracker uses as its measurement
+noise.
+
+The detector runs inside the follower rather than as a world sensor
+(a ``Sensor`` member): on the car there is no detector but the one the
+follower brings, so the follower reads the same frames there as here; the
+world (``vehicle_model``) stays free of learned models and of their weights;
+and each follower can carry its own detector (``detector=`` a folder) while
+the simulated detector stays the reference it is compared with.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+from dataclasses import dataclass
+from typing import TYPE_CHECKING, Any, ClassVar
+
+from followers.contract import FollowerSettings
+from followers.l_psi import LPsiFollower, LPsiSettings
+from followers.mpc import MpcFollower, MpcFollowerSettings
+from followers.pursuit import PursuitFollower, PursuitSettings
+from vehicle_model.actuators import Command
+from vehicle_model.errors import ConfigError
+from vehicle_model.sensors import Detection, Observation, Sensor
+
+if TYPE_CHECKING:  # the renderer pulls in numba; importing a follower module does not need it
+    from vehicle_model.render import RenderSettings
+
+
+@dataclass(frozen=True)
+class CameraPerception:
+    """Tunables of the camera perception (mixed into each vision follower's settings).
+
+    Attributes
+    ----------
+    detector
+        ``"shipped"`` or a detector export folder (``ftl export --detector``).
+    in_view_threshold
+        Probability above which a frame gives a detection.
+    detector_threads
+        onnxruntime intra-op threads.
+    """
+
+    detector: str = "shipped"
+    in_view_threshold: float = 0.5
+    detector_threads: int = 1
+
+
+class CameraPerceptionMixin:
+    """Replaces the simulated detector by the learned one on the frame; put before a classical follower."""
+
+    sensors: ClassVar[frozenset[Sensor]] = frozenset({Sensor.ODOMETRY, Sensor.STEREO_CAMERA})
+    settings: Any
+
+    def __init__(self, *args: Any, **kwargs: Any) -> None:
+        super().__init__(*args, **kwargs)
+        from followers.vision.detector import load_detector
+        from vehicle_model.render import RenderSettings
+
+        s = self.settings
+        if not 0.0 < s.in_view_threshold < 1.0:
+            raise ConfigError(f"in_view_threshold must be in (0, 1), got {s.in_view_threshold}")
+        if s.detector_threads < 1:
+            raise ConfigError(f"detector_threads must be >= 1, got {s.detector_threads}")
+        self.detector = load_detector(s.detector, s.detector_threads)
+        #: The detection the latest ``act`` used (the runner records it as the episode's detection).
+        self.detection: Detection | None = None
+        h, w = self.detector.input_hw
+        self.render_settings: RenderSettings | None = RenderSettings(height_px=h, width_px=w)
+
+    def _reset(self) -> None:
+        super()._reset()  # type: ignore[misc]
+        self.detection = None
+
+    def _act(self, obs: Observation) -> Command:
+        assert obs.stereo_frame is not None  # act() checked the declared camera
+        self.detection = self.detector.detection(obs.stereo_frame, obs.t_s, self.settings.in_view_threshold)
+        return super()._act(dataclasses.replace(obs, detection=self.detection))  # type: ignore[misc]
+
+
+@dataclass(frozen=True)
+class PursuitVisionSettings(PursuitSettings, CameraPerception):
+    """``pursuit-kf-v1``'s tunables and the camera perception's."""
+
+
+@dataclass(frozen=True)
+class MpcVisionSettings(MpcFollowerSettings, CameraPerception):
+    """``mpc-v1``'s tunables and the camera perception's."""
+
+
+@dataclass(frozen=True)
+class LPsiVisionSettings(LPsiSettings, CameraPerception):
+    """``l-psi-v1``'s tunables and the camera perception's."""
+
+
+class PursuitVisionFollower(CameraPerceptionMixin, PursuitFollower):
+    """``pursuit-kf-v1`` on the camera detector."""
+
+    settings_type: ClassVar[type[FollowerSettings]] = PursuitVisionSettings
+
+
+class MpcVisionFollower(CameraPerceptionMixin, MpcFollower):
+    """``mpc-v1`` on the camera detector."""
+
+    settings_type: ClassVar[type[FollowerSettings]] = MpcVisionSettings
+
+
+class LPsiVisionFollower(CameraPerceptionMixin, LPsiFollower):
+    """``l-psi-v1`` on the camera detector."""
+
+    settings_type: ClassVar[type[FollowerSettings]] = LPsiVisionSettings

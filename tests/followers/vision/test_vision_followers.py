@@ -1,0 +1,39 @@
+"""The ``*-vision-v1`` followers: their twins' controllers on the camera detector, in closed loop."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+import followers
+from eval.episode.metrics import compute_metrics
+from eval.episode.runner import run_episode
+from eval.episode.scenarios import get_scenario
+from followers.vision import TWINS
+from vehicle_model.sensors import Sensor
+
+
+@pytest.mark.parametrize("vision, twin", list(TWINS.items()))
+def test_a_vision_follower_is_its_twin_reading_the_camera(vision, twin):
+    v, t = followers.make(vision), followers.make(twin)
+    assert frozenset(v.sensors) == {Sensor.ODOMETRY, Sensor.STEREO_CAMERA}
+    assert Sensor.DETECTOR in t.sensors and v.modes == t.modes
+    twin_fields = set(type(t.settings).__dataclass_fields__)
+    assert twin_fields <= set(type(v.settings).__dataclass_fields__)
+    assert (v.render_settings.height_px, v.render_settings.width_px) == v.detector.input_hw
+    tuned = followers.make(vision, target_gap_m=2.0, in_view_threshold=0.7)
+    assert tuned.target_gap_m == 2.0 and tuned.settings.in_view_threshold == 0.7
+
+
+def test_pursuit_on_the_camera_follows_a_lap():
+    trajectory = run_episode(followers.make("pursuit-kf-vision-v1"), get_scenario("lap-ccw-12"), 0)
+    metrics = compute_metrics(trajectory)
+    assert metrics["success"] and metrics["collisions"] == 0
+    assert trajectory.detected.mean() > 0.8
+
+
+def test_an_empty_scene_gives_no_detection_so_the_follower_never_tracks():
+    trajectory = run_episode(followers.make("pursuit-kf-vision-v1"), get_scenario("empty"), 0)
+    assert not trajectory.detected.any()
+    assert "track" not in set(trajectory.mode_names)
+    assert np.all(trajectory.cmd_throttle <= 100)
