@@ -116,10 +116,18 @@ class CameraDetector:
         """One verdict per frame."""
         return decode_outputs(self.raw(frames))
 
-    def detection(self, frame: np.ndarray, stamp_s: float, threshold: float) -> Detection | None:
-        """One frame as the trackers read it: a detection with its standard deviations, or None."""
+    def detection(self, frame: np.ndarray, stamp_s: float, threshold: float,
+                  max_relative_range_sigma: float = math.inf, max_bearing_sigma_rad: float = math.inf
+                  ) -> Detection | None:
+        """One frame as the trackers read it: a detection with its standard deviations, or None.
+
+        None when the in-view probability is below ``threshold``, or the
+        predicted spread is wider than ``max_relative_range_sigma`` (range
+        sigma over range) or ``max_bearing_sigma_rad``.
+        """
         out = self.detect(frame[None])[0]
-        if out.p_in_view < threshold:
+        if (out.p_in_view < threshold or out.range_sigma_m > max_relative_range_sigma * out.range_m
+                or out.bearing_sigma_rad > max_bearing_sigma_rad):
             return None
         return Detection(out.range_m, out.bearing_rad, stamp_s, out.range_sigma_m, out.bearing_sigma_rad)
 

@@ -46,11 +46,19 @@ class CameraPerception:
         Probability above which a frame gives a detection.
     detector_threads
         onnxruntime intra-op threads.
+    max_relative_range_sigma, max_bearing_sigma_rad
+        A detection whose predicted spread is wider than this (range sigma
+        over range; bearing sigma, rad) is dropped: the detector says it does
+        not know where the pedestrian is (a view filled by clutter it was
+        not trained on gives sigmas of 100%+ and 0.5 rad; a real detection
+        a few percent and hundredths of a radian).
     """
 
     detector: str = "shipped"
     in_view_threshold: float = 0.5
     detector_threads: int = 1
+    max_relative_range_sigma: float = 0.5
+    max_bearing_sigma_rad: float = 0.2
 
 
 class CameraPerceptionMixin:
@@ -69,6 +77,8 @@ class CameraPerceptionMixin:
             raise ConfigError(f"in_view_threshold must be in (0, 1), got {s.in_view_threshold}")
         if s.detector_threads < 1:
             raise ConfigError(f"detector_threads must be >= 1, got {s.detector_threads}")
+        if not (s.max_relative_range_sigma > 0 and s.max_bearing_sigma_rad > 0):
+            raise ConfigError("max_relative_range_sigma and max_bearing_sigma_rad must be > 0")
         self.detector = load_detector(s.detector, s.detector_threads)
         #: The detection the latest ``act`` used (the runner records it as the episode's detection).
         self.detection: Detection | None = None
@@ -81,7 +91,9 @@ class CameraPerceptionMixin:
 
     def _act(self, obs: Observation) -> Command:
         assert obs.stereo_frame is not None  # act() checked the declared camera
-        self.detection = self.detector.detection(obs.stereo_frame, obs.t_s, self.settings.in_view_threshold)
+        s = self.settings
+        self.detection = self.detector.detection(obs.stereo_frame, obs.t_s, s.in_view_threshold,
+                                                 s.max_relative_range_sigma, s.max_bearing_sigma_rad)
         return super()._act(dataclasses.replace(obs, detection=self.detection))  # type: ignore[misc]
 
 

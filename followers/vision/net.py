@@ -11,7 +11,7 @@ import math
 import torch
 from torch import nn
 
-from followers.dnn.nets import _scale
+from followers.dnn.nets import scale_frames
 from followers.vision.config import DetectorConfig
 
 #: Weight of the in-view cross-entropy against the two likelihood terms.
@@ -37,7 +37,7 @@ class DetectorNet(nn.Module):
 
     def forward(self, frames: torch.Tensor) -> torch.Tensor:
         """``(B, 5)``: in-view logit, log range, bearing and the two log standard deviations (clamped)."""
-        out = self.head(self.features(_scale(frames)))
+        out = self.head(self.features(scale_frames(frames)))
         c = self.config
         sigmas = out[:, 3:].clamp(c.min_log_sigma, c.max_log_sigma)
         return torch.cat([out[:, :3], sigmas], dim=1)

@@ -151,3 +151,14 @@ def test_the_cli_refuses_a_missing_detector_with_exit_2(tmp_path):
                            "--data", str(tmp_path), "--out", str(tmp_path / "out")], capture_output=True, text=True)
     assert done.returncode == 2 and "does not exist" in done.stderr and "Traceback" not in done.stderr
     assert not (tmp_path / "out").exists()
+
+
+def test_a_detection_the_detector_is_unsure_of_is_dropped():
+    detector = load_detector("shipped")
+    frame = np.zeros((6, 64, 128), np.uint8)
+    out = detector.detect(frame[None])[0]
+    kept = detector.detection(frame, 1.0, 0.0)
+    assert kept is not None and kept.range_sigma_m == pytest.approx(out.range_sigma_m)
+    assert detector.detection(frame, 1.0, 0.0, max_relative_range_sigma=0.5 * out.range_sigma_m / out.range_m) is None
+    assert detector.detection(frame, 1.0, 0.0, max_bearing_sigma_rad=0.5 * out.bearing_sigma_rad) is None
+    assert detector.detection(frame, 1.0, min(1.0, out.p_in_view + 1e-9)) is None
