@@ -15,7 +15,7 @@ from torch import nn
 from followers.dnn.config import McnConfig, RnConfig
 
 
-def _scale(frames: torch.Tensor) -> torch.Tensor:
+def scale_frames(frames: torch.Tensor) -> torch.Tensor:
     """uint8 frames -> float in [0, 1]; a batch of several frames laid out channels-last.
 
     The layout changes the values only by float rounding (~1e-7) and lets
@@ -52,7 +52,7 @@ class ClassifierNet(nn.Module):
 
     def forward(self, frames: torch.Tensor) -> torch.Tensor:
         """Logits of ``frames`` ``(B, 6, H, W)`` uint8 (or float in DN)."""
-        return self.head(self.features(_scale(frames)))
+        return self.head(self.features(scale_frames(frames)))
 
     def probabilities(self, frames: torch.Tensor) -> torch.Tensor:
         """Softmax over the classes, ``(B, classes)``."""
@@ -79,7 +79,7 @@ class RegressionNet(nn.Module):
 
     def frame_features(self, frames: torch.Tensor) -> torch.Tensor:
         """Per-frame features ``(B, feature_size)`` of frames ``(B, 6, H, W)``."""
-        return self.cnn(_scale(frames))
+        return self.cnn(scale_frames(frames))
 
     def lstm_step(self, features: torch.Tensor, h: torch.Tensor, c: torch.Tensor
                   ) -> tuple[torch.Tensor, torch.Tensor, torch.Tensor]:
