@@ -15,7 +15,7 @@ import os
 import sys
 from typing import Sequence
 
-from eval.cli import dagger, data, episode, nets, onboard, sweep
+from eval.cli import dagger, data, episode, nets, onboard, paper, sweep
 from eval.cli.render import Output
 from vehicle_model.errors import FtlError
 
@@ -24,13 +24,16 @@ def build_parser() -> argparse.ArgumentParser:
     """The argument parser of ``ftl``."""
     parser = argparse.ArgumentParser(prog="ftl", description="follow-the-leader: compare follower strategies")
     sub = parser.add_subparsers(dest="command", required=True)
-    for group in (episode, data, nets, dagger, sweep, onboard):
+    for group in (episode, data, nets, dagger, sweep, onboard, paper):
         group.add_parsers(sub)
     return parser
 
 
 def main(argv: Sequence[str] | None = None) -> int:
     """Entry point of the ``ftl`` console script."""
+    argv = list(sys.argv[1:] if argv is None else argv)
+    if argv[:1] == ["paper"]:  # its options are paper_figs' own
+        return paper.delegate(argv[1:])
     args = build_parser().parse_args(argv)
     try:
         return args.handler(args, Output())

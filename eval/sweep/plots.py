@@ -161,17 +161,26 @@ def _pedestrian_distance(traj: Trajectory) -> np.ndarray:
 
 
 def episode_gif(out: Path, row: dict, path: Path, max_frames: int = 90, scale: int = 1) -> Path | None:
-    """Top-down view beside the camera frames (re-rendered from the recorded states) of one episode."""
-    from eval.data.show import stereo_pair
+    """Top-down view beside the camera frames (re-rendered from the recorded states) of one sweep cell."""
     from eval.sweep.execution import cell_scenario
-    from vehicle_model.pedestrian import PedestrianState
-    from vehicle_model.render import FrameSpec
 
     traj = load_cell_trajectory(out, row)
     if traj is None:
         return None
     scenario = cell_scenario({"scenario": row["scenario"], "scenario_text": None, "conditions": {}}) \
         if row["scenario_source"] == "built-in" else None
+    return trajectory_gif(traj, scenario, path, max_frames, scale)
+
+
+def trajectory_gif(traj: Trajectory, scenario: Any, path: Path, max_frames: int = 90, scale: int = 1) -> Path:
+    """Top-down view beside the camera frames of an episode, re-rendered from its recorded states.
+
+    ``scenario`` gives the scene to render (None: the top-down view only).
+    """
+    from eval.data.show import stereo_pair
+    from vehicle_model.pedestrian import PedestrianState
+    from vehicle_model.render import FrameSpec
+
     renderer = scenario.renderer(None, traj.config) if scenario is not None else None
     n = len(traj)
     stride = max(1, int(math.ceil(n / max_frames)))
