@@ -177,7 +177,6 @@ class Onboard:
         self.history: collections.deque[Observation] = collections.deque(maxlen=self.settings.prime_ticks)
         self.stats = Stats()
         self.swap: Swap | None = None
-        self.mode = "follow"
         self.tick_mode = "idle"
         self.requests: collections.deque[tuple[str, dict[str, Any], Callable[[dict[str, Any]], None]]] = \
             collections.deque()
@@ -187,8 +186,7 @@ class Onboard:
         self.sinks.append(lambda topic, message: self.memory[topic].append(message))
         self.heartbeat_at: float | None = None
         self._misses = 0
-        self._last_result: Result | None = None
-        self._last_sent = Command(0.0, 0.0)
+        #: The active follower's worker; None after a watchdog trip (the safe follower drives: ``fallback``).
         self.active: FollowerProcess | None = self._build(follower_id, params or {})
         self.active_id = follower_id
         self.k = 0
@@ -286,8 +284,6 @@ class Onboard:
         self._misses = 0
         if old is not None:
             self._stop_later(old)
-        if self.mode == "fallback":
-            self.mode = "follow"
         record = {"t_s": round(self._t(), 3), "from": old_id, "to": swap.to,
                   "shadow_ticks": swap.shadow_done, "handover_tick": k + 1,
                   "warmup_s": round(time.monotonic() - swap.requested_at, 3)}
@@ -305,7 +301,7 @@ class Onboard:
         self._event("/events/watchdog", follower=follower, cause=cause, fallback=self.safe.id)
         if self.active is not None:
             self._stop_later(self.active)
-        self.active, self.active_id, self.mode = None, self.safe.id, "fallback"
+        self.active, self.active_id = None, self.safe.id
         self.mux.clear("follower")
 
     # -- operator --------------------------------------------------------
@@ -406,8 +402,12 @@ class Onboard:
             self.mux.estop("deadman: operator heartbeat lost")
         command, source = self.mux.output(t_act)
         shaped = self.slew(command)
-        mode = {"estop": "estop", "teleop": "teleop"}.get(source, "fallback" if self.mode == "fallback" else
-                                                         ("follow" if source == "follower" else "idle"))
+        if source in ("estop", "teleop"):
+            mode = source
+        elif self.active is None:
+            mode = "fallback"
+        else:
+            mode = "follow" if source == "follower" else "idle"
         self.tick_mode = mode
         t_mux = time.monotonic()
         steering_us, throttle_us, flags = self.link.send(shaped)

@@ -23,7 +23,7 @@ import numpy as np
 
 from eval.onboard.sensor_stream import SensorMessage, StreamReceiver
 from vehicle_model.errors import LinkError
-from vehicle_model.pedestrian import PedestrianState, appearance
+from vehicle_model.pedestrian import PedestrianState
 from vehicle_model.sensors import Detection, Observation, Odometry, Truth, VehicleTruth
 
 
@@ -160,7 +160,8 @@ class ReplaySource:
 
     Odometry is the logged speed and the yaw rate of the logged poses;
     detections are the logged pedestrian's range and bearing through the
-    log's camera geometry when it is in view; the truth is the logged poses.
+    log's camera geometry on the frames its visibility label marks in view
+    (the recorder's own geometry); the truth is the logged poses.
     """
 
     def __init__(self, path: str | Path) -> None:
@@ -170,10 +171,11 @@ class ReplaySource:
         if len(self.log) == 0:
             raise LinkError(f"{path}: the drive log holds no frames")
         self._period = 1.0 / self.log.meta.control_rate_hz
-        self._height = appearance(self.log.meta.pedestrian_id).detection_height_m
-        pose = self.log.series["vehicle_pose"]
-        self._yaw_rate = np.gradient(np.unwrap(pose[:, 2]), self.log.series["t_s"]) if len(pose) > 1 \
-            else np.zeros(1)
+        s = self.log.series
+        pose, ped = s["vehicle_pose"], s["pedestrian_pose"]
+        self._yaw_rate = np.gradient(np.unwrap(pose[:, 2]), s["t_s"]) if len(pose) > 1 else np.zeros(1)
+        fwd, left = self.log.camera.relative(pose[:, 0], pose[:, 1], pose[:, 2], ped[:, 0], ped[:, 1])
+        self._range_m, self._bearing_rad = self.log.camera.range_bearing(fwd, left)
         self._start: float | None = None
         self._next = 0
 
@@ -183,15 +185,13 @@ class ReplaySource:
         return self._next >= len(self.log)
 
     def _message(self, i: int) -> SensorMessage:
-        s, cam = self.log.series, self.log.camera
+        s = self.log.series
         x, y, yaw = (float(v) for v in s["vehicle_pose"][i])
         px, py, heading = (float(v) for v in s["pedestrian_pose"][i])
         present, t_s = bool(s["pedestrian_present"][i]), float(s["t_s"][i])
         detection = None
-        fwd, left = cam.relative(x, y, yaw, px, py)
-        if present and cam.in_view(fwd, left, self._height):
-            range_m, bearing = cam.range_bearing(fwd, left)
-            detection = Detection(float(range_m), float(bearing), t_s)
+        if s["pedestrian_visible"][i]:
+            detection = Detection(float(self._range_m[i]), float(self._bearing_rad[i]), t_s)
         speed = float(s["vehicle_speed"][i])
         truth = Truth(VehicleTruth(x, y, yaw, speed, float(self._yaw_rate[i]), math.nan),
                       PedestrianState(px, py, heading, math.nan, present))

@@ -123,7 +123,6 @@ class FollowerProcess:
         self.error: str | None = None
         self.results: list[Result] = []
         self.in_flight: int | None = None
-        self.submitted_at = 0.0
 
     def poll(self, timeout_s: float = 0.0) -> None:
         """Collect what the worker sent (waiting up to ``timeout_s`` for the first message)."""
@@ -145,11 +144,6 @@ class FollowerProcess:
             if self.error is None:
                 self.error = f"the worker of {self.follower_id} died (exit code {self.process.exitcode})"
 
-    @property
-    def alive(self) -> bool:
-        """The worker process runs."""
-        return self.process.is_alive()
-
     def submit(self, k: int, observations: Sequence[Observation]) -> bool:
         """Hand over tick ``k``'s observation(s) (older ones first, to prime); False while it is still busy."""
         if self.in_flight is not None or self.info is None or self.error is not None:
@@ -159,7 +153,7 @@ class FollowerProcess:
         except (BrokenPipeError, OSError):
             self.error = f"the worker of {self.follower_id} died"
             return False
-        self.in_flight, self.submitted_at = k, time.monotonic()
+        self.in_flight = k
         return True
 
     def wait_result(self, k: int, until: float) -> Result | None:
