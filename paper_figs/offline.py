@@ -25,7 +25,7 @@ class Confusion:
 
     def build(self, ctx: Context) -> Result:
         """Build the item."""
-        from eval.data.offline_eval import confusion, mcn_predictions, precision_normalised
+        from eval.data.offline_eval import confusion, draw_confusion, mcn_predictions, precision_normalised
         from eval.data.samples import load_samples
         from followers.dnn.shipped import shipped
         from followers.dnn.weights_io import load_mcn
@@ -39,24 +39,16 @@ class Confusion:
             hazy[samples.offsets[k]:samples.offsets[k + 1]] = entry["haze_per_m"] > 0
         fig, axes = subplots(1, 3, figsize=(11, 3.6))
         numbers, rows = {}, [["frames", "n", "accuracy", "precision (not in view, in view)"]]
-        names = ["not in view", "in view"]
         for ax, (label, mask) in zip(axes, (("all", np.ones(len(samples), bool)), ("clear", ~hazy),
                                             ("hazy", hazy))):
             matrix = confusion(samples.visible[mask], predicted[mask], 2)
             norm = precision_normalised(matrix)
             accuracy = float(np.trace(matrix) / max(matrix.sum(), 1))
             numbers[label] = {"counts": matrix.tolist(), "precision_normalised": norm.tolist(), "accuracy": accuracy}
-            ax.imshow(np.nan_to_num(norm), vmin=0, vmax=1, cmap="Blues")
-            for (i, j), value in np.ndenumerate(norm):
-                ax.text(j, i, "n/a" if np.isnan(value) else f"{value:.3f}\n({matrix[i, j]})", ha="center",
-                        va="center", fontsize=8, color="white" if value > 0.5 else "black")
-            ax.set_xticks([0, 1], names)
-            ax.set_yticks([0, 1], names)
-            ax.set_xlabel("predicted")
+            draw_confusion(ax, norm, matrix, fontsize=8)
             ax.set_title(f"{label}: {int(mask.sum())} frames, accuracy {100 * accuracy:.2f}%", fontsize=9)
             rows.append([label, str(int(mask.sum())), f"{100 * accuracy:.2f}%",
                          ", ".join("n/a" if np.isnan(v) else f"{v:.3f}" for v in np.diag(norm))])
-        axes[0].set_ylabel("true")
         fig.tight_layout()
         path = save_figure(fig, ctx.out / "mcn-confusion.png")
         return Result([path], "![MCN confusion](mcn-confusion.png)\n\n" + md_table(rows),

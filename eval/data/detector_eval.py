@@ -39,14 +39,14 @@ def raw_outputs(raw: RawDetector, data: str | Path | list, input_hw: tuple[int, 
                 ) -> tuple[np.ndarray, np.ndarray]:
     """``(outputs (N, 5), targets (N, 3))`` of every frame of a split."""
     samples = load_samples(data, DETECTOR, split, input_hw)
+    streamed = None if samples.in_memory else StreamedWindows(samples, np.arange(len(samples)), 1)
     outputs = []
     for start in range(0, len(samples), BATCH):
         index = np.arange(start, min(start + BATCH, len(samples)))
-        if samples.in_memory:
+        if streamed is None:
             frames = gather(samples, index, 1).numpy()
-        else:
-            windows = StreamedWindows(samples, index, 1)
-            frames = np.stack([windows[k].numpy() for k in range(len(index))])
+        else:  # one reader for the whole split: its files are opened once
+            frames = np.stack([streamed[int(k)].numpy() for k in index])
         outputs.append(np.asarray(raw(frames), dtype=np.float64))
     return np.concatenate(outputs), samples.detection.astype(np.float64)
 

@@ -14,6 +14,7 @@ from __future__ import annotations
 
 import json
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 import torch
@@ -143,19 +144,26 @@ def evaluate_rn(net: RegressionNet, data: str | Path) -> dict:
             "worst_lap_rmse_pct": worst, "target_rmse_pct": RN_TARGET_PCT}
 
 
-def plot_confusion(result: dict, path: str | Path) -> Path:
-    """The precision-normalised confusion matrix as a heat map."""
-    matrix = np.array(result["precision_normalised"], dtype=float)
-    names = ["not in view", "in view"] + [f"class {i}" for i in range(2, len(matrix))]
-    fig, ax = subplots(figsize=(4.2, 3.6))
-    ax.imshow(np.nan_to_num(matrix), vmin=0, vmax=1, cmap="Blues")
-    for (i, j), value in np.ndenumerate(matrix):
-        ax.text(j, i, "n/a" if np.isnan(value) else f"{value:.3f}", ha="center", va="center",
-                color="white" if value > 0.5 else "black")
-    ax.set_xticks(range(len(matrix)), names[:len(matrix)])
-    ax.set_yticks(range(len(matrix)), names[:len(matrix)])
+def draw_confusion(ax: Any, normalised: np.ndarray, counts: np.ndarray | None = None,
+                   fontsize: float | None = None) -> None:
+    """A precision-normalised confusion matrix as a heat map on ``ax`` (with the counts, when given)."""
+    names = ["not in view", "in view"] + [f"class {i}" for i in range(2, len(normalised))]
+    ax.imshow(np.nan_to_num(normalised), vmin=0, vmax=1, cmap="Blues")
+    for (i, j), value in np.ndenumerate(normalised):
+        text = "n/a" if np.isnan(value) else f"{value:.3f}"
+        if counts is not None:
+            text += f"\n({counts[i, j]})"
+        ax.text(j, i, text, ha="center", va="center", fontsize=fontsize, color="white" if value > 0.5 else "black")
+    ax.set_xticks(range(len(normalised)), names[:len(normalised)])
+    ax.set_yticks(range(len(normalised)), names[:len(normalised)])
     ax.set_xlabel("predicted")
     ax.set_ylabel("true")
+
+
+def plot_confusion(result: dict, path: str | Path) -> Path:
+    """The precision-normalised confusion matrix as a heat map."""
+    fig, ax = subplots(figsize=(4.2, 3.6))
+    draw_confusion(ax, np.array(result["precision_normalised"], dtype=float))
     ax.set_title(f"MCN, precision-normalised (accuracy {100 * result['accuracy']:.2f}%)", fontsize=9)
     fig.tight_layout()
     return save_figure(fig, path)

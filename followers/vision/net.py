@@ -12,7 +12,7 @@ import torch
 from torch import nn
 
 from followers.dnn.nets import scale_frames
-from followers.vision.config import DetectorConfig
+from followers.vision.config import OUTPUTS, DetectorConfig
 
 #: Weight of the in-view cross-entropy against the two likelihood terms.
 IN_VIEW_WEIGHT = 1.0
@@ -33,7 +33,7 @@ class DetectorNet(nn.Module):
         )
         h, w = c.feature_hw
         self.head = nn.Sequential(nn.Flatten(), nn.Linear(c4 * h * w, c.dense_units), nn.ReLU(),
-                                  nn.Linear(c.dense_units, 5))
+                                  nn.Linear(c.dense_units, len(OUTPUTS)))
 
     def forward(self, frames: torch.Tensor) -> torch.Tensor:
         """``(B, 5)``: in-view logit, log range, bearing and the two log standard deviations (clamped)."""
