@@ -28,7 +28,7 @@ from __future__ import annotations
 import math
 import time
 from dataclasses import dataclass, field
-from typing import Any, ClassVar
+from typing import Any, ClassVar, Sequence
 
 import numpy as np
 
@@ -110,6 +110,48 @@ class MpcSettings:
             raise ConfigError(f"MpcSettings.min_accel_mps2 must be < 0, got {self.min_accel_mps2!r}")
 
 
+WEIGHTS = ("w_position", "w_speed", "w_view", "w_steer", "w_accel", "w_steer_rate", "w_accel_rate", "w_slack")
+
+
+def weight_roots(settings: MpcSettings) -> dict[str, float]:
+    """Square roots of the cost weights (each residual is scaled by one, the cost is their sum of squares)."""
+    return {name: math.sqrt(getattr(settings, name)) for name in WEIGHTS}
+
+
+def camera_offsets(state: Sequence[Any], pedestrian: Any, camera_offset_m: float) -> tuple[Any, Any, Any]:
+    """Pedestrian relative to the camera mount: world-frame ``(dx, dy)`` (m) and lateral offset (m, left +).
+
+    ``state`` starts with ``(x, y, yaw)`` of the centre of mass; the camera
+    sits ``camera_offset_m`` ahead of it on the centre line.
+    """
+    import casadi as ca
+
+    px, py, yaw = state[0], state[1], state[2]
+    rel_x = pedestrian[0] - (px + camera_offset_m * ca.cos(yaw))
+    rel_y = pedestrian[1] - (py + camera_offset_m * ca.sin(yaw))
+    return rel_x, rel_y, -ca.sin(yaw) * rel_x + ca.cos(yaw) * rel_y
+
+
+def squared_camera_distance(state: Sequence[Any], pedestrian: Any, camera_offset_m: float) -> Any:
+    """Squared camera-to-pedestrian distance, m^2 (the minimum-distance constraint's expression)."""
+    rel_x, rel_y, _ = camera_offsets(state, pedestrian, camera_offset_m)
+    return rel_x ** 2 + rel_y ** 2
+
+
+def control_residuals(control: Sequence[Any], before: Sequence[Any], sq: dict[str, float]) -> list[Any]:
+    """Weighted effort and rate residuals of one control ``(delta, accel)`` after ``before``."""
+    return [sq["w_steer"] * control[0], sq["w_accel"] * control[1],
+            sq["w_steer_rate"] * (control[0] - before[0]), sq["w_accel_rate"] * (control[1] - before[1])]
+
+
+def state_residuals(state: Sequence[Any], pedestrian: Any, goal: Any, pedestrian_speed: Any,
+                    sq: dict[str, float], camera_offset_m: float) -> list[Any]:
+    """Weighted residuals of one predicted state: distance to the goal point, speed match, view offset."""
+    _, _, lateral = camera_offsets(state, pedestrian, camera_offset_m)
+    return [sq["w_position"] * (state[0] - goal[0]), sq["w_position"] * (state[1] - goal[1]),
+            sq["w_speed"] * (state[3] - pedestrian_speed), sq["w_view"] * lateral]
+
+
 @dataclass
 class MpcProblem:
     """Symbols, cost and constraints of one MPC problem (built with casadi).
@@ -172,8 +214,7 @@ class MpcProblem:
         def rhs(state: tuple, inputs: tuple) -> tuple:
             return kinematic_bicycle(state, inputs, vp)
 
-        sq = {name: math.sqrt(getattr(s, name)) for name in (
-            "w_position", "w_speed", "w_view", "w_steer", "w_accel", "w_steer_rate", "w_accel_rate", "w_slack")}
+        sq = weight_roots(s)
         residuals: list[Any] = []
         cons: list[tuple[Any, Any, Any]] = [(x[:, 0] - x0, 0.0, 0.0)]
         max_rate = self.actuators.servo_rate_radps * s.step_s
@@ -183,18 +224,13 @@ class MpcProblem:
             cons.append((x[:, k + 1] - ca.vertcat(*nxt), 0.0, 0.0))
             before = u_prev if k == 0 else u[:, k - 1]
             cons.append((u[0, k] - before[0], -max_rate, max_rate))
-            d_u = u[:, k] - before
-            residuals += [sq["w_steer"] * u[0, k], sq["w_accel"] * u[1, k],
-                          sq["w_steer_rate"] * d_u[0], sq["w_accel_rate"] * d_u[1]]
+            residuals += control_residuals((u[0, k], u[1, k]), (before[0], before[1]), sq)
         for k in range(1, n + 1):
-            px, py, yaw = x[0, k], x[1, k], x[2, k]
-            mx, my = px + self.camera_offset_m * ca.cos(yaw), py + self.camera_offset_m * ca.sin(yaw)
-            rel_x, rel_y = ped[0, k] - mx, ped[1, k] - my
-            lateral = -ca.sin(yaw) * rel_x + ca.cos(yaw) * rel_y
-            residuals += [sq["w_position"] * (px - goal[0, k]), sq["w_position"] * (py - goal[1, k]),
-                          sq["w_speed"] * (x[3, k] - ped_speed), sq["w_view"] * lateral,
-                          sq["w_slack"] * slack[k - 1]]
-            cons.append((rel_x ** 2 + rel_y ** 2 + slack[k - 1], s.min_distance_m ** 2, ca.inf))
+            state = tuple(x[i, k] for i in range(4))
+            residuals += state_residuals(state, ped[:, k], goal[:, k], ped_speed, sq, self.camera_offset_m)
+            residuals.append(sq["w_slack"] * slack[k - 1])
+            cons.append((squared_camera_distance(state, ped[:, k], self.camera_offset_m) + slack[k - 1],
+                         s.min_distance_m ** 2, ca.inf))
         return ca.vertcat(*residuals), cons
 
     def bounds(self) -> tuple[np.ndarray, np.ndarray]:
@@ -263,10 +299,16 @@ FEASIBILITY_TOL = 1e-4
 
 
 class MpcSolver:
-    """The MPC problem built once; :meth:`solve` takes numbers and returns numbers."""
+    """The MPC problem built once; :meth:`solve` takes numbers and returns numbers.
 
-    def __init__(self, problem: MpcProblem) -> None:
+    ``jit=True`` has casadi compile the NLP's functions with the system C
+    compiler at construction (``mpc-v1`` itself runs uncompiled).
+    """
+
+    def __init__(self, problem: MpcProblem, jit: bool = False) -> None:
         import casadi as ca
+
+        from followers.ocp.jit import casadi_jit_options
 
         self.problem = problem
         w = ca.SX.sym("w", problem.n_variables)
@@ -278,6 +320,8 @@ class MpcSolver:
         self.lbx, self.ubx = problem.bounds()
         hessian = gauss_newton_hessian(residuals, w, p, g.numel())
         plugin, options = solver_options(problem.settings, hessian)
+        if jit:  # casadi compiles the NLP's functions at construction (the benchmark's "+ JIT" rows)
+            options.update(casadi_jit_options())
         self.solver: Any = ca.nlpsol(
             "mpc", plugin, {"x": w, "p": p, "f": ca.sumsqr(residuals), "g": g}, options)
 
@@ -348,10 +392,14 @@ class MpcFollower(ClassicalFollower):
 
     def __init__(self, settings: MpcFollowerSettings | None = None, **kwargs: Any) -> None:
         super().__init__(settings, **kwargs)
-        self.problem = MpcProblem(self.settings.problem, self.vehicle, self.actuators,
-                                  self.camera.forward_offset_m)
-        self.mpc = MpcSolver(self.problem)
+        self._build_controller()
         self._reset_law()
+
+    def _build_controller(self) -> None:
+        """Build the optimal-control problem (``self.problem``) and its solver (``self.mpc``)."""
+        self.problem: Any = MpcProblem(self.settings.problem, self.vehicle, self.actuators,
+                                       self.camera.forward_offset_m)
+        self.mpc: Any = MpcSolver(self.problem)
 
     def _reset_law(self) -> None:
         self._plan: MpcSolution | None = None
@@ -359,29 +407,43 @@ class MpcFollower(ClassicalFollower):
         self._plan_age = 0
         self._u_prev = np.zeros(2)
 
-    def _initial_guess(self, x0: np.ndarray) -> np.ndarray:
-        """The last iterate shifted by one step (even an unusable one is a good start), else a rollout."""
+    def _shifted_plan(self, x0: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """States and controls to start from.
+
+        The last iterate shifted by one step (even an unusable one is a good
+        start) with ``x0`` first, else a constant-speed rollout from ``x0``.
+        """
         n, dt = self.problem.n, self.settings.problem.step_s
         if self._last is not None and np.all(np.isfinite(self._last.iterate)):
             x = np.hstack([self._last.states[:, 1:], self._last.states[:, -1:]])
             u = np.hstack([self._last.controls[:, 1:], self._last.controls[:, -1:]])
             x[:, 0] = x0
-        else:
-            t = np.arange(n + 1) * dt
-            x = np.vstack([x0[0] + x0[3] * t * math.cos(x0[2]), x0[1] + x0[3] * t * math.sin(x0[2]),
-                           np.full(n + 1, x0[2]), np.full(n + 1, x0[3])])
-            u = np.zeros((2, n))
-        return pack_guess(x, u, np.zeros(n))
+            return x, u
+        t = np.arange(n + 1) * dt
+        x = np.vstack([x0[0] + x0[3] * t * math.cos(x0[2]), x0[1] + x0[3] * t * math.sin(x0[2]),
+                       np.full(n + 1, x0[2]), np.full(n + 1, x0[3])]
+                      + [np.full(n + 1, value) for value in x0[4:]])
+        return x, np.zeros((2, n))
+
+    def _model_state(self, obs: Observation, speed_mps: float) -> np.ndarray:
+        """Initial state of the prediction model: ``(x, y, yaw, v)`` from the tracker's odometry."""
+        odo = self.tracker.odometry
+        return np.array([odo.x, odo.y, odo.yaw, speed_mps])
+
+    def _solve(self, parameters: np.ndarray, x0: np.ndarray) -> MpcSolution:
+        """One solve from the shifted previous plan."""
+        x, u = self._shifted_plan(x0)
+        return self.mpc.solve(parameters, pack_guess(x, u, np.zeros(self.problem.n)))
 
     def _follow(self, obs: Observation, target: TargetView) -> Command:
-        odo, s = self.tracker.odometry, self.settings.problem
+        s = self.settings.problem
         speed = max(obs.odometry.speed_mps, 0.0)
-        x0 = np.array([odo.x, odo.y, odo.yaw, speed])
+        x0 = self._model_state(obs, speed)
         ratio = self.control_period_s / s.step_s
         forecast = self.tracker.forecast(obs.t_s, self.problem.n, s.step_s)
         goal = goal_points(forecast, target.velocity, x0[:2], self.target_gap_m + self.camera.forward_offset_m)
         parameters = pack_parameters(x0, forecast, goal, self._u_prev, target.speed_mps)
-        solution = self.mpc.solve(parameters, self._initial_guess(x0))
+        solution = self._solve(parameters, x0)
         self._last = solution
         if solution.success and solution.solve_s <= s.deadline_s:
             self._plan, self._plan_age = solution, 0

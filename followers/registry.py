@@ -241,6 +241,10 @@ for _builtin in (
                  "reference on a fitted leader path + Kanayama tracking law (Klancar et al. 2009)"),
     FollowerSpec("mpc-v1", "followers.mpc:MpcFollower",
                  "casadi MPC on the simulator's kinematic bicycle, 2 s horizon, tracker forecast"),
+    FollowerSpec("mpc-v2", "followers.ocp.follower:MpcV2Follower",
+                 "mpc-v1's problem stage by stage: real-time iterations with HPIPM, compiled derivatives"),
+    FollowerSpec("mpc-st-v1", "followers.ocp.follower:SingleTrackMpcFollower",
+                 "mpc-v2 predicting with the simulator's dynamic single-track model (tyre slip, load transfer)"),
     FollowerSpec("dnn-hierarchy-v1", "followers.dnn.follower:DnnHierarchyFollower",
                  "the paper's hierarchy: MCN gate + CNN-LSTM RN on stereo frames, sweep search "
                  "(shipped compact weights)"),

@@ -4,19 +4,17 @@ The simulated car runs the board's own C code (``firmware/ftl_car/``), so the
 board it simulates cannot drift from the one on the car, and the host tests
 drive the same code.  The shared library is built once per machine and
 source version with the system C compiler (``$CC``, else ``cc``) into a
-cache (``$FTL_CACHE_DIR`` or ``~/.cache/follow-the-leader``).
+cache (:mod:`followers.native_build`).
 """
 
 from __future__ import annotations
 
 import ctypes
-import hashlib
 import os
-import shutil
-import subprocess
 from pathlib import Path
 
 from eval.onboard import protocol
+from followers.native_build import CompilerNotFound, shared_library
 from vehicle_model.errors import ConfigError
 
 #: The source tree's firmware directory (``$FTL_FIRMWARE_DIR`` overrides it).
@@ -24,44 +22,24 @@ FIRMWARE_DIR = Path(os.environ.get("FTL_FIRMWARE_DIR", Path(__file__).resolve().
 SOURCES = ("ftl_car/ftl_protocol.c", "ftl_car/ftl_protocol.h")
 
 
-def cache_dir() -> Path:
-    """Where compiled firmware pieces are kept."""
-    return Path(os.environ.get("FTL_CACHE_DIR", Path.home() / ".cache" / "follow-the-leader"))
-
-
-def compiler() -> str:
-    """The C compiler to use.
+def build_library() -> Path:
+    """The host build of the protocol core (compiled on first use, then cached).
 
     Raises
     ------
     ConfigError
-        If none is found.
+        If the source is missing, no C compiler is found or the build fails.
     """
-    name = os.environ.get("CC", "cc")
-    found = shutil.which(name)
-    if found is None:
-        raise ConfigError(f"the firmware core needs a C compiler and {name!r} is not on PATH (set CC)")
-    return found
-
-
-def build_library() -> Path:
-    """The host build of the protocol core (compiled on first use, then cached)."""
     missing = [s for s in SOURCES if not (FIRMWARE_DIR / s).exists()]
     if missing:
         raise ConfigError(f"firmware source {FIRMWARE_DIR / missing[0]} not found (run from a source checkout "
                           "or set FTL_FIRMWARE_DIR)")
-    digest = hashlib.sha256(b"".join((FIRMWARE_DIR / s).read_bytes() for s in SOURCES)).hexdigest()[:16]
-    target = cache_dir() / f"libftl_protocol-{digest}.so"
-    if not target.exists():
-        target.parent.mkdir(parents=True, exist_ok=True)
-        partial = target.with_name(f"{target.name}.{os.getpid()}.partial")
-        result = subprocess.run([compiler(), "-std=c99", "-O2", "-Wall", "-Wextra", "-Werror", "-shared", "-fPIC",
-                                 "-o", str(partial), str(FIRMWARE_DIR / SOURCES[0])],
-                                capture_output=True, text=True)
-        if result.returncode != 0:
-            raise ConfigError(f"compiling the firmware core failed: {result.stderr.strip()}")
-        os.replace(partial, target)
-    return target
+    try:
+        return shared_library("ftl_protocol", FIRMWARE_DIR / SOURCES[0],
+                              ("-std=c99", "-O2", "-Wall", "-Wextra", "-Werror"),
+                              depends=tuple(FIRMWARE_DIR / s for s in SOURCES[1:])).path
+    except CompilerNotFound as err:
+        raise ConfigError(f"the firmware core needs a C compiler: {err}") from None
 
 
 _LIBRARY: ctypes.CDLL | None = None
