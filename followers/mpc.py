@@ -298,6 +298,12 @@ class MpcSolution:
 FEASIBILITY_TOL = 1e-4
 
 
+def within_bounds(values: np.ndarray, lower: np.ndarray, upper: np.ndarray) -> bool:
+    """Whether every value is finite and within its bounds up to ``FEASIBILITY_TOL``."""
+    return bool(np.all(np.isfinite(values)) and np.all(values >= lower - FEASIBILITY_TOL)
+                and np.all(values <= upper + FEASIBILITY_TOL))
+
+
 class MpcSolver:
     """The MPC problem built once; :meth:`solve` takes numbers and returns numbers.
 
@@ -336,9 +342,7 @@ class MpcSolver:
         controls = w[4 * (n + 1): 4 * (n + 1) + 2 * n].reshape(n, 2).T
         stats = self.solver.stats()
         status = str(stats.get("return_status", "unknown"))
-        feasible = bool(np.all(np.isfinite(w)) and np.all(np.isfinite(g))
-                        and np.all(g >= self.lbg - FEASIBILITY_TOL) and np.all(g <= self.ubg + FEASIBILITY_TOL)
-                        and np.all(w >= self.lbx - FEASIBILITY_TOL) and np.all(w <= self.ubx + FEASIBILITY_TOL))
+        feasible = within_bounds(w, self.lbx, self.ubx) and within_bounds(g, self.lbg, self.ubg)
         ok = feasible and (bool(stats.get("success", False)) or status == "Maximum_Iterations_Exceeded")
         return MpcSolution(states, controls, ok, elapsed, status, w)
 

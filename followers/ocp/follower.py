@@ -3,10 +3,14 @@
 ``mpc-v2`` is ``mpc-v1`` (same tracker, forecast, goal points, costs,
 limits, kinematic-bicycle prediction and fallbacks) with the problem laid
 out stage by stage (:mod:`followers.ocp.staged`) and solved by real-time
-iterations with HPIPM (:mod:`followers.ocp.rti`): one Gauss-Newton SQP
-iteration per control step from the shifted previous solution; a cold start
-iterates to convergence.  ``rti.iterations="full"`` solves to convergence at
-every step instead.
+iterations with HPIPM (:mod:`followers.ocp.rti`): Gauss-Newton SQP
+iterations (one in steady following, up to three in a transient) from the
+previous solution advanced by one control period -- interpolated, where
+``mpc-v1`` shifts by a whole 0.1 s interval every 1/15 s step, which a full
+solve forgives and a real-time iteration does not; a cold start (none yet,
+or the law did not run last step) iterates to convergence.  ``rti.iterations="full"`` solves to convergence at
+every step instead; ``solver="fatrop"`` or ``"sqpmethod-hpipm"`` hands each
+step's problem to casadi's solvers (slower: ``python -m benchmarks.mpc_solve``).
 
 ``mpc-st-v1`` predicts with the simulator's dynamic single-track model
 (tyre slip, longitudinal load transfer; :func:`vehicle_model.dynamics.single_track`)
@@ -25,12 +29,19 @@ import numpy as np
 
 from followers.contract import FollowerSettings
 from followers.mpc import MpcFollower, MpcFollowerSettings, MpcSolution
+from followers.ocp.nlp import PLUGINS, StagedNlpSolver
 from followers.ocp.rti import RtiSettings, RtiSolver
 from followers.ocp.staged import StagedProblem
+from followers.tracking import TargetView
+from vehicle_model.actuators import Command
 from vehicle_model.backend import MATH
 from vehicle_model.dynamics import kinematic_slip_angle
 from vehicle_model.sensors import Observation
-from vehicle_model.validation import require_positive
+from vehicle_model.validation import require_choice, require_positive
+
+#: Solvers of the staged problem: this package's Gauss-Newton SQP with HPIPM (real-time or full, per
+#: ``rti``), or a full solve by casadi's fatrop or sqpmethod + HPIPM (:mod:`followers.ocp.nlp`).
+SOLVERS = ("gauss-newton-hpipm", *PLUGINS)
 
 
 @dataclass(frozen=True)
@@ -39,11 +50,19 @@ class MpcV2FollowerSettings(MpcFollowerSettings):
 
     Attributes
     ----------
+    solver
+        One of :data:`SOLVERS`.
     rti
-        Iteration scheme, code generation and HPIPM's options (:class:`RtiSettings`).
+        Iteration scheme, code generation and HPIPM's options (:class:`RtiSettings`); the
+        casadi solvers take only its ``jit`` (casadi's own compilation, no cache).
     """
 
+    solver: str = "gauss-newton-hpipm"
     rti: RtiSettings = field(default_factory=RtiSettings)
+
+    def __post_init__(self) -> None:
+        super().__post_init__()
+        require_choice(self, "solver", SOLVERS)
 
 
 class MpcV2Follower(MpcFollower):
@@ -61,13 +80,42 @@ class MpcV2Follower(MpcFollower):
         self.problem: Any = StagedProblem(self.settings.problem, self.vehicle, self.actuators,
                                           self.camera.forward_offset_m, self.prediction_model,
                                           self._prediction_max_step_s())
-        self.mpc: Any = RtiSolver(self.problem, self.settings.rti)
+        if self.settings.solver == "gauss-newton-hpipm":
+            self.mpc: Any = RtiSolver(self.problem, self.settings.rti)
+        else:
+            self.mpc = StagedNlpSolver(self.problem, self.settings.solver, self.settings.rti.jit)
+
+    def _reset_law(self) -> None:
+        super()._reset_law()
+        self._last_solve_t: float | None = None
+        self._cold = True
+
+    def _follow(self, obs: Observation, target: TargetView) -> Command:
+        # no recent solution to iterate from: none yet, a non-finite one, or one from before a gap
+        # (the law did not run last control step: the target was lost, searched for, reacquired)
+        self._cold = (self._last is None or not np.all(np.isfinite(self._last.iterate))
+                      or self._last_solve_t is None or obs.t_s - self._last_solve_t > 1.5 * self.control_period_s)
+        command = super()._follow(obs, target)
+        self._last_solve_t = obs.t_s
+        return command
+
+    def _shifted_plan(self, x0: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """The last solution advanced by one control period (not one interval), ``x0`` first."""
+        if self._cold:
+            return super()._shifted_plan(x0)
+        last, n = self._last, self.problem.n
+        grid = np.arange(n + 1) + self.control_period_s / self.settings.problem.step_s
+        states = np.vstack([np.interp(grid, np.arange(n + 1), row) for row in last.states])
+        controls = last.controls[:, np.minimum(np.floor(grid[:-1]).astype(int), n - 1)]
+        states[:, 0] = x0
+        return states, controls
 
     def _solve(self, parameters: np.ndarray, x0: np.ndarray) -> MpcSolution:
         x, u = self._shifted_plan(x0)
         guess = self.problem.pack(x, u, np.zeros(self.problem.n), self._u_prev)
-        cold = self._last is None or not np.all(np.isfinite(self._last.iterate))
-        return self.mpc.solve(parameters, guess, self.settings.rti.max_iterations if cold else None)
+        if not isinstance(self.mpc, RtiSolver):
+            return self.mpc.solve(parameters, guess)
+        return self.mpc.solve(parameters, guess, self.settings.rti.max_iterations if self._cold else None)
 
 
 @dataclass(frozen=True)

@@ -20,7 +20,7 @@ from typing import Any
 
 import numpy as np
 
-from followers.mpc import FEASIBILITY_TOL, MpcSolution, gauss_newton_hessian
+from followers.mpc import MpcSolution, gauss_newton_hessian, within_bounds
 from followers.ocp.jit import casadi_jit_options
 from followers.ocp.staged import StagedProblem
 from vehicle_model.errors import ConfigError
@@ -78,8 +78,7 @@ class StagedNlpSolver:
         elapsed = time.perf_counter() - started
         w, g = np.asarray(out["x"]).ravel(), np.asarray(out["g"]).ravel()
         stats = self.solver.stats()
-        feasible = bool(np.all(np.isfinite(w)) and np.all(g >= self.lbg - FEASIBILITY_TOL)
-                        and np.all(g <= self.ubg + FEASIBILITY_TOL))
+        feasible = within_bounds(w, self.lbw, self.ubw) and within_bounds(g, self.lbg, self.ubg)
         status = str(stats.get("return_status", "unknown"))
         ok = feasible and (bool(stats.get("success", False)) or status in STOPPED_FEASIBLE)
         states, controls, _ = self.problem.unpack(w)

@@ -8,10 +8,15 @@ structure) solves for the step ``dw`` and ``w + dw`` is the new iterate (full
 step, no line search, as in SQP-RTI).  One casadi function holds the
 linearisation and the QP, so a control step costs one call from Python.
 
-- ``"rti"``: one iteration per control step from the previous solution
-  shifted by one interval (Diehl's real-time iteration, acados' SQP-RTI): the
-  iterate improves from step to step while the problem moves.  A cold start
-  (no previous solution) iterates to convergence first.
+- ``"rti"``: real-time iterations from the previous solution shifted by one
+  control period (Diehl's real-time iteration, acados' SQP-RTI): the iterate
+  improves from step to step while the problem moves.  One iteration per
+  step in steady following; a second and third only while the step still
+  moves the control about to be applied by more than ``rti_control_tol`` of
+  its range (an approach, a sharp turn: pure one-iteration RTI lags there and
+  lost 10 points of closed-loop success against ``mpc-v1`` on the comparison
+  scenarios; ``python -m benchmarks.mpc_solve``).  A cold start (no recent
+  solution) iterates to convergence.
 - ``"full"``: iterate until the step is below ``step_tol`` or
   ``max_iterations`` is reached.
 
@@ -31,7 +36,7 @@ from typing import Any
 
 import numpy as np
 
-from followers.mpc import FEASIBILITY_TOL, MpcSolution
+from followers.mpc import MpcSolution, within_bounds
 from followers.ocp.jit import JitReport, compile_function
 from followers.ocp.staged import StagedProblem
 from vehicle_model.validation import require_choice, require_positive
@@ -49,7 +54,13 @@ class RtiSettings:
     Attributes
     ----------
     iterations
-        ``"rti"`` (one SQP iteration per control step) or ``"full"`` (iterate to convergence).
+        ``"rti"`` (real-time iterations) or ``"full"`` (iterate to convergence).
+    rti_max_iterations
+        SQP iterations per control step in ``"rti"`` mode at most (1: pure RTI).
+    rti_control_tol
+        In ``"rti"`` mode, another iteration follows while the step moved the control to be applied
+        by more than this share of its range (wheel angle, acceleration) -- in steady following one
+        iteration is taken, in a fast transient (an approach, a turn) up to ``rti_max_iterations``.
     max_iterations
         Iteration cap of a full solve and of an RTI cold start.
     step_tol
@@ -67,6 +78,8 @@ class RtiSettings:
     """
 
     iterations: str = "rti"
+    rti_max_iterations: int = 3
+    rti_control_tol: float = 0.02
     max_iterations: int = 8
     step_tol: float = 1e-6
     jit: bool = True
@@ -78,7 +91,8 @@ class RtiSettings:
     def __post_init__(self) -> None:
         require_choice(self, "iterations", ITERATIONS)
         require_choice(self, "hpipm_mode", HPIPM_MODES)
-        require_positive(self, "max_iterations", "step_tol", "hpipm_mu0", "hpipm_tol", "hpipm_max_iter")
+        require_positive(self, "max_iterations", "rti_max_iterations", "rti_control_tol", "step_tol", "hpipm_mu0",
+                         "hpipm_tol", "hpipm_max_iter")
 
     def hpipm_options(self) -> dict[str, Any]:
         """HPIPM's own options."""
@@ -150,7 +164,8 @@ class RtiSolver:
     """The staged problem's SQP iteration; :meth:`solve` takes numbers and returns numbers.
 
     The casadi functions are built once per process for each problem and
-    setting and shared by every solver made for them.
+    setting and shared by every solver made for them (``shared=False``:
+    built for this solver alone).
 
     Attributes
     ----------
@@ -160,15 +175,20 @@ class RtiSolver:
         Wall time of building the functions (in the first construction for this problem), s.
     """
 
-    def __init__(self, problem: StagedProblem, settings: RtiSettings | None = None) -> None:
+    def __init__(self, problem: StagedProblem, settings: RtiSettings | None = None, shared: bool = True) -> None:
         self.problem, self.settings = problem, settings or RtiSettings()
         key = (problem.key, self.settings)
-        if key not in _BUILT:
-            _BUILT[key] = _build(problem, self.settings)
-        built = _BUILT[key]
+        if not shared:  # a build of its own (the benchmark times builds)
+            built = _build(problem, self.settings)
+        else:
+            if key not in _BUILT:
+                _BUILT[key] = _build(problem, self.settings)
+            built = _BUILT[key]
         self.step, self.constraints, self.jit, self.build_s = built.step, built.constraints, built.jit, built.build_s
         self.lbg, self.ubg = built.lbg, built.ubg
         self.lbw, self.ubw = problem.variable_bounds
+        self._first_control = np.arange(problem.nx, problem.nx + 2)
+        self._control_range = self.ubw[self._first_control] - self.lbw[self._first_control]
 
     def iterate(self, w: np.ndarray, parameters: np.ndarray) -> tuple[np.ndarray, float]:
         """One SQP step from ``w``: the step ``dw`` and its largest violation of the linearised constraints."""
@@ -178,9 +198,7 @@ class RtiSolver:
     def feasible(self, w: np.ndarray, parameters: np.ndarray) -> bool:
         """Whether ``w`` satisfies every constraint and bound within ``FEASIBILITY_TOL``."""
         g = np.asarray(self.constraints(w, parameters)).ravel()
-        return bool(np.all(np.isfinite(g)) and np.all(g >= self.lbg - FEASIBILITY_TOL)
-                    and np.all(g <= self.ubg + FEASIBILITY_TOL)
-                    and np.all(w >= self.lbw - FEASIBILITY_TOL) and np.all(w <= self.ubw + FEASIBILITY_TOL))
+        return within_bounds(w, self.lbw, self.ubw) and within_bounds(g, self.lbg, self.ubg)
 
     def solve(self, parameters: np.ndarray, guess: np.ndarray, iterations: int | None = None) -> MpcSolution:
         """SQP iterations from ``guess`` (a staged decision vector) for one parameter vector.
@@ -192,32 +210,38 @@ class RtiSolver:
         guess
             Initial iterate (:meth:`StagedProblem.pack`).
         iterations
-            Iteration budget; None: one in ``"rti"`` mode, ``max_iterations`` in ``"full"`` mode.
+            A fixed iteration budget; None: the settings' (``"rti"``: up to
+            ``rti_max_iterations``, until the applied control settles; ``"full"``:
+            up to ``max_iterations``, until the step is below ``step_tol``).
 
         Returns
         -------
         MpcSolution
-            ``status`` is ``"rti"`` (one iteration taken), ``"converged"``,
-            ``"max-iterations"``, ``"qp-failed"`` or ``"non-finite"``.
+            ``status`` is ``"rti"`` (real-time iterations taken, or one fixed iteration),
+            ``"converged"``, ``"max-iterations"``, ``"qp-failed"`` or ``"non-finite"``.
         """
         s = self.settings
-        budget = iterations if iterations is not None else (1 if s.iterations == "rti" else s.max_iterations)
+        rti = iterations is None and s.iterations == "rti"
+        budget = iterations if iterations is not None else (s.rti_max_iterations if rti else s.max_iterations)
         started = time.perf_counter()
         w = np.array(guess, dtype=float)
-        status, usable = "max-iterations", False
+        status, usable = ("rti", True) if rti else ("max-iterations", False)
         for _ in range(budget):
             dw, violation = self.iterate(w, parameters)
             if not (np.all(np.isfinite(dw)) and np.isfinite(violation)):
-                status = "non-finite"
+                status, usable = "non-finite", False
                 break
             if violation > QP_TOL:
-                status = "qp-failed"
+                status, usable = "qp-failed", False
                 break
             w = w + dw
-            if budget == 1:
+            if rti:
+                if np.max(np.abs(dw[self._first_control]) / self._control_range) <= s.rti_control_tol:
+                    break
+            elif budget == 1:
                 status, usable = "rti", True
                 break
-            if np.max(np.abs(dw)) <= s.step_tol:
+            elif np.max(np.abs(dw)) <= s.step_tol:
                 status, usable = "converged", True
                 break
         if status == "max-iterations":

@@ -86,7 +86,7 @@ def test_staged_cost_equals_mpc_v1_cost_at_v1s_solution():
 
 
 def test_iterated_rti_converges_to_ipopt_on_mpc_v1s_problem():
-    """Real-time iterations on a fixed problem (each from the last result) reach the full solve of v1's NLP."""
+    """Single real-time iterations on a fixed problem (each from the last result) reach the full solve of v1's NLP."""
     problem = staged()
     solver = RtiSolver(problem, RtiSettings(iterations="rti"))
     x0, ped, goal, parameters, guess = following_problem(problem)
@@ -98,7 +98,7 @@ def test_iterated_rti_converges_to_ipopt_on_mpc_v1s_problem():
     assert ref.success
     w, gaps, steps = guess, [], []
     for _ in range(25):
-        sol = solver.solve(parameters, w)
+        sol = solver.solve(parameters, w, iterations=1)
         assert sol.status == "rti" and sol.success
         gaps.append(np.max(np.abs(sol.controls - ref.controls)))
         steps.append(np.max(np.abs(sol.iterate - w)))
@@ -206,6 +206,8 @@ def test_settings_are_validated():
         staged("unicycle")
     with pytest.raises(ConfigError, match=r"mpc-st-v1.*prediction_max_step_s must be > 0"):
         followers.check_params("mpc-st-v1", {"prediction_max_step_s": 0.0})
+    with pytest.raises(ConfigError, match=r"mpc-v2.*solver must be one of .*fatrop"):
+        followers.check_params("mpc-v2", {"solver": "qpoases"})
 
 
 def test_mpc_v2_is_mpc_v1_with_another_solver():
@@ -223,3 +225,17 @@ def test_follows_in_closed_loop(follower_id, scenario):
     traj = run_episode(followers.make(follower_id), world, 0)
     assert metrics.success(traj)
     assert metrics.distance_error_rms_m(traj) < 0.5
+
+
+def test_rti_takes_extra_iterations_only_while_the_applied_control_moves():
+    problem = staged()
+    _, _, _, parameters, guess = following_problem(problem)
+    optimum = RtiSolver(problem, RtiSettings(iterations="full", max_iterations=30)).solve(parameters, guess)
+    single = RtiSolver(problem, RtiSettings(rti_max_iterations=1)).solve(parameters, guess)
+    adaptive = RtiSolver(problem, RtiSettings(rti_max_iterations=3)).solve(parameters, guess)
+    assert single.status == adaptive.status == "rti"
+    error = [np.max(np.abs(s.controls[:, 0] - optimum.controls[:, 0])) for s in (single, adaptive)]
+    assert error[1] < 0.5 * error[0]  # a poor guess: the control moved, more iterations were taken
+    settled = RtiSolver(problem, RtiSettings(rti_max_iterations=3)).solve(parameters, optimum.iterate)
+    one = RtiSolver(problem).solve(parameters, optimum.iterate, iterations=1)
+    np.testing.assert_array_equal(settled.iterate, one.iterate)  # at the solution: one iteration, then stop
