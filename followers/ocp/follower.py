@@ -101,9 +101,9 @@ class MpcV2Follower(MpcFollower):
 
     def _shifted_plan(self, x0: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """The last solution advanced by one control period (not one interval), ``x0`` first."""
-        if self._cold:
-            return super()._shifted_plan(x0)
         last, n = self._last, self.problem.n
+        if self._cold or last is None:
+            return super()._shifted_plan(x0)
         grid = np.arange(n + 1) + self.control_period_s / self.settings.problem.step_s
         states = np.vstack([np.interp(grid, np.arange(n + 1), row) for row in last.states])
         controls = last.controls[:, np.minimum(np.floor(grid[:-1]).astype(int), n - 1)]
