@@ -1,8 +1,9 @@
 """MPC at N = 20: every solver configuration on the same replayed problems, and in closed loop.
 
-1. **Solve time.**  ``mpc-v1`` drives random-walk (seed 0) and every solve's
-   inputs (parameters and warm start) are recorded; each configuration then
-   solves exactly those problems: ``mpc-v1``'s flat NLP with sqpmethod + qrqp
+1. **Solve time.**  ``mpc-v2`` drives random-walk (seed 0) and every solve's
+   inputs (parameters and warm start: its own plan advanced by one control
+   period) are recorded; each configuration then solves exactly those
+   problems (the flat ones get the same points in their layout): ``mpc-v1``'s flat NLP with sqpmethod + qrqp
    and with ipopt; the staged problem (:mod:`followers.ocp.staged`) with
    fatrop, with sqpmethod + HPIPM, with this project's Gauss-Newton SQP +
    HPIPM iterated to convergence, with real-time iterations (``mpc-v2``: up
@@ -48,7 +49,7 @@ from eval.episode import metrics
 from eval.episode.runner import run_episode
 from eval.episode.scenarios import Scenario, get_scenario
 from eval.sweep.spec import demo_spec
-from followers.mpc import IPOPT_OPTIONS, MpcProblem, MpcSettings, MpcSolution, MpcSolver
+from followers.mpc import IPOPT_OPTIONS, MpcProblem, MpcSettings, MpcSolution, MpcSolver, pack_guess
 from followers.ocp.nlp import StagedNlpSolver
 from followers.ocp.rti import RtiSettings, RtiSolver
 from followers.ocp.staged import StagedProblem
@@ -80,16 +81,9 @@ def record(follower_id: str, scenario: Scenario) -> tuple[Any, Inputs]:
     return follower.problem, inputs
 
 
-def staged_inputs(problem: StagedProblem, flat: MpcProblem, inputs: Inputs) -> Inputs:
-    """``mpc-v1``'s recorded guesses in the staged layout (the same points)."""
-    n, tail = flat.n, 4 + 4 * (flat.n + 1)
-    out = []
-    for parameters, guess in inputs:
-        states = guess[: 4 * (n + 1)].reshape(n + 1, 4).T
-        controls = guess[4 * (n + 1): 4 * (n + 1) + 2 * n].reshape(n, 2).T
-        out.append((parameters, problem.pack(states, controls, guess[4 * (n + 1) + 2 * n:],
-                                             parameters[tail: tail + 2])))
-    return out
+def flat_inputs(problem: StagedProblem, inputs: Inputs) -> Inputs:
+    """Staged guesses as ``mpc-v1``'s flat decision vectors (the same points)."""
+    return [(parameters, pack_guess(*problem.unpack(guess))) for parameters, guess in inputs]
 
 
 def plain_opti_solve(problem: MpcProblem, parameters: np.ndarray, guess: np.ndarray) -> MpcSolution:
@@ -146,9 +140,9 @@ def time_solver(name: str, build: Callable[[], Any], inputs: Inputs, repeats: in
 
 
 def solve_table(args: argparse.Namespace) -> tuple[str, dict[str, Timing]]:
-    flat, inputs = record("mpc-v1", get_scenario("random-walk"))
-    problem = StagedProblem(flat.settings, flat.vehicle, flat.actuators, flat.camera_offset_m)
-    staged = staged_inputs(problem, flat, inputs)
+    problem, staged = record("mpc-v2", get_scenario("random-walk"))
+    flat = MpcProblem(problem.settings, problem.vehicle, problem.actuators, problem.camera_offset_m)
+    inputs = flat_inputs(problem, staged)
     ipopt = MpcProblem(MpcSettings(solver="ipopt"), flat.vehicle, flat.actuators, flat.camera_offset_m)
     st_problem, st_inputs = record("mpc-st-v1", single_track_world(get_scenario("random-walk")))
     timings: dict[str, Timing] = {}
@@ -191,8 +185,9 @@ def solve_table(args: argparse.Namespace) -> tuple[str, dict[str, Timing]]:
     v1 = float(np.median(timings["mpc-v1: flat NLP, sqpmethod + qrqp"].times_s)) * 1e3
     rows = [t.row(v1) if "cache" not in key else
             f"| {t.name} | {t.build_s:.2f} | | | | | | build only |" for key, t in timings.items()]
-    body = (f"Solve time, N = {flat.n}, dt = {flat.settings.step_s} s: the {len(inputs)} solves of mpc-v1 on "
-            f"random-walk seed 0 replayed with their warm starts ({args.repeats} passes for the fast rows); mpc-st-v1 "
+    body = (f"Solve time, N = {flat.n}, dt = {flat.settings.step_s} s: the {len(inputs)} solves of mpc-v2 on "
+            f"random-walk seed 0 replayed with their warm starts, for every configuration ({args.repeats} passes "
+            f"for the fast rows); mpc-st-v1 "
             f"on its own {len(st_inputs)} solves (random-walk, single-track world).  *usable*: converged, or "
             "stopped feasible (iteration cap); for RTI, solved QPs.  *speed-up*: mpc-v1's median / this "
             "median, same run.  *build*: construction from the symbolic problem, with JIT into an empty cache "

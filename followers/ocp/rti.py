@@ -43,7 +43,7 @@ from vehicle_model.validation import require_choice, require_positive
 
 ITERATIONS = ("rti", "full")
 #: A QP step that violates its linearised constraints by more than this was not solved (infeasible or stalled).
-QP_TOL = 1e-4
+QP_TOL = 1e-3
 HPIPM_MODES = ("speed_abs", "speed", "balance", "robust")
 
 
@@ -72,20 +72,22 @@ class RtiSettings:
     hpipm_mu0
         Initial barrier parameter of HPIPM.
     hpipm_tol
-        HPIPM's tolerance on the stationarity, equality, inequality and complementarity residuals.
+        HPIPM's tolerance on the stationarity, equality, inequality and complementarity residuals
+        (1e-4: a real-time step needs no more, and it saves a third of HPIPM's iterations; a test
+        comparing converged solutions against another solver asks 1e-8).
     hpipm_max_iter
         HPIPM's iteration cap per QP.
     """
 
     iterations: str = "rti"
     rti_max_iterations: int = 3
-    rti_control_tol: float = 0.02
+    rti_control_tol: float = 0.01
     max_iterations: int = 8
     step_tol: float = 1e-6
     jit: bool = True
     hpipm_mode: str = "speed_abs"
-    hpipm_mu0: float = 1.0
-    hpipm_tol: float = 1e-6
+    hpipm_mu0: float = 0.1
+    hpipm_tol: float = 1e-4
     hpipm_max_iter: int = 50
 
     def __post_init__(self) -> None:

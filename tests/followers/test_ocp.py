@@ -88,7 +88,7 @@ def test_staged_cost_equals_mpc_v1_cost_at_v1s_solution():
 def test_iterated_rti_converges_to_ipopt_on_mpc_v1s_problem():
     """Single real-time iterations on a fixed problem (each from the last result) reach the full solve of v1's NLP."""
     problem = staged()
-    solver = RtiSolver(problem, RtiSettings(iterations="rti"))
+    solver = RtiSolver(problem, RtiSettings(iterations="rti", hpipm_tol=1e-8))
     x0, ped, goal, parameters, guess = following_problem(problem)
     v1 = MpcProblem(MpcSettings(solver="ipopt"), problem.vehicle, problem.actuators, CAMERA_OFFSET_M)
     n = problem.n
@@ -106,7 +106,8 @@ def test_iterated_rti_converges_to_ipopt_on_mpc_v1s_problem():
     assert gaps[0] > 1e-2  # one iteration from a poor guess is not the solution ...
     assert steps[-1] < 1e-9  # ... the iterations settle ...
     assert gaps[-1] < 1e-4  # ... on it (within the two interior-point solvers' tolerances)
-    full = RtiSolver(problem, RtiSettings(iterations="full", max_iterations=30)).solve(parameters, guess)
+    full = RtiSolver(problem, RtiSettings(iterations="full", max_iterations=30, hpipm_tol=1e-8)).solve(
+        parameters, guess)
     assert full.status == "converged"
     np.testing.assert_allclose(full.controls, sol.controls, atol=1e-6)
 
@@ -128,7 +129,8 @@ def test_single_track_rti_converges_to_fatrop():
 def test_sqpmethod_with_hpipm_solves_the_staged_problem():
     problem = staged()
     _, _, _, parameters, guess = following_problem(problem)
-    ref = RtiSolver(problem, RtiSettings(iterations="full", max_iterations=30)).solve(parameters, guess)
+    ref = RtiSolver(problem, RtiSettings(iterations="full", max_iterations=30, hpipm_tol=1e-8)).solve(
+        parameters, guess)
     sol = StagedNlpSolver(problem, "sqpmethod-hpipm", max_iter=30).solve(parameters, guess)
     assert sol.success
     np.testing.assert_allclose(sol.controls, ref.controls, atol=1e-4)
