@@ -1,7 +1,7 @@
 """C sources compiled once per machine into a cache of shared libraries.
 
 Two users: the MPC's generated derivative code (:mod:`followers.ocp.jit`)
-and the onboard firmware's protocol core (``eval.onboard.firmware_core``).
+and the onboard firmware's protocol core (the simulated car runs it).
 A library is named by a hash of its source text, compiler and flags, so a
 changed source builds a new library and an unchanged one is reused; a build
 goes to a temporary name first and is renamed into place, so processes that
