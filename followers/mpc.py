@@ -314,8 +314,6 @@ class MpcSolver:
     def __init__(self, problem: MpcProblem, jit: bool = False) -> None:
         import casadi as ca
 
-        from followers.ocp.jit import casadi_jit_options
-
         self.problem = problem
         w = ca.SX.sym("w", problem.n_variables)
         p = ca.SX.sym("p", problem.n_parameters)
@@ -327,6 +325,8 @@ class MpcSolver:
         hessian = gauss_newton_hessian(residuals, w, p, g.numel())
         plugin, options = solver_options(problem.settings, hessian)
         if jit:  # casadi compiles the NLP's functions at construction (the benchmark's "+ JIT" rows)
+            from followers.ocp.jit import casadi_jit_options
+
             options.update(casadi_jit_options())
         self.solver: Any = ca.nlpsol(
             "mpc", plugin, {"x": w, "p": p, "f": ca.sumsqr(residuals), "g": g}, options)

@@ -53,11 +53,10 @@ def compiler() -> str:
 
 @dataclass(frozen=True)
 class Library:
-    """A compiled shared library: its path, whether this call built it, and the build's wall time (s)."""
+    """A compiled shared library: its path and whether this call built it."""
 
     path: Path
     built: bool
-    build_s: float
 
 
 def shared_library(name: str, source: str | Path, flags: tuple[str, ...] = ("-O2",),
@@ -84,23 +83,20 @@ def shared_library(name: str, source: str | Path, flags: tuple[str, ...] = ("-O2
     BuildFailed
         If compilation fails; the message holds the compiler's output.
     """
-    import time
-
     source = Path(source)
     cc_name = os.environ.get("CC", "cc")
     text = b"".join(Path(f).read_bytes() for f in (source, *depends))
     key = hashlib.sha256(text + repr((cc_name, flags)).encode()).hexdigest()[:16]
     target = cache_dir() / subdir / f"lib{name}-{key}.so"
     if target.exists():
-        return Library(target, False, 0.0)
+        return Library(target, False)
     cc = compiler()
     target.parent.mkdir(parents=True, exist_ok=True)
     partial = target.with_name(f"{target.name}.{os.getpid()}.partial")
-    started = time.perf_counter()
     result = subprocess.run([cc, *flags, "-shared", "-fPIC", "-o", str(partial), str(source)],
                             capture_output=True, text=True)
     if result.returncode != 0:
         partial.unlink(missing_ok=True)
         raise BuildFailed(f"compiling {source.name} failed: {result.stderr.strip()}")
     os.replace(partial, target)
-    return Library(target, True, time.perf_counter() - started)
+    return Library(target, True)

@@ -39,8 +39,6 @@ class JitReport:
         True when the compiled library is used.
     built
         True when this call compiled it (False: taken from the cache, or not compiled).
-    build_s
-        Code generation and compilation wall time, s.
     library
         The shared library, or None.
     reason
@@ -49,7 +47,6 @@ class JitReport:
 
     compiled: bool
     built: bool
-    build_s: float
     library: Path | None
     reason: str = ""
 
@@ -75,13 +72,10 @@ def compile_function(function: Any, enabled: bool = True) -> tuple[Any, JitRepor
     tuple
         The function to call (a casadi ``external`` or ``function``) and a :class:`JitReport`.
     """
-    import time
-
     import casadi as ca
 
     if not enabled:
-        return function, JitReport(False, False, 0.0, None, "disabled")
-    started = time.perf_counter()
+        return function, JitReport(False, False, None, "disabled")
     with tempfile.TemporaryDirectory(prefix="ftl-mpc-") as tmp:
         generator = ca.CodeGenerator(f"{function.name()}.c", {"with_header": False})
         generator.add(function)
@@ -90,9 +84,9 @@ def compile_function(function: Any, enabled: bool = True) -> tuple[Any, JitRepor
             library = shared_library(function.name(), source, FLAGS, subdir="mpc")
         except (CompilerNotFound, BuildFailed) as err:
             _notice(str(err).splitlines()[0])
-            return function, JitReport(False, False, 0.0, None, str(err))
+            return function, JitReport(False, False, None, str(err))
     loaded = ca.external(function.name(), str(library.path))
-    return loaded, JitReport(True, library.built, time.perf_counter() - started, library.path)
+    return loaded, JitReport(True, library.built, library.path)
 
 
 def casadi_jit_options() -> dict[str, Any]:

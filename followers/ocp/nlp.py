@@ -34,20 +34,13 @@ _QUIET_SQP = {"print_header": False, "print_iteration": False, "print_status": F
 
 
 class StagedNlpSolver:
-    """A full NLP solve of the staged problem with one of :data:`PLUGINS`.
-
-    Attributes
-    ----------
-    build_s
-        Wall time of the construction (with ``jit``, the compilation), s.
-    """
+    """A full NLP solve of the staged problem with one of :data:`PLUGINS`."""
 
     def __init__(self, problem: StagedProblem, plugin: str, jit: bool = False, max_iter: int | None = None) -> None:
         import casadi as ca
 
         if plugin not in PLUGINS:
             raise ConfigError(f"plugin must be one of {list(PLUGINS)}, got {plugin!r}")
-        started = time.perf_counter()
         self.problem = problem
         if max_iter is None:  # sqpmethod gets mpc-v1's cap; an interior-point method needs more
             max_iter = problem.settings.max_sqp_iter if plugin == "sqpmethod-hpipm" else 50
@@ -69,7 +62,6 @@ class StagedNlpSolver:
             self.solver = ca.nlpsol("mpc_sqp_hpipm", "sqpmethod", nlp, options)
         self.lbg, self.ubg = f.lbg, f.ubg
         self.lbw, self.ubw = problem.variable_bounds
-        self.build_s = time.perf_counter() - started
 
     def solve(self, parameters: np.ndarray, guess: np.ndarray) -> MpcSolution:
         """Solve for one parameter vector from a staged initial guess."""

@@ -112,7 +112,6 @@ class _Built:
     lbg: np.ndarray
     ubg: np.ndarray
     jit: JitReport
-    build_s: float
 
 
 #: Built functions by (problem key, settings): a sweep or a test makes many followers of one problem.
@@ -138,7 +137,6 @@ def linearisation(problem: StagedProblem) -> Any:
 def _build(problem: StagedProblem, settings: RtiSettings) -> _Built:
     import casadi as ca
 
-    started = time.perf_counter()
     f = problem.formulation
     plain = linearisation(problem)
     compiled, jit = compile_function(plain, settings.jit)
@@ -159,7 +157,7 @@ def _build(problem: StagedProblem, settings: RtiSettings) -> _Built:
     step = ca.Function("mpc_sqp_step", [w, p], [ca.vertcat(dw, violation),
                                                 ca.vertcat(sol["lam_a"], sol["lam_x"], sol["cost"])])
     constraints = ca.Function("mpc_constraints", [f.w, f.p], [f.g])
-    return _Built(step, constraints, f.lbg, f.ubg, jit, time.perf_counter() - started)
+    return _Built(step, constraints, f.lbg, f.ubg, jit)
 
 
 class RtiSolver:
@@ -173,8 +171,6 @@ class RtiSolver:
     ----------
     jit
         How the linearisation is evaluated (:class:`followers.ocp.jit.JitReport`).
-    build_s
-        Wall time of building the functions (in the first construction for this problem), s.
     """
 
     def __init__(self, problem: StagedProblem, settings: RtiSettings | None = None, shared: bool = True) -> None:
@@ -186,7 +182,7 @@ class RtiSolver:
             if key not in _BUILT:
                 _BUILT[key] = _build(problem, self.settings)
             built = _BUILT[key]
-        self.step, self.constraints, self.jit, self.build_s = built.step, built.constraints, built.jit, built.build_s
+        self.step, self.constraints, self.jit = built.step, built.constraints, built.jit
         self.lbg, self.ubg = built.lbg, built.ubg
         self.lbw, self.ubw = problem.variable_bounds
         self._first_control = np.arange(problem.nx, problem.nx + 2)
