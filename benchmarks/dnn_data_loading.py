@@ -21,9 +21,10 @@ import numpy as np
 import torch
 
 from benchmarks.results import write_section
-from eval.data.record import paper_protocol, record_protocol
-from eval.data.samples import StreamedWindows, gather, load_samples
-from eval.data.train import sgd_step
+from eval.learning.protocols import paper_protocol
+from eval.learning.recorder import record_protocol
+from eval.learning.samples import StreamedWindows, gather, load_samples
+from eval.learning.train import sgd_step
 from followers.dnn.nets import RegressionNet
 from vehicle_model.render import RenderSettings
 

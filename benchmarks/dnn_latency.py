@@ -26,7 +26,7 @@ from followers.dnn.config import preset
 from followers.dnn.export import export_hierarchy
 from followers.dnn.nets import ClassifierNet, RegressionNet
 from followers.dnn.shipped import shipped
-from followers.dnn.weights_io import save_network
+from followers.netfiles import save_network
 from vehicle_model.sensors import Observation, Odometry
 
 

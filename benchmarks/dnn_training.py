@@ -18,7 +18,7 @@ import argparse
 import torch
 
 from benchmarks.results import write_section
-from eval.data.throughput import BATCH, PAPER_IPS, images_per_second
+from eval.learning.throughput import BATCH, PAPER_IPS, images_per_second
 
 
 def main() -> None:

@@ -12,11 +12,11 @@ import argparse
 import itertools
 
 from benchmarks.results import write_section
-from eval.onboard.calibration import Calibration
-from eval.onboard.link import SerialLink
-from eval.onboard.runtime import Onboard, OnboardSettings, percentile_ms
-from eval.onboard.simcar import SimCar
-from eval.onboard.sources import SimCameraSource
+from onboard.calibration import Calibration
+from onboard.link import SerialLink
+from onboard.runtime import Onboard, OnboardSettings, percentile_ms
+from onboard.simcar import SimCar
+from onboard.sources import SimCameraSource
 
 CLASSICAL = ("pursuit-kf-v1", "mpc-v1", "l-psi-v1", "pid-gap-v1")
 DNN = ("dnn-hierarchy-v2", "pursuit-kf-v1", "dnn-hierarchy-v1")

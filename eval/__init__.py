@@ -2,7 +2,8 @@
 
 ``episode`` (one closed-loop episode: scenarios, walks, runner, trajectory,
 metrics, its plot), ``sweep`` (grids of episodes: spec, execution, report),
-``data`` (drive logs, recording, training and offline evaluation of the DNN),
-``cli`` (the ``ftl`` command: parse and render only) and ``gym_env``.
-Importing this package imports none of them.
+``learning`` (drive logs, the recording protocols and the recorder, training,
+DAgger and offline evaluation of the learned networks) and ``gym_env``.
+The ``ftl`` command sits above it (package ``ftl``), the car's runtime beside
+it (``onboard``).  Importing this package imports none of them.
 """

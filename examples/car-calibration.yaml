@@ -1,5 +1,5 @@
 # Calibration of one car for `ftl onboard --calibration examples/car-calibration.yaml`.
-# Every key is a field of eval.onboard.calibration.Calibration; an unknown key or a pulse width
+# Every key is a field of onboard.calibration.Calibration; an unknown key or a pulse width
 # outside 900-2100 us is refused by name. Measure on the car: the servo pulse that points the
 # wheels straight, the pulses of full left and full right lock, the ESC's neutral and full throttle.
 steering_center_us: 1500     # RC steering 0

@@ -13,10 +13,10 @@ import math
 import numpy as np
 
 import followers
-from eval.data.dagger import VALIDATION
 from eval.episode.batch import run_batch
 from eval.episode.metrics import compute_metrics
 from eval.episode.scenarios import get_scenario
+from eval.learning.dagger import VALIDATION
 
 CASES = {
     "v2 (brake bypass + hold)": {},

@@ -11,7 +11,7 @@ from typing import Any, Callable, Iterable, Iterator
 
 import numpy as np
 
-from followers.contract import BaseFollower, Follower
+from followers.contract import BaseFollower, Follower, is_batched
 from vehicle_model.actuators import STEERING_RANGE_RC, THROTTLE_RANGE_RC, Command
 from vehicle_model.camera import StereoCamera
 from vehicle_model.errors import FollowerCheckError
@@ -179,12 +179,49 @@ def check_determinism(follower: Follower, *, seed: int = 0, steps: int = 150,
                                  "(set deterministic = False if it is random by design)")
 
 
+def check_batch(follower: Follower, *, seed: int = 0, steps: int = 150,
+                camera: StereoCamera | None = None) -> None:
+    """A batched follower's ``act_batch`` gives what ``act`` gives (skipped for a follower that is not batched).
+
+    The same seed and observations run once through ``act`` and once, as a
+    batch of one, through the class's ``act_batch``; commands must agree
+    within 1e-6 RC units and modes exactly.
+
+    Raises
+    ------
+    FollowerCheckError
+        If ``act_batch`` fails, returns the wrong count, or gives other commands.
+    """
+    if not is_batched(follower) or not follower.deterministic:
+        return
+    cam = _camera_for(follower, camera)
+    batched: Any = type(follower)  # is_batched: its class has act_batch
+    act_batch = batched.act_batch
+    alone = _run(follower, seed, steps, None, cam)
+    follower.reset(seed)
+    period = 1.0 / follower.control_rate_hz
+    for k, obs in enumerate(_observations(seed, steps, frozenset(follower.sensors), cam, period, None)):
+        try:
+            out = list(act_batch([follower], [obs]))
+        except Exception as err:
+            raise FollowerCheckError(f"{follower.id}: act_batch raised {type(err).__name__}: {err}") from err
+        if len(out) != 1:
+            raise FollowerCheckError(f"{follower.id}: act_batch of one follower returned {len(out)} commands")
+        cmd = _check_command(follower, out[0], f"act_batch, step {k}")
+        steering, throttle, estop, mode = alone[k]
+        if (abs(cmd.steering - steering) > 1e-6 or abs(cmd.throttle - throttle) > 1e-6
+                or cmd.emergency_stop != estop or follower.mode != mode):
+            raise FollowerCheckError(f"{follower.id}: act_batch gave {cmd} ({follower.mode}) at step {k} where act "
+                                     f"gave ({steering}, {throttle}, {estop}) ({mode})")
+
+
 #: The named checks, in the order :func:`check_follower` runs them.
 CHECKS: dict[str, Callable[..., None]] = {
     "attributes": check_attributes,
     "command_range": check_command_range,
     "missing_detections": check_missing_detections,
     "determinism": check_determinism,
+    "batch": check_batch,
 }
 
 
@@ -194,7 +231,8 @@ def check_follower(follower: Follower, *, seed: int = 0, steps: int = 150,
 
     Runs the named :data:`CHECKS` (all by default): the attributes, the range
     of the strategy's own commands, long runs with and without detections,
-    and determinism.  Each can also be called alone.
+    determinism, and a batched follower's ``act_batch`` against ``act``.
+    Each can also be called alone.
 
     Parameters
     ----------

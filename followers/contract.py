@@ -12,7 +12,7 @@ from __future__ import annotations
 import abc
 import math
 from dataclasses import dataclass
-from typing import TYPE_CHECKING, Any, ClassVar, Mapping, Protocol, TypeVar, runtime_checkable
+from typing import TYPE_CHECKING, Any, ClassVar, Mapping, Protocol, Sequence, TypeVar, runtime_checkable
 
 import numpy as np
 
@@ -110,6 +110,28 @@ class Follower(Protocol):
 
     def act(self, obs: Observation) -> Command:
         """The command for this control period."""
+
+
+@runtime_checkable
+class BatchedFollower(Protocol):
+    """A follower class that steps several of its instances with one call (the extension point of batched runs).
+
+    The batched runner (:mod:`eval.episode.batch`), the sweep and DAgger use
+    ``act_batch`` when a follower's class has it; :func:`followers.check.check_batch`
+    checks that it gives what ``act`` gives.  The followers handed over share
+    one configuration; each keeps its own state.
+    """
+
+    @staticmethod
+    def act_batch(followers: Sequence[Any], observations: Sequence[Observation]) -> list[Command]:
+        """``[f.act(o) for f, o in zip(followers, observations)]``, up to floating-point rounding."""
+        ...
+
+
+def is_batched(follower: object) -> bool:
+    """Whether ``follower`` (an instance or a class) implements :class:`BatchedFollower`."""
+    cls = follower if isinstance(follower, type) else type(follower)
+    return issubclass(cls, BatchedFollower)
 
 
 SettingsT = TypeVar("SettingsT", bound=FollowerSettings)

@@ -211,7 +211,7 @@ class ExpertV2Follower(BaseFollower):
     - **No reaction delay** and no hand noise, so its labels never teach
       lateness; exploration noise for DART-style recordings is injected by
       the recorder on the executed command, never on the label
-      (:class:`eval.data.record.Exploration`).
+      (:class:`eval.learning.recorder.Exploration`).
     - **Steering**: pure pursuit (:func:`followers.pure_pursuit.path_aim_point`)
       along the pedestrian's true recent path, switching to the pedestrian
       itself when its camera bearing passes ``view_keep_rad`` (keeps it in view

@@ -28,7 +28,7 @@ from __future__ import annotations
 import math
 import time
 from dataclasses import dataclass, field
-from typing import Any, ClassVar, Sequence
+from typing import Any, ClassVar, Protocol, Sequence
 
 import numpy as np
 
@@ -180,9 +180,14 @@ class MpcProblem:
         return 4 * (self.n + 1) + 2 * self.n + self.n
 
     @property
+    def layout(self) -> ParameterLayout:
+        """The parameter vector's layout (a 4-element kinematic state)."""
+        return ParameterLayout(4, self.n)
+
+    @property
     def n_parameters(self) -> int:
         """Length of the parameter vector."""
-        return 4 + 4 * (self.n + 1) + 3
+        return self.layout.size
 
     def unpack(self, w: Any) -> tuple[Any, Any, Any]:
         """Split a decision vector into ``X``, ``U``, ``S``."""
@@ -204,11 +209,7 @@ class MpcProblem:
 
         s, n = self.settings, self.n
         x, u, slack = self.unpack(w)
-        x0 = p[0:4]
-        ped = ca.reshape(p[4: 4 + 2 * (n + 1)], 2, n + 1)
-        goal = ca.reshape(p[4 + 2 * (n + 1): 4 + 4 * (n + 1)], 2, n + 1)
-        u_prev = p[4 + 4 * (n + 1): 4 + 4 * (n + 1) + 2]
-        ped_speed = p[4 + 4 * (n + 1) + 2]
+        x0, ped, goal, u_prev, ped_speed = self.layout.unpack(p)
         vp = self.vehicle
 
         def rhs(state: tuple, inputs: tuple) -> tuple:
@@ -325,14 +326,17 @@ class MpcSolver:
         hessian = gauss_newton_hessian(residuals, w, p, g.numel())
         plugin, options = solver_options(problem.settings, hessian)
         if jit:  # casadi compiles the NLP's functions at construction (the benchmark's "+ JIT" rows)
-            from followers.ocp.jit import casadi_jit_options
+            from followers.casadi_jit import casadi_jit_options
 
             options.update(casadi_jit_options())
         self.solver: Any = ca.nlpsol(
             "mpc", plugin, {"x": w, "p": p, "f": ca.sumsqr(residuals), "g": g}, options)
 
-    def solve(self, parameters: np.ndarray, guess: np.ndarray) -> MpcSolution:
-        """Solve for one parameter vector from an initial guess of the decision vector."""
+    def solve(self, parameters: np.ndarray, guess: np.ndarray, iterations: int | None = None) -> MpcSolution:
+        """Solve for one parameter vector from an initial guess of the decision vector.
+
+        ``iterations`` is ignored: the solve runs to the settings' own iteration cap.
+        """
         started = time.perf_counter()
         out = self.solver(x0=guess, p=parameters, lbx=self.lbx, ubx=self.ubx, lbg=self.lbg, ubg=self.ubg)
         elapsed = time.perf_counter() - started
@@ -347,10 +351,52 @@ class MpcSolver:
         return MpcSolution(states, controls, ok, elapsed, status, w)
 
 
+@dataclass(frozen=True)
+class ParameterLayout:
+    """The one layout of every MPC's parameter vector.
+
+    In order: the model's initial state (``state_size``), the pedestrian's
+    forecast and the points behind it (``N+1`` x 2 each, row by row), the
+    previous control (2) and the pedestrian's speed (1).  :func:`pack_parameters`
+    writes it; :meth:`unpack` reads it back from a casadi symbol.
+    """
+
+    state_size: int
+    horizon_steps: int
+
+    @property
+    def size(self) -> int:
+        """Length of the parameter vector."""
+        return self.state_size + 4 * (self.horizon_steps + 1) + 3
+
+    def unpack(self, p: Any) -> tuple[Any, Any, Any, Any, Any]:
+        """``x0``, forecast ``(2, N+1)``, goal ``(2, N+1)``, previous control ``(2,)`` and speed of ``p``."""
+        import casadi as ca
+
+        n, m = self.horizon_steps, self.state_size
+        ped = ca.reshape(p[m: m + 2 * (n + 1)], 2, n + 1)
+        goal = ca.reshape(p[m + 2 * (n + 1): m + 4 * (n + 1)], 2, n + 1)
+        tail = m + 4 * (n + 1)
+        return p[0:m], ped, goal, p[tail: tail + 2], p[tail + 2]
+
+
 def pack_parameters(x0: np.ndarray, pedestrian: np.ndarray, goal: np.ndarray, u_prev: np.ndarray,
                     pedestrian_speed: float) -> np.ndarray:
-    """Parameter vector: x0 (4,), forecast and goal points (N+1, 2) each, previous control (2,), speed."""
+    """Parameter vector (:class:`ParameterLayout`): x0, forecast and goal points (N+1, 2) each, control, speed."""
     return np.concatenate([x0, pedestrian.ravel(), goal.ravel(), u_prev, [pedestrian_speed]])
+
+
+class MpcSolverInterface(Protocol):
+    """What every MPC solver offers its follower: numbers in, one :class:`MpcSolution` out.
+
+    ``iterations`` caps the solver's iterations for this solve where the
+    solver iterates in real time (None: its own default); a solver that
+    always solves to its configured limit ignores it.
+    """
+
+    def solve(self, parameters: np.ndarray, guess: np.ndarray, iterations: int | None = None) -> MpcSolution:
+        """Solve for one parameter vector (:class:`ParameterLayout`) from an initial guess."""
+        ...
 
 
 def pack_guess(states: np.ndarray, controls: np.ndarray, slack: np.ndarray) -> np.ndarray:
@@ -403,7 +449,7 @@ class MpcFollower(ClassicalFollower):
         """Build the optimal-control problem (``self.problem``) and its solver (``self.mpc``)."""
         self.problem: Any = MpcProblem(self.settings.problem, self.vehicle, self.actuators,
                                        self.camera.forward_offset_m)
-        self.mpc: Any = MpcSolver(self.problem)
+        self.mpc: MpcSolverInterface = MpcSolver(self.problem)
 
     def _reset_law(self) -> None:
         self._plan: MpcSolution | None = None

@@ -1,6 +1,6 @@
 """C sources compiled once per machine into a cache of shared libraries.
 
-Two users: the MPC's generated derivative code (:mod:`followers.ocp.jit`)
+Two users: the MPC's generated derivative code (:mod:`followers.casadi_jit`)
 and the onboard firmware's protocol core (the simulated car runs it).
 A library is named by a hash of its source text, compiler and flags, so a
 changed source builds a new library and an unchanged one is reused; a build

@@ -21,8 +21,8 @@ from __future__ import annotations
 import difflib
 import importlib
 import importlib.metadata
+import logging
 import re
-import warnings
 from dataclasses import dataclass, field
 from typing import Any, Mapping, cast
 
@@ -81,6 +81,7 @@ class FollowerSpec:
             raise ConfigError(f"{self.id}: cannot load {self.entry_point!r} ({err})") from None
 
 
+LOG = logging.getLogger(__name__)
 _REGISTRY: dict[str, FollowerSpec] = {}
 _plugins_loaded = False
 
@@ -93,7 +94,11 @@ def register(spec: FollowerSpec) -> None:
 
 
 def _load_plugins() -> None:
-    """Register the followers of installed packages' ``ftl.followers`` entry points (once)."""
+    """Register the followers of installed packages' ``ftl.followers`` entry points (once).
+
+    A plugin whose class cannot be imported, or that reuses a registered id,
+    is skipped with one warning line naming its distribution; the others load.
+    """
     global _plugins_loaded
     if _plugins_loaded:
         return
@@ -101,10 +106,15 @@ def _load_plugins() -> None:
     for ep in importlib.metadata.entry_points(group=ENTRY_POINT_GROUP):
         dist = ep.dist.name if ep.dist is not None else "an unknown distribution"
         try:
-            register(FollowerSpec(ep.name, ep.value, f"plugin from {dist}", source=dist))
-        except ConfigError as err:
-            warnings.warn(f"ignoring the {ENTRY_POINT_GROUP} entry point {ep.name!r} of {dist}: {err}",
-                          stacklevel=2)
+            plugin = FollowerSpec(ep.name, ep.value, f"plugin from {dist}", source=dist)
+            if plugin.id in _REGISTRY:
+                raise ConfigError(f"its id is already registered by {_REGISTRY[plugin.id].source}")
+            ep.load()
+        except Exception as err:  # noqa: BLE001 - whatever a third party's import raises, skip it and say so
+            LOG.warning("ftl: skipping the follower plugin %r of %s: %s: %s", ep.name, dist, type(err).__name__,
+                        str(err).splitlines()[0] if str(err) else "")
+            continue
+        register(plugin)
 
 
 def registered() -> list[FollowerSpec]:

@@ -11,6 +11,7 @@ from typing import Any
 
 from eval.figures import save_figure, subplots
 from paper_figs.common import Context, Result, md_table
+from vehicle_model.extras import optional_imports
 
 SIZES = ("compact", "paper")
 
@@ -21,7 +22,8 @@ def _first(module: Any, *names: str) -> Any:
 
 def layer_table(net: Any, example: Any) -> list[dict[str, Any]]:
     """Every leaf layer of ``net`` in call order: type, kernel, stride, groups, output shape, parameters."""
-    import torch
+    with optional_imports(__name__):
+        import torch
 
     rows: list[dict[str, Any]] = []
 
@@ -86,7 +88,8 @@ def _draw(rows: list[dict[str, Any]], title: str, path) -> Any:
 
 
 def _build(ctx: Context, network: str) -> Result:
-    import torch
+    with optional_imports(__name__):
+        import torch
 
     from followers.dnn.config import preset
     from followers.dnn.nets import ClassifierNet, RegressionNet

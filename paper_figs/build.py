@@ -19,7 +19,8 @@ QUICK_SCALE = 0.05
 
 def quick_data(out: Path) -> Path:
     """A tiny paper-protocol folder for ``--quick`` (recorded once, reused)."""
-    from eval.data.record import paper_protocol, record_protocol
+    from eval.learning.protocols import paper_protocol
+    from eval.learning.recorder import record_protocol
     from vehicle_model.render import RenderSettings
 
     folder = out / "_quick-data"

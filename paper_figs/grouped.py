@@ -11,11 +11,13 @@ from __future__ import annotations
 
 from eval.figures import save_figure, subplots
 from paper_figs.common import Context, Result, md_table
+from vehicle_model.extras import optional_imports
 
 
 def _grouped_layer(size: str):
     """The MCN's grouped convolution and the spatial size of its output (read by a forward pass)."""
-    import torch
+    with optional_imports(__name__):
+        import torch
 
     from followers.dnn.config import preset
     from followers.dnn.nets import ClassifierNet

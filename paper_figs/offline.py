@@ -25,10 +25,10 @@ class Confusion:
 
     def build(self, ctx: Context) -> Result:
         """Build the item."""
-        from eval.data.offline_eval import confusion, draw_confusion, mcn_predictions, precision_normalised
-        from eval.data.samples import load_samples
+        from eval.learning.offline_eval import confusion, draw_confusion, mcn_predictions, precision_normalised
+        from eval.learning.samples import load_samples
+        from followers.dnn.nets import load_mcn
         from followers.dnn.shipped import shipped
-        from followers.dnn.weights_io import load_mcn
 
         data = ctx.require_data()
         net = load_mcn(shipped("mcn", "compact", "v1"))
@@ -67,9 +67,9 @@ class RnInference:
 
     def build(self, ctx: Context) -> Result:
         """Build the item."""
-        from eval.data.offline_eval import evaluate_rn
+        from eval.learning.offline_eval import evaluate_rn
+        from followers.dnn.nets import load_rn
         from followers.dnn.shipped import shipped
-        from followers.dnn.weights_io import load_rn
 
         data = ctx.require_data()
         result = evaluate_rn(load_rn(shipped("rn", "compact", "v1")), data)

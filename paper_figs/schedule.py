@@ -9,6 +9,7 @@ metadata (written by ``ftl train``).
 from __future__ import annotations
 
 from paper_figs.common import Context, Result, md_table
+from vehicle_model.extras import optional_imports
 
 NAME = "training-schedule"
 TITLE = "Table. Training Schedule for the MCN and RN"
@@ -18,9 +19,10 @@ PAPER_ROWS = [["RN", "18", "31,440", "additive L2 w. SGD", "500"],
 
 def build(ctx: Context) -> Result:
     """The schedule of both releases' shipped networks."""
-    import torch
+    with optional_imports(__name__):
+        import torch
 
-    from eval.data.record import paper_protocol
+    from eval.learning.protocols import paper_protocol
     from followers.dnn.shipped import RELEASES, shipped
 
     logs = {dataset: sum(1 for p in paper_protocol(1.0, "train", dataset) if p.dataset == dataset)

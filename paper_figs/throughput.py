@@ -1,13 +1,14 @@
 """Table "Training Throughput Comparison": images/s at the paper's batch sizes on the hardware at hand.
 
 An image is one 6-channel stereo frame; an RN sample is a 5-frame sequence
-(five images).  Measured with :func:`eval.data.throughput.images_per_second`
+(five images).  Measured with :func:`eval.learning.throughput.images_per_second`
 (the same as ``python -m benchmarks.dnn_training``) on ``--device``.
 """
 
 from __future__ import annotations
 
 from paper_figs.common import Context, Result, md_table
+from vehicle_model.extras import optional_imports
 
 NAME = "training-throughput"
 TITLE = "Table. Training Throughput Comparison"
@@ -15,9 +16,10 @@ TITLE = "Table. Training Throughput Comparison"
 
 def build(ctx: Context) -> Result:
     """Images/s of both networks, both sizes, on this machine."""
-    import torch
+    with optional_imports(__name__):
+        import torch
 
-    from eval.data.throughput import BATCH, PAPER_IPS, images_per_second
+    from eval.learning.throughput import BATCH, PAPER_IPS, images_per_second
 
     steps, repeats = (4, 2) if ctx.quick else (20, 5)
     device = ctx.device

@@ -16,7 +16,8 @@ def straight_plan() -> WalkPlan:
 @pytest.fixture(scope="session")
 def tiny_protocol(tmp_path_factory):
     """The paper's protocol recorded at scale 0.02 (every log 17-35 frames at 64x128), once per session."""
-    from eval.data.record import paper_protocol, record_protocol
+    from eval.learning.protocols import paper_protocol
+    from eval.learning.recorder import record_protocol
     from vehicle_model.render import RenderSettings
 
     out = tmp_path_factory.mktemp("protocol")
@@ -27,7 +28,8 @@ def tiny_protocol(tmp_path_factory):
 @pytest.fixture(scope="session")
 def tiny_extended(tmp_path_factory):
     """The extended protocol at scale 0.03 (13-52 frames per log), once per session."""
-    from eval.data.record import extended_protocol, record_protocol
+    from eval.learning.protocols import extended_protocol
+    from eval.learning.recorder import record_protocol
     from vehicle_model.render import RenderSettings
 
     out = tmp_path_factory.mktemp("extended")

@@ -51,3 +51,7 @@ class SchedulerError(FtlError, ConnectionError):
 
 class LinkError(FtlError, ConnectionError):
     """A link to the car (serial port, camera, control session) cannot be opened or answers garbage."""
+
+
+class MissingExtraError(FtlError, ImportError):
+    """A library of an optional extra (``pip install 'follow-the-leader[EXTRA]'``) is not installed."""

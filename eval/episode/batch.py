@@ -18,12 +18,12 @@ from __future__ import annotations
 import dataclasses
 import time
 from dataclasses import dataclass
-from typing import Callable, Collection, Protocol, Sequence
+from typing import Callable, Collection, Protocol, Sequence, cast
 
 from eval.episode.runner import EpisodeLog, check_rate
 from eval.episode.scenarios import Scenario
 from eval.episode.trajectory import Trajectory
-from followers.contract import Follower
+from followers.contract import BatchedFollower, Follower, is_batched
 from vehicle_model.actuators import Command
 from vehicle_model.errors import ConfigError
 from vehicle_model.render import StereoRenderer
@@ -139,7 +139,6 @@ def _attach_frames(slots: list[_Slot], renderers: dict[tuple, StereoRenderer]) -
 
 def _act_all(followers: list[Follower], observations: list[Observation]) -> list[Command]:
     """The followers' commands, through their class's batched ``act_batch`` when it has one."""
-    act_batch = getattr(type(followers[0]), "act_batch", None)
-    if act_batch is not None:
-        return list(act_batch(followers, observations))
+    if is_batched(followers[0]):
+        return list(cast(BatchedFollower, type(followers[0])).act_batch(followers, observations))
     return [f.act(o) for f, o in zip(followers, observations)]

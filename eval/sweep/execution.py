@@ -17,7 +17,7 @@ together (:func:`run_cells`); their networks' batched arithmetic rounds
 differently from a lone episode's (~1e-6 RC), which a closed loop can
 amplify, so such a cell's metrics are those of its batch (grouping is
 deterministic: same spec, same batches).  Every worker process gets its
-share of the cores for numba, torch and BLAS (:mod:`eval.threads`).
+share of the cores for numba, torch and BLAS (:mod:`vehicle_model.threads`).
 """
 
 from __future__ import annotations
@@ -38,9 +38,11 @@ import pyarrow.parquet as pq
 
 from eval.episode.metrics import METRICS
 from eval.sweep.spec import SweepSpec
-from eval.threads import limit_threads, share_of_cores
+from followers.contract import is_batched
 from vehicle_model.atomic import atomic_path, atomic_write_bytes, atomic_write_text
 from vehicle_model.errors import ConfigError, SchedulerError
+from vehicle_model.extras import optional_imports
+from vehicle_model.threads import limit_threads, share_of_cores
 
 RESULTS_DIR, TRAJECTORIES_DIR, SPEC_FILE = "results", "trajectories", "sweep.json"
 TIMING_METRICS = frozenset({"compute_ms_p50", "compute_ms_p99", "deadline_misses"})
@@ -161,7 +163,7 @@ def batch_tasks(cells: list[dict[str, Any]], batch_cells: int) -> list[list[dict
     tasks = []
     for cell in cells:
         try:
-            batchable = batch_cells > 1 and hasattr(followers.spec(cell["follower"]).load(), "act_batch")
+            batchable = batch_cells > 1 and is_batched(followers.spec(cell["follower"]).load())
         except Exception:  # noqa: BLE001 - run_cell records the error
             batchable = False
         if batchable:
@@ -314,7 +316,8 @@ def _results_or_failures(future, task: list[dict[str, Any]]) -> list[tuple[dict[
 
 
 def _run_on_dask(todo: list[list[dict[str, Any]]], scheduler: str, record, timeout_s: float) -> None:
-    from dask.distributed import Client, as_completed
+    with optional_imports(__name__):
+        from dask.distributed import Client, as_completed
 
     try:
         client = Client(scheduler, timeout=f"{timeout_s}s")

@@ -177,7 +177,7 @@ def trajectory_gif(traj: Trajectory, scenario: Any, path: Path, max_frames: int 
 
     ``scenario`` gives the scene to render (None: the top-down view only).
     """
-    from eval.data.show import stereo_pair
+    from eval.learning.show import stereo_pair
     from vehicle_model.pedestrian import PedestrianState
     from vehicle_model.render import FrameSpec
 

@@ -23,6 +23,7 @@ import numpy as np
 
 from followers.dnn.labels import NOT_IN_VIEW, denormalise
 from vehicle_model.errors import ConfigError
+from vehicle_model.extras import optional_imports
 
 #: The inference backends of the DNN follower.
 BACKENDS = ("torch", "onnx")
@@ -116,12 +117,13 @@ class StreamingHierarchy(abc.ABC):
 
 
 class TorchHierarchy(StreamingHierarchy):
-    """The hierarchy on PyTorch, from two network files (:mod:`followers.dnn.weights_io`)."""
+    """The hierarchy on PyTorch, from two network files (:mod:`followers.netfiles`)."""
 
     def __init__(self, mcn_path: str | Path, rn_path: str | Path) -> None:
-        import torch
+        with optional_imports(__name__):
+            import torch
 
-        from followers.dnn.weights_io import load_mcn, load_rn
+        from followers.dnn.nets import load_mcn, load_rn
 
         self._torch = torch
         self.mcn, self.rn = load_mcn(mcn_path), load_rn(rn_path)

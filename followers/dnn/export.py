@@ -8,18 +8,19 @@ every exported graph against PyTorch on the frames it is given.
 from __future__ import annotations
 
 import json
-import warnings
 from pathlib import Path
 
 import numpy as np
-import torch
-from torch import nn
 
 from followers.dnn.backends import ONNX_FILES, OnnxHierarchy, TorchHierarchy
 from followers.dnn.nets import RegressionNet
+from followers.netfiles import OPSET, export_graph
 from vehicle_model.errors import ExportError
+from vehicle_model.extras import optional_imports
 
-OPSET = 17
+with optional_imports(__name__):
+    import torch
+    from torch import nn
 
 
 class _Features(nn.Module):
@@ -38,16 +39,6 @@ class _LstmStep(nn.Module):
 
     def forward(self, features, h, c):
         return self.rn.lstm_step(features, h, c)
-
-
-def export_graph(module: nn.Module, args: tuple, path: Path, inputs: list[str], outputs: list[str],
-            batch_axes: dict[str, int]) -> None:
-    """Export with a dynamic batch dimension (``batch_axes``: axis of each named input and output)."""
-    with warnings.catch_warnings():
-        warnings.simplefilter("ignore")  # the exporter's deprecation notice and tracer warnings
-        torch.onnx.export(module.eval(), args, str(path), input_names=inputs, output_names=outputs,
-                          opset_version=OPSET, dynamo=False,
-                          dynamic_axes={name: {axis: "batch"} for name, axis in batch_axes.items()})
 
 
 def export_hierarchy(mcn_path: str | Path, rn_path: str | Path, out: str | Path,

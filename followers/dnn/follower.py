@@ -21,6 +21,7 @@ from followers.dnn.shipped import RELEASES
 from followers.dnn.supervisor import MODES, Supervisor, SupervisorParams
 from vehicle_model.actuators import Command, saturate
 from vehicle_model.errors import ConfigError, ObservationError
+from vehicle_model.extras import optional_imports
 from vehicle_model.render import RenderSettings
 from vehicle_model.sensors import Observation, Sensor
 from vehicle_model.validation import require_choice
@@ -33,7 +34,8 @@ class DnnHierarchySettings(FollowerSettings):
     Attributes
     ----------
     backend
-        ``"torch"`` (network files) or ``"onnx"`` (a folder from ``ftl export``).
+        ``"onnx"`` (onnxruntime, the default in every install: a folder from ``ftl export``) or
+        ``"torch"`` (network files; needs the ``train`` extra).
     release
         Which shipped networks stand in for the files not given
         (:data:`followers.dnn.shipped.RELEASES`).
@@ -49,7 +51,7 @@ class DnnHierarchySettings(FollowerSettings):
         The supervisory loop (:class:`SupervisorParams`).
     """
 
-    backend: str = "torch"
+    backend: str = "onnx"
     release: str = "v1"
     mcn_weights: str | None = None
     rn_weights: str | None = None
@@ -80,7 +82,8 @@ class DnnHierarchyFollower(BaseFollower):
 
         s = self.settings
         if s.backend == "torch":
-            import torch
+            with optional_imports(__name__):
+                import torch
 
             torch.set_num_threads(s.threads)
             self.net: TorchHierarchy | OnnxHierarchy = TorchHierarchy(

@@ -9,29 +9,22 @@ frame, then :meth:`RegressionNet.lstm_step` over the kept window; its
 
 from __future__ import annotations
 
-import torch
-from torch import nn
+from pathlib import Path
 
 from followers.dnn.config import McnConfig, RnConfig
+from followers.netfiles import load_typed, scale_frames
+from vehicle_model.extras import optional_imports
 
-
-def scale_frames(frames: torch.Tensor) -> torch.Tensor:
-    """uint8 frames -> float in [0, 1]; a batch of several frames laid out channels-last.
-
-    The layout changes the values only by float rounding (~1e-7) and lets
-    oneDNN's convolutions and max-pools run 3x faster on a batch on a CPU
-    (``python -m benchmarks.dnn_batch_eval``).  A single frame keeps the
-    default layout, so one-at-a-time episodes of ``dnn-hierarchy-v1`` stay
-    bit for bit what they were.
-    """
-    scaled = frames.float() * (1.0 / 255.0)
-    if scaled.dim() == 4 and scaled.shape[0] > 1:
-        return scaled.contiguous(memory_format=torch.channels_last)
-    return scaled
+with optional_imports(__name__):
+    import torch
+    from torch import nn
 
 
 class ClassifierNet(nn.Module):
     """MCN: is the pedestrian in view?  Returns logits ``(B, classes)`` (softmax in :meth:`probabilities`)."""
+
+    KIND = "mcn"
+    CONFIG = McnConfig
 
     def __init__(self, config: McnConfig | None = None) -> None:
         super().__init__()
@@ -61,6 +54,9 @@ class ClassifierNet(nn.Module):
 
 class RegressionNet(nn.Module):
     """RN: steering and throttle (normalised to [-1, 1]) from the last ``sequence_frames`` frames."""
+
+    KIND = "rn"
+    CONFIG = RnConfig
 
     def __init__(self, config: RnConfig | None = None) -> None:
         super().__init__()
@@ -98,3 +94,13 @@ class RegressionNet(nn.Module):
         feats = self.frame_features(sequences.reshape(b * t, *sequences.shape[2:])).reshape(b, t, -1)
         out, _ = self.lstm(feats)
         return self.head(out[:, -1])
+
+
+def load_mcn(path: str | Path) -> ClassifierNet:
+    """Read an MCN network file (:func:`followers.netfiles.load_network`)."""
+    return load_typed(path, ClassifierNet)
+
+
+def load_rn(path: str | Path) -> RegressionNet:
+    """Read an RN network file (:func:`followers.netfiles.load_network`)."""
+    return load_typed(path, RegressionNet)

@@ -11,11 +11,13 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-import torch
-from torch.utils.flop_counter import FlopCounterMode
-
 from followers.dnn.config import McnConfig, RnConfig, preset
 from followers.dnn.nets import ClassifierNet, RegressionNet
+from vehicle_model.extras import optional_imports
+
+with optional_imports(__name__):
+    import torch
+    from torch.utils.flop_counter import FlopCounterMode
 
 #: The paper's counts, standard (groups 1) -> grouped (groups 4).
 PAPER = {

@@ -12,7 +12,7 @@ the way embedded MPC does:
   acados' SQP-RTI) or iterated to convergence;
 - :mod:`followers.ocp.nlp` -- the same problem through casadi's ``fatrop``
   and ``sqpmethod`` + ``hpipm`` (full solves; the benchmark compares them);
-- :mod:`followers.ocp.jit` -- the generated derivative code compiled once per
+- :mod:`followers.casadi_jit` -- the generated derivative code compiled once per
   machine, with a clean fallback when there is no C compiler;
 - :mod:`followers.ocp.follower` -- the followers.
 

@@ -81,7 +81,7 @@ class MpcV2Follower(MpcFollower):
                                           self.camera.forward_offset_m, self.prediction_model,
                                           self._prediction_max_step_s())
         if self.settings.solver == "gauss-newton-hpipm":
-            self.mpc: Any = RtiSolver(self.problem, self.settings.rti)
+            self.mpc = RtiSolver(self.problem, self.settings.rti)
         else:
             self.mpc = StagedNlpSolver(self.problem, self.settings.solver, self.settings.rti.jit)
 
@@ -113,8 +113,6 @@ class MpcV2Follower(MpcFollower):
     def _solve(self, parameters: np.ndarray, x0: np.ndarray) -> MpcSolution:
         x, u = self._shifted_plan(x0)
         guess = self.problem.pack(x, u, np.zeros(self.problem.n), self._u_prev)
-        if not isinstance(self.mpc, RtiSolver):
-            return self.mpc.solve(parameters, guess)
         return self.mpc.solve(parameters, guess, self.settings.rti.max_iterations if self._cold else None)
 
 

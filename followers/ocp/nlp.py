@@ -20,8 +20,8 @@ from typing import Any
 
 import numpy as np
 
+from followers.casadi_jit import casadi_jit_options
 from followers.mpc import MpcSolution, gauss_newton_hessian, within_bounds
-from followers.ocp.jit import casadi_jit_options
 from followers.ocp.staged import StagedProblem
 from vehicle_model.errors import ConfigError
 
@@ -63,8 +63,8 @@ class StagedNlpSolver:
         self.lbg, self.ubg = f.lbg, f.ubg
         self.lbw, self.ubw = problem.variable_bounds
 
-    def solve(self, parameters: np.ndarray, guess: np.ndarray) -> MpcSolution:
-        """Solve for one parameter vector from a staged initial guess."""
+    def solve(self, parameters: np.ndarray, guess: np.ndarray, iterations: int | None = None) -> MpcSolution:
+        """Solve for one parameter vector from a staged initial guess (``iterations`` ignored: full solves)."""
         started = time.perf_counter()
         out = self.solver(x0=guess, p=parameters, lbx=self.lbw, ubx=self.ubw, lbg=self.lbg, ubg=self.ubg)
         elapsed = time.perf_counter() - started

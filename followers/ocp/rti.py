@@ -25,7 +25,7 @@ a non-finite step makes the solution unusable; the follower then falls back
 as ``mpc-v1`` does (previous plan, then brake).
 
 The linearisation is generated C, compiled once per machine
-(:mod:`followers.ocp.jit`).
+(:mod:`followers.casadi_jit`).
 """
 
 from __future__ import annotations
@@ -36,8 +36,8 @@ from typing import Any
 
 import numpy as np
 
+from followers.casadi_jit import JitReport, compile_function
 from followers.mpc import MpcSolution, within_bounds
-from followers.ocp.jit import JitReport, compile_function
 from followers.ocp.staged import StagedProblem
 from vehicle_model.validation import require_choice, require_positive
 
@@ -170,7 +170,7 @@ class RtiSolver:
     Attributes
     ----------
     jit
-        How the linearisation is evaluated (:class:`followers.ocp.jit.JitReport`).
+        How the linearisation is evaluated (:class:`followers.casadi_jit.JitReport`).
     """
 
     def __init__(self, problem: StagedProblem, settings: RtiSettings | None = None, shared: bool = True) -> None:

@@ -38,7 +38,14 @@ from typing import Any, Callable
 
 import numpy as np
 
-from followers.mpc import MpcSettings, control_residuals, squared_camera_distance, state_residuals, weight_roots
+from followers.mpc import (
+    MpcSettings,
+    ParameterLayout,
+    control_residuals,
+    squared_camera_distance,
+    state_residuals,
+    weight_roots,
+)
 from vehicle_model.dynamics import KINEMATIC_STATE, SINGLE_TRACK_STATE, kinematic_bicycle, single_track
 from vehicle_model.errors import ConfigError
 from vehicle_model.integrators import rk4_integrate, substeps
@@ -128,9 +135,14 @@ class StagedProblem:
         return (self.n + 1) * self.nx + self.n * self.nu
 
     @property
+    def layout(self) -> ParameterLayout:
+        """The parameter vector's layout (:class:`followers.mpc.ParameterLayout` with this model's ``x0``)."""
+        return ParameterLayout(self.n_model, self.n)
+
+    @property
     def n_parameters(self) -> int:
-        """Length of the parameter vector (:func:`followers.mpc.pack_parameters` with this model's ``x0``)."""
-        return self.n_model + 4 * (self.n + 1) + 3
+        """Length of the parameter vector."""
+        return self.layout.size
 
     def stage_sizes(self) -> dict[str, Any]:
         """``N`` and the per-stage ``nx``, ``nu``, ``ng`` (the layout HPIPM and fatrop are told)."""
@@ -141,15 +153,6 @@ class StagedProblem:
     def stage_offset(self, k: int) -> int:
         """Index of stage ``k``'s first variable (its state; the controls follow)."""
         return k * (self.nx + self.nu)
-
-    def _unpack_parameters(self, p: Any) -> tuple[Any, Any, Any, Any, Any]:
-        import casadi as ca
-
-        n, m = self.n, self.n_model
-        ped = ca.reshape(p[m: m + 2 * (n + 1)], 2, n + 1)
-        goal = ca.reshape(p[m + 2 * (n + 1): m + 4 * (n + 1)], 2, n + 1)
-        tail = m + 4 * (n + 1)
-        return p[0:m], ped, goal, p[tail: tail + 2], p[tail + 2]
 
     def predict(self, state: tuple, control: tuple) -> tuple:
         """The model state one interval ahead (RK4 sub-steps of the simulator's own dynamics)."""
@@ -170,7 +173,7 @@ class StagedProblem:
         xs = [ca.SX.sym(f"x{k}", nx) for k in range(n + 1)]
         us = [ca.SX.sym(f"u{k}", self.nu) for k in range(n)]
         p = ca.SX.sym("p", self.n_parameters)
-        x0, ped, goal, u_prev, ped_speed = self._unpack_parameters(p)
+        x0, ped, goal, u_prev, ped_speed = self.layout.unpack(p)
         max_rate = self.actuators.servo_rate_radps * s.step_s
         w: list[Any] = []
         residuals: list[Any] = []

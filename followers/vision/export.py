@@ -6,12 +6,15 @@ import json
 from pathlib import Path
 
 import numpy as np
-import torch
 
-from followers.dnn.export import OPSET, export_graph
-from followers.dnn.weights_io import load_detector_net
+from followers.netfiles import OPSET, export_graph
 from followers.vision.detector import INFO_FILE, NETWORK, ONNX_FILE, CameraDetector
+from followers.vision.net import load_detector_net
 from vehicle_model.errors import ExportError
+from vehicle_model.extras import optional_imports
+
+with optional_imports(__name__):
+    import torch
 
 
 def export_detector(net_path: str | Path, out: str | Path, check_frames: np.ndarray | None = None,

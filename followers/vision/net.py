@@ -7,12 +7,15 @@ The outputs are the columns of :data:`followers.vision.config.OUTPUTS`.
 from __future__ import annotations
 
 import math
+from pathlib import Path
 
-import torch
-from torch import nn
-
-from followers.dnn.nets import scale_frames
+from followers.netfiles import load_typed, scale_frames
 from followers.vision.config import OUTPUTS, DetectorConfig
+from vehicle_model.extras import optional_imports
+
+with optional_imports(__name__):
+    import torch
+    from torch import nn
 
 #: Weight of the in-view cross-entropy against the two likelihood terms.
 IN_VIEW_WEIGHT = 1.0
@@ -20,6 +23,9 @@ IN_VIEW_WEIGHT = 1.0
 
 class DetectorNet(nn.Module):
     """The detector: in view, where (log range, bearing), and how sure (log standard deviations)."""
+
+    KIND = "detector"
+    CONFIG = DetectorConfig
 
     def __init__(self, config: DetectorConfig | None = None) -> None:
         super().__init__()
@@ -58,3 +64,8 @@ def detector_loss(outputs: torch.Tensor, targets: torch.Tensor) -> torch.Tensor:
         nll = 0.5 * ((y - mu) * torch.exp(-log_sigma)) ** 2 + log_sigma + 0.5 * math.log(2 * math.pi)
         loss = loss + nll.sum(dim=1).sum() / len(targets)
     return loss
+
+
+def load_detector_net(path: str | Path) -> DetectorNet:
+    """Read a detector network file (:func:`followers.netfiles.load_network`)."""
+    return load_typed(path, DetectorNet)

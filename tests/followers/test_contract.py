@@ -233,10 +233,10 @@ def plugin_env(tmp_path: Path) -> dict[str, str]:
 
 def test_a_plugin_package_registers_followers_that_the_cli_finds(tmp_path):
     env = plugin_env(tmp_path)
-    listed = subprocess.run([sys.executable, "-m", "eval.cli", "list", "--json"], capture_output=True, text=True,
+    listed = subprocess.run([sys.executable, "-m", "ftl", "list", "--json"], capture_output=True, text=True,
                             env=env, check=True)
     assert "creep-v1" in listed.stdout and "plugin from creep-plugin" in listed.stdout
-    run = subprocess.run([sys.executable, "-m", "eval.cli", "run", "--follower", "creep-v1", "--scenario", "vanish",
+    run = subprocess.run([sys.executable, "-m", "ftl", "run", "--follower", "creep-v1", "--scenario", "vanish",
                           "--json", "--out", str(tmp_path / "runs")], capture_output=True, text=True, env=env)
     assert run.returncode == 0, run.stderr
     assert (tmp_path / "runs" / "creep-v1__vanish-v1__seed0.npz").exists()

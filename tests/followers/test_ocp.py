@@ -12,8 +12,8 @@ import followers
 from eval.episode import metrics
 from eval.episode.runner import run_episode
 from eval.episode.scenarios import get_scenario
+from followers import casadi_jit as jit
 from followers.mpc import MpcProblem, MpcSettings, MpcSolver, goal_points, pack_guess, pack_parameters
-from followers.ocp import jit
 from followers.ocp.follower import MpcV2Follower
 from followers.ocp.nlp import StagedNlpSolver
 from followers.ocp.rti import RtiSettings, RtiSolver, linearisation
@@ -187,11 +187,11 @@ def test_without_a_compiler_the_uncompiled_path_is_used_with_one_notice(tmp_path
     monkeypatch.setenv("CC", "no-such-compiler-ftl")
     monkeypatch.setattr(jit, "_noticed", set())
     problem = staged(settings=MpcSettings(w_view=2.5))  # a problem no other test compiled
-    with caplog.at_level(logging.WARNING, logger="followers.ocp.jit"):
+    with caplog.at_level(logging.WARNING, logger="followers.casadi_jit"):
         solver = RtiSolver(problem)
         RtiSolver(staged(settings=MpcSettings(w_view=2.6)))
     assert not solver.jit.compiled and "no-such-compiler-ftl" in solver.jit.reason
-    notices = [r for r in caplog.records if r.name == "followers.ocp.jit"]
+    notices = [r for r in caplog.records if r.name == "followers.casadi_jit"]
     assert len(notices) == 1 and "\n" not in notices[0].getMessage()
     assert not list(tmp_path.rglob("*.so"))
     _, _, _, parameters, guess = following_problem(problem)

@@ -17,7 +17,7 @@ from paper_figs.items import NAMES
 
 def test_the_grouped_table_is_what_ftl_nets_summary_prints(tmp_path):
     result = grouped.TABLE.build(Context(tmp_path))
-    done = subprocess.run([sys.executable, "-m", "eval.cli", "nets", "summary", "--json"], capture_output=True,
+    done = subprocess.run([sys.executable, "-m", "ftl", "nets", "summary", "--json"], capture_output=True,
                           text=True, check=True)
     cli = {(r["network"], r["size"]): r for r in json.loads(done.stdout)}
     for row in result.numbers["rows"]:
@@ -77,9 +77,9 @@ def test_throughput_is_measured_for_both_networks_and_sizes(tmp_path):
 
 
 def test_the_offline_figures_match_ftl_evaluate_on_the_same_logs(tiny_protocol, tmp_path):
-    from eval.data.offline_eval import evaluate_mcn, evaluate_rn
+    from eval.learning.offline_eval import evaluate_mcn, evaluate_rn
+    from followers.dnn.nets import load_mcn, load_rn
     from followers.dnn.shipped import shipped
-    from followers.dnn.weights_io import load_mcn, load_rn
 
     ctx = Context(tmp_path, data=tiny_protocol)
     conf = offline.CONFUSION.build(ctx).numbers

@@ -13,10 +13,10 @@ from pathlib import Path
 import pyarrow.parquet as pq
 import pytest
 
-from eval.cli import main
 from eval.sweep.execution import TIMING_METRICS, read_results, run_sweep
 from eval.sweep.report import mean_ci, write_report
 from eval.sweep.spec import load_spec, parse_spec
+from ftl import main
 from vehicle_model.errors import ConfigError, SchedulerError
 
 REPO = Path(__file__).resolve().parents[3]
@@ -126,7 +126,7 @@ def test_run_twice_second_does_nothing_and_a_failing_cell_is_recorded(tmp_path):
 def test_a_killed_sweep_resumes_without_losing_or_duplicating_rows(tmp_path):
     spec_path = write_spec(tmp_path, TINY.replace("seeds: [0, 1]", "seeds: [0, 1, 2]"))
     out = tmp_path / "out"
-    command = [sys.executable, "-m", "eval.cli", "sweep", str(spec_path), "--out", str(out), "--workers", "1"]
+    command = [sys.executable, "-m", "ftl", "sweep", str(spec_path), "--out", str(out), "--workers", "1"]
     proc = subprocess.Popen(command, cwd=REPO, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL,
                             start_new_session=True)
     deadline = time.time() + 120

@@ -10,10 +10,11 @@ from __future__ import annotations
 
 import pytest
 
-from eval.data.offline_eval import MCN_TARGET_ACCURACY, RN_TARGET_PCT, evaluate_mcn, evaluate_rn
-from eval.data.record import protocol_logs, record_protocol
+from eval.learning.offline_eval import MCN_TARGET_ACCURACY, RN_TARGET_PCT, evaluate_mcn, evaluate_rn
+from eval.learning.protocols import protocol_logs
+from eval.learning.recorder import record_protocol
 from followers.dnn.shipped import shipped
-from followers.dnn.weights_io import load_network
+from followers.netfiles import load_network
 from vehicle_model.render import RenderSettings
 
 

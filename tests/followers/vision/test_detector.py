@@ -10,9 +10,9 @@ import numpy as np
 import pytest
 import torch
 
-from eval.data.detector_data import record_detector_log, visible_label
-from eval.data.samples import load_samples
-from eval.data.train import Trainer, TrainSettings
+from eval.learning.detector_data import record_detector_log, visible_label
+from eval.learning.samples import load_samples
+from eval.learning.train import Trainer, TrainSettings
 from followers.vision.config import DetectorConfig
 from followers.vision.detector import CameraDetector, decode_outputs, load_detector
 from followers.vision.export import export_detector
@@ -25,7 +25,8 @@ from vehicle_model.pedestrian import PedestrianState
 
 @pytest.fixture(scope="module")
 def tiny_detector_data(tmp_path_factory):
-    from eval.data.record import detector_protocol, record_protocol
+    from eval.learning.protocols import detector_protocol
+    from eval.learning.recorder import record_protocol
     from vehicle_model.render import RenderSettings
 
     out = tmp_path_factory.mktemp("detector")
@@ -68,7 +69,7 @@ def test_the_likelihood_pulls_the_predicted_sigma_to_the_rms_of_the_errors():
 
 
 def test_recorded_labels_follow_the_recorders_visibility(tiny_detector_data):
-    from eval.data.drive_log import read_drive_log
+    from eval.learning.drive_log import read_drive_log
 
     log = read_drive_log(sorted(tiny_detector_data.glob("det-train-*.h5"))[0])
     s = log.series
@@ -80,7 +81,7 @@ def test_recorded_labels_follow_the_recorders_visibility(tiny_detector_data):
 
 
 def test_the_protocol_is_deterministic_in_its_seed(tmp_path):
-    from eval.data.drive_log import read_drive_log
+    from eval.learning.drive_log import read_drive_log
     from vehicle_model.render import RenderSettings
 
     a = read_drive_log(record_detector_log(tmp_path / "a.h5", "B", 5, 40, RenderSettings()))
@@ -107,7 +108,7 @@ def test_training_lowers_the_loss_and_resume_equals_an_uninterrupted_run(tiny_de
 
 
 def test_the_onnx_export_matches_torch_and_runs_without_torch(tmp_path):
-    from followers.dnn.weights_io import save_network
+    from followers.netfiles import save_network
 
     torch.manual_seed(0)
     net_path = save_network(tmp_path / "detector.pt", DetectorNet(DetectorConfig()))
@@ -147,7 +148,7 @@ def test_bad_detector_input_is_named(tmp_path):
 
 
 def test_the_cli_refuses_a_missing_detector_with_exit_2(tmp_path):
-    done = subprocess.run([sys.executable, "-m", "eval.cli", "evaluate", "--detector", str(tmp_path / "x"),
+    done = subprocess.run([sys.executable, "-m", "ftl", "evaluate", "--detector", str(tmp_path / "x"),
                            "--data", str(tmp_path), "--out", str(tmp_path / "out")], capture_output=True, text=True)
     assert done.returncode == 2 and "does not exist" in done.stderr and "Traceback" not in done.stderr
     assert not (tmp_path / "out").exists()

@@ -4,9 +4,10 @@ from __future__ import annotations
 
 import pytest
 
-from eval.data.detector_data import record_detector_log
-from eval.data.detector_eval import raw_outputs, score
-from eval.data.record import LogPlan, extended_protocol, record_protocol, write_manifest
+from eval.learning.detector_data import record_detector_log
+from eval.learning.detector_eval import raw_outputs, score
+from eval.learning.protocols import LogPlan, extended_protocol
+from eval.learning.recorder import record_protocol, write_manifest
 from followers.vision.detector import load_detector
 from vehicle_model.render import RenderSettings
 

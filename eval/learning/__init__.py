@@ -1,0 +1,13 @@
+"""Learning: drive logs, the recording protocols (what) and the recorder (how), training, DAgger, evaluation.
+
+Logs and recording need h5py only; samples, training and offline evaluation import torch.
+"""
+
+#: The splits and data sets of the recording protocols ("all" selects every one).
+SPLITS = ("all", "train", "test")
+DATASETS = ("all", "classifier", "regression", "detector")
+#: A log of the extended protocol that serves both networks (a walking pedestrian, commands and visibility).
+BOTH = "both"
+#: The recording protocols: the paper's, the extended one for the learned follower that drives, and the
+#: stereo detector's random poses.
+PROTOCOLS = ("paper", "extended", "detector")

@@ -1,0 +1,1 @@
+"""A template follower plugin: ``creep-v1`` (:mod:`ftl_creep.follower`)."""

@@ -1,0 +1,65 @@
+"""``ftl list`` and ``ftl run``: the registry and one episode."""
+
+from __future__ import annotations
+
+import argparse
+
+from followers.dnn.backends import BACKENDS
+from ftl.render import Output
+from vehicle_model.errors import FtlError
+
+
+def cmd_list(args: argparse.Namespace, out: Output) -> int:
+    """Print the registered followers (plugins included) and the built-in scenarios."""
+    import followers
+    from eval.episode.scenarios import SCENARIOS
+
+    specs = followers.registered()
+    if args.json:
+        out.json({"followers": [{"id": s.id, "description": s.description, "source": s.source} for s in specs],
+                  "scenarios": [{"id": s.id, "description": s.description, "success": s.success,
+                                 "duration_s": s.duration_s} for s in SCENARIOS.values()]})
+        return 0
+    out.table("followers", [["id", "description", "source"]] + [[s.id, s.description, s.source] for s in specs],
+              right_from=3)
+    out.table("scenarios", [["id", "duration [s]", "success", "description"]]
+              + [[s.id, f"{s.duration_s:g}", s.success, s.description] for s in SCENARIOS.values()], right_from=1)
+    return 0
+
+
+def cmd_run(args: argparse.Namespace, out: Output) -> int:
+    """Run one follower through one scenario; write its trajectory, plot and metrics."""
+    import followers
+    from eval.episode.artefacts import save_episode
+    from eval.episode.runner import run_episode
+    from eval.episode.scenarios import get_scenario
+
+    if args.seed < 0:
+        raise FtlError(f"--seed must be >= 0, got {args.seed}")
+    scenario = get_scenario(args.scenario)
+    follower = followers.make(args.follower, **({"backend": args.backend} if args.backend else {}))
+    files = save_episode(run_episode(follower, scenario, args.seed), args.out)
+    if args.json:
+        out.json(files.metrics)
+        return 0
+    out.table(f"{follower.id} on {scenario.id}, seed {args.seed}", [["metric", "value"]] + [
+        [name, "n/a" if value is None else (f"{value:.3f}" if isinstance(value, float) else str(value))]
+        for name, value in files.metrics.items()])
+    out.line(f"trajectory: {files.trajectory}\nplot:       {files.plot}\nmetrics:    {files.metrics_json}")
+    return 0
+
+
+def add_parsers(sub: argparse._SubParsersAction) -> None:
+    """Add ``list`` and ``run``."""
+    p = sub.add_parser("list", help="list registered followers (plugins included) and built-in scenarios")
+    p.add_argument("--json", action="store_true", help="print JSON instead of tables")
+    p.set_defaults(handler=cmd_list)
+    p = sub.add_parser("run", help="run one follower through one scenario")
+    p.add_argument("--follower", required=True, help="registered follower id (e.g. expert-v1) or module:Class")
+    p.add_argument("--scenario", required=True, help="scenario id (e.g. lap-ccw-12) or a .yaml file")
+    p.add_argument("--seed", type=int, default=0, help="episode seed (default 0)")
+    p.add_argument("--json", action="store_true", help="print the metrics as one JSON object")
+    p.add_argument("--out", default="runs", help="folder for the trajectory, plot and metrics (default runs/)")
+    p.add_argument("--backend", choices=BACKENDS, default=None,
+                   help="inference backend of a DNN follower (dnn-hierarchy-v1)")
+    p.set_defaults(handler=cmd_run)

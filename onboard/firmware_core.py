@@ -1,0 +1,106 @@
+"""The firmware's protocol core, compiled for this machine and called through ctypes.
+
+The simulated car runs the board's own C code (``firmware/ftl_car/``), so the
+board it simulates cannot drift from the one on the car, and the host tests
+drive the same code.  The shared library is built once per machine and
+source version with the system C compiler (``$CC``, else ``cc``) into a
+cache (:mod:`followers.native_build`).
+"""
+
+from __future__ import annotations
+
+import ctypes
+import os
+from pathlib import Path
+
+from followers.native_build import CompilerNotFound, shared_library
+from onboard import protocol
+from vehicle_model.errors import ConfigError
+
+#: The source tree's firmware directory (``$FTL_FIRMWARE_DIR`` overrides it).
+FIRMWARE_DIR = Path(os.environ.get("FTL_FIRMWARE_DIR", Path(__file__).resolve().parents[1] / "firmware"))
+SOURCES = ("ftl_car/ftl_protocol.c", "ftl_car/ftl_protocol.h")
+
+
+def build_library() -> Path:
+    """The host build of the protocol core (compiled on first use, then cached).
+
+    Raises
+    ------
+    ConfigError
+        If the source is missing, no C compiler is found or the build fails.
+    """
+    missing = [s for s in SOURCES if not (FIRMWARE_DIR / s).exists()]
+    if missing:
+        raise ConfigError(f"firmware source {FIRMWARE_DIR / missing[0]} not found (run from a source checkout "
+                          "or set FTL_FIRMWARE_DIR)")
+    try:
+        return shared_library("ftl_protocol", FIRMWARE_DIR / SOURCES[0],
+                              ("-std=c99", "-O2", "-Wall", "-Wextra", "-Werror"),
+                              depends=tuple(FIRMWARE_DIR / s for s in SOURCES[1:])).path
+    except CompilerNotFound as err:
+        raise ConfigError(f"the firmware core needs a C compiler: {err}") from None
+
+
+_LIBRARY: ctypes.CDLL | None = None
+
+
+def library() -> ctypes.CDLL:
+    """The loaded protocol core."""
+    global _LIBRARY
+    if _LIBRARY is None:
+        lib = ctypes.CDLL(str(build_library()))
+        lib.ftl_core_size.restype = ctypes.c_size_t
+        lib.ftl_core_init.argtypes = [ctypes.c_void_p, ctypes.c_uint32]
+        lib.ftl_core_rx.argtypes = [ctypes.c_void_p, ctypes.c_uint8, ctypes.c_uint32]
+        lib.ftl_core_tick.argtypes = [ctypes.c_void_p, ctypes.c_uint32]
+        lib.ftl_core_take_sync.argtypes = [ctypes.c_void_p]
+        lib.ftl_core_ready.argtypes = [ctypes.c_void_p]
+        lib.ftl_core_ready.restype = ctypes.c_size_t
+        lib.ftl_core_telemetry.argtypes = [ctypes.c_void_p, ctypes.c_uint32, ctypes.c_void_p]
+        lib.ftl_core_telemetry.restype = ctypes.c_size_t
+        lib.ftl_crc16.argtypes = [ctypes.c_char_p, ctypes.c_size_t]
+        lib.ftl_crc16.restype = ctypes.c_uint16
+        _LIBRARY = lib
+    return _LIBRARY
+
+
+class BoardCore:
+    """One board's protocol state, driven with an explicit clock (ms)."""
+
+    def __init__(self, now_ms: int = 0) -> None:
+        self._lib = library()
+        self._state = ctypes.create_string_buffer(self._lib.ftl_core_size())
+        self._lib.ftl_core_init(self._state, now_ms & 0xFFFFFFFF)
+
+    def receive(self, data: bytes, now_ms: int) -> list[bytes]:
+        """Feed received bytes; the frames the board sends in answer (READY after a SYNC, TELEM per frame)."""
+        replies = []
+        for byte in data:
+            if self._lib.ftl_core_rx(self._state, byte, now_ms & 0xFFFFFFFF):
+                if self._lib.ftl_core_take_sync(self._state):
+                    replies.append(self.ready())
+                replies.append(self.telemetry_frame(now_ms))
+        return replies
+
+    def tick(self, now_ms: int) -> None:
+        """Apply the failsafe timeout at ``now_ms``."""
+        self._lib.ftl_core_tick(self._state, now_ms & 0xFFFFFFFF)
+
+    def ready(self) -> bytes:
+        """The board's READY frame."""
+        out = ctypes.create_string_buffer(64)
+        length = self._lib.ftl_core_ready(out)
+        return out.raw[:length]
+
+    def telemetry_frame(self, now_ms: int) -> bytes:
+        """The board's TELEM frame now."""
+        out = ctypes.create_string_buffer(64)
+        length = self._lib.ftl_core_telemetry(self._state, now_ms & 0xFFFFFFFF, out)
+        return out.raw[:length]
+
+    def telemetry(self, now_ms: int) -> protocol.Telemetry:
+        """The board's state now, decoded from its own TELEM frame."""
+        message = protocol.decode(protocol.unframe(self.telemetry_frame(now_ms)[:-1]) or b"")
+        assert isinstance(message, protocol.Telemetry)
+        return message

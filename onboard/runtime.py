@@ -1,0 +1,505 @@
+"""The onboard runtime: the 15 Hz loop that senses, runs the follower, muxes, shapes and sends.
+
+One tick (all stages timed):
+
+1. *sense*: the newest observation from the source (camera, simulated car, replay);
+2. *act*: the active follower's worker process answers it (waited for up to
+   ``act_budget`` of the period; a command older than
+   ``max_command_age_ticks`` counts as missing); a shadow follower, if a swap
+   is under way, computes too, its command only logged;
+3. *mux/shape*: e-stop > teleop > follower, each with its timeout, then the
+   slew limiter; the watchdog trips on a follower that raises, returns
+   non-finite commands or misses ``watchdog_misses`` deadlines in a row;
+4. *send*: one framed command to the board, its telemetry read back.
+
+A swap builds the new follower in its own process off the loop, primes it
+with the recent observations, runs it in shadow for ``shadow_ticks`` and hands
+over at a tick boundary; a follower that fails to build, raises or returns
+non-finite commands in shadow is refused and the running one keeps driving.
+"""
+
+from __future__ import annotations
+
+import collections
+import math
+import threading
+import time
+from dataclasses import dataclass, field
+from typing import Any, Callable
+
+import numpy as np
+
+from onboard.calibration import Calibration
+from onboard.link import SerialLink
+from onboard.mux import CommandMux, SlewLimiter
+from onboard.rate import Ratekeeper
+from onboard.runlog import RunLog
+from onboard.sources import ObservationSource
+from onboard.worker import FollowerProcess, Result
+from vehicle_model.actuators import Command
+from vehicle_model.errors import ConfigError, FtlError
+from vehicle_model.sensors import Observation
+
+MODES = ("follow", "teleop", "estop", "fallback", "idle")
+
+
+@dataclass(frozen=True)
+class OnboardSettings:
+    """How the runtime runs.
+
+    Attributes
+    ----------
+    car
+        The car's name (zenoh key expressions ``ftl/<car>/...``).
+    rate_hz
+        Loop rate, Hz (the followers' control rate).
+    shadow_ticks
+        Ticks a new follower runs in shadow before it takes over.
+    prime_ticks
+        Recent observations a new follower is primed with (its tracker, its frame window).
+    act_budget
+        Share of the period the loop waits for the follower's command.
+    max_command_age_ticks
+        A follower command older than this many ticks counts as missing.
+    watchdog_misses
+        Deadlines in a row a follower may miss before the watchdog trips.
+    deadman_s
+        An attached operator's heartbeat lost this long stops the car, s.
+    seed
+        Seeds the followers.
+    worker_threads
+        Threads per follower worker (numba, torch, BLAS, onnxruntime).
+    """
+
+    car: str = "sim"
+    rate_hz: float = 15.0
+    shadow_ticks: int = 15
+    prime_ticks: int = 15
+    act_budget: float = 0.6
+    max_command_age_ticks: int = 2
+    watchdog_misses: int = 3
+    deadman_s: float = 0.5
+    seed: int = 0
+    worker_threads: int = 1
+
+    def __post_init__(self) -> None:
+        for name in ("rate_hz", "shadow_ticks", "prime_ticks", "watchdog_misses", "deadman_s"):
+            if not getattr(self, name) > 0:
+                raise ConfigError(f"onboard: {name} must be positive, got {getattr(self, name)!r}")
+        if not 0.0 < self.act_budget < 1.0:
+            raise ConfigError(f"onboard: act_budget must be in (0, 1), got {self.act_budget!r}")
+
+
+class StopAndHold:
+    """The default safe follower: neutral steering, zero throttle (the ESC brakes), always."""
+
+    id = "stop-and-hold"
+    modes = ("stop",)
+    mode = "stop"
+
+    def act(self, obs: Observation) -> Command:
+        """Brake."""
+        return Command(0.0, 0.0)
+
+
+@dataclass
+class Swap:
+    """A swap under way."""
+
+    to: str
+    worker: FollowerProcess
+    requested_tick: int
+    requested_at: float
+    phase: str = "building"
+    shadow_done: int = 0
+
+
+@dataclass
+class Stats:
+    """What the run measured."""
+
+    steps: int = 0
+    stage_s: dict[str, list[float]] = field(default_factory=lambda: {s: [] for s in
+                                                                      ("sense", "act", "mux", "send", "tick")})
+    frame_to_link_s: dict[str, list[float]] = field(default_factory=dict)
+    sent: list[tuple[float, float]] = field(default_factory=list)
+    swaps: list[dict[str, Any]] = field(default_factory=list)
+    refused: list[dict[str, Any]] = field(default_factory=list)
+    trips: list[dict[str, Any]] = field(default_factory=list)
+
+
+def percentile_ms(values: list[float], q: float) -> float:
+    """The ``q``-th percentile of durations in s, as ms (NaN if none)."""
+    return float(np.percentile(values, q) * 1e3) if values else math.nan
+
+
+class Onboard:
+    """The runtime of one car.
+
+    Parameters
+    ----------
+    source
+        Where observations come from.
+    link
+        The board.
+    follower_id, params
+        The follower to start with.
+    calibration
+        The car's calibration (slew limits).
+    settings
+        Loop settings.
+    log
+        The run's MCAP log (None: no log).
+    meta
+        What the run is about, logged first (``scenario`` for a simulated car).
+    frame_size
+        ``(height, width)`` of the camera's frames, px; a follower that reads
+        frames of another size is refused (None: not checked).
+    safe_follower
+        What drives after a watchdog trip (default :class:`StopAndHold`);
+        it runs in the loop's process and must be fast.
+    """
+
+    def __init__(self, source: ObservationSource, link: SerialLink, follower_id: str, *,
+                 params: dict[str, Any] | None = None, calibration: Calibration | None = None,
+                 settings: OnboardSettings | None = None, log: RunLog | None = None,
+                 safe_follower: Any = None, meta: dict[str, Any] | None = None,
+                 frame_size: tuple[int, int] | None = None) -> None:
+        self.source, self.link, self.log = source, link, log
+        self.meta = dict(meta or {})
+        self.frame_size = frame_size
+        self.settings = settings or OnboardSettings()
+        self.calibration = calibration or link.calibration
+        self.period_s = 1.0 / self.settings.rate_hz
+        self.mux = CommandMux()
+        self.slew = SlewLimiter(self.calibration, self.period_s)
+        self.safe = safe_follower or StopAndHold()
+        self.history: collections.deque[Observation] = collections.deque(maxlen=self.settings.prime_ticks)
+        self.stats = Stats()
+        self.swap: Swap | None = None
+        self.tick_mode = "idle"
+        self.requests: collections.deque[tuple[str, dict[str, Any], Callable[[dict[str, Any]], None]]] = \
+            collections.deque()
+        #: Every record goes to each sink ``sink(topic, message)``: the MCAP log, zenoh, the run's memory.
+        self.sinks: list[Callable[[str, dict[str, Any]], None]] = [] if log is None else [log.write]
+        self.memory: dict[str, list[dict[str, Any]]] = collections.defaultdict(list)
+        self.sinks.append(lambda topic, message: self.memory[topic].append(message))
+        self.heartbeat_at: float | None = None
+        self._misses = 0
+        #: The active follower's worker; None after a watchdog trip (the safe follower drives: ``fallback``).
+        self.active: FollowerProcess | None = self._build(follower_id, params or {})
+        self.active_id = follower_id
+        self.k = 0
+        self.t0 = time.monotonic()
+
+    # -- followers -------------------------------------------------------
+    def _build(self, follower_id: str, params: dict[str, Any]) -> FollowerProcess:
+        """Build the first follower (blocking: the loop has not started)."""
+        worker = FollowerProcess(follower_id, params, self.settings.seed, self.settings.worker_threads)
+        deadline = time.monotonic() + 120.0
+        while worker.info is None and worker.error is None and time.monotonic() < deadline:
+            worker.poll(0.1)
+        try:
+            if worker.info is None:
+                raise ConfigError(f"follower {follower_id!r} failed to build: {worker.error or 'timed out'}")
+            self._check_compatible(worker)
+        except ConfigError:
+            worker.stop()
+            raise
+        return worker
+
+    def _check_compatible(self, worker: FollowerProcess) -> None:
+        info = worker.info
+        assert info is not None
+        if not math.isclose(info.control_rate_hz, self.settings.rate_hz):
+            raise ConfigError(f"{info.id} runs at {info.control_rate_hz} Hz, the loop at {self.settings.rate_hz} Hz")
+        if info.frame_size is not None and self.frame_size is not None and info.frame_size != self.frame_size:
+            raise ConfigError(f"{info.id} reads {info.frame_size[0]}x{info.frame_size[1]} frames, the camera gives "
+                              f"{self.frame_size[0]}x{self.frame_size[1]} (--frame-size)")
+
+    def request_swap(self, to: str, params: dict[str, Any] | None = None) -> None:
+        """Start a swap to follower ``to``.
+
+        Raises
+        ------
+        ConfigError
+            For an unknown follower, or while another swap is under way.
+        """
+        from followers.registry import spec
+
+        if self.swap is not None:
+            raise ConfigError(f"a swap to {self.swap.to} is in progress ({self.swap.phase}); try again when it ends")
+        spec(to)  # an unknown id raises here, naming the known ones
+        worker = FollowerProcess(to, params or {}, self.settings.seed, self.settings.worker_threads)
+        self.swap = Swap(to, worker, self.k, time.monotonic())
+        self._event("/events/swap", event="requested", to=to, reason="")
+
+    def _refuse(self, reason: str) -> None:
+        swap = self.swap
+        assert swap is not None
+        self.stats.refused.append({"t_s": self._t(), "to": swap.to, "reason": reason})
+        self._event("/events/swap", event="refused", to=swap.to, reason=reason)
+        self._stop_later(swap.worker)
+        self.swap = None
+
+    def _advance_swap(self, k: int, obs: Observation | None) -> None:
+        swap = self.swap
+        if swap is None:
+            return
+        worker = swap.worker
+        worker.poll(0)
+        if swap.phase == "handover":
+            return
+        if worker.error is not None:
+            self._refuse(worker.error.splitlines()[0])
+            return
+        if swap.phase == "building":
+            if worker.info is None:
+                return
+            try:
+                self._check_compatible(worker)
+            except ConfigError as err:
+                self._refuse(str(err))
+                return
+            if self.history and worker.submit(k, list(self.history)):
+                swap.phase = "shadow"
+            return
+        for result in worker.results:
+            if result.k > swap.requested_tick:
+                swap.shadow_done += 1
+                self._event("/shadow", follower=swap.to, steering=result.command.steering,
+                            throttle=result.command.throttle, mode=result.mode)
+        worker.results = worker.results[-1:]
+        if swap.shadow_done >= self.settings.shadow_ticks:
+            swap.phase = "handover"  # at the end of this tick: the next tick's command is the new follower's
+        elif obs is not None:
+            worker.submit(k, [obs])
+
+    def _hand_over(self, k: int) -> None:
+        swap = self.swap
+        assert swap is not None
+        old, old_id = self.active, self.active_id
+        self.active, self.active_id = swap.worker, swap.to
+        self.active.results.clear()
+        self._misses = 0
+        if old is not None:
+            self._stop_later(old)
+        record = {"t_s": round(self._t(), 3), "from": old_id, "to": swap.to,
+                  "shadow_ticks": swap.shadow_done, "handover_tick": k + 1,
+                  "warmup_s": round(time.monotonic() - swap.requested_at, 3)}
+        self.stats.swaps.append(record)
+        self._event("/events/swap", event="handover", to=swap.to, reason="")
+        self.swap = None
+
+    @staticmethod
+    def _stop_later(worker: FollowerProcess) -> None:
+        threading.Thread(target=worker.stop, daemon=True).start()
+
+    def _trip(self, cause: str) -> None:
+        follower = self.active_id
+        self.stats.trips.append({"t_s": round(self._t(), 3), "tick": self.k, "follower": follower, "cause": cause})
+        self._event("/events/watchdog", follower=follower, cause=cause, fallback=self.safe.id)
+        if self.active is not None:
+            self._stop_later(self.active)
+        self.active, self.active_id = None, self.safe.id
+        self.mux.clear("follower")
+
+    # -- operator --------------------------------------------------------
+    def estop(self, cause: str) -> None:
+        """Latch the e-stop."""
+        self.mux.estop(cause)
+
+    def release(self) -> None:
+        """Release the e-stop and re-arm the board."""
+        self.mux.release()
+        self.link.arm()
+
+    def heartbeat(self) -> None:
+        """The operator's heartbeat arrived (the deadman is armed from the first one)."""
+        self.heartbeat_at = time.monotonic()
+
+    def teleop(self, command: Command) -> None:
+        """A teleop command (wins over the follower while fresh)."""
+        self.mux.set("teleop", command, time.monotonic())
+
+    def status(self) -> dict[str, Any]:
+        """What the car is doing now."""
+        s = self.link.stats
+        return {"car": self.settings.car, "tick": self.k, "mode": self.tick_mode, "follower": self.active_id,
+                "swap": None if self.swap is None else {"to": self.swap.to, "phase": self.swap.phase},
+                "estop": self.mux.estop_cause, "board_state": s.board_state,
+                "deadline_misses": self.rate.deadline_misses if hasattr(self, "rate") else 0}
+
+    def _serve_requests(self) -> None:
+        while self.requests:
+            kind, body, answer = self.requests.popleft()
+            try:
+                if kind == "swap":
+                    self.request_swap(str(body.get("to")), body.get("params") or {})
+                    answer({"ok": True, "swap": {"to": body.get("to"), "requested_tick": self.k}})
+                elif kind == "estop":
+                    if body.get("action", "stop") == "release":
+                        self.release()
+                    else:
+                        self.estop(str(body.get("cause", "operator")))
+                    answer({"ok": True, "estop": self.mux.estop_cause})
+                else:
+                    answer({"ok": True, **self.status()})
+            except FtlError as err:
+                answer({"ok": False, "error": str(err)})
+
+    # -- the loop --------------------------------------------------------
+    def _t(self) -> float:
+        return time.monotonic() - self.t0
+
+    def _event(self, topic: str, **message: Any) -> None:
+        message = {"tick": self.k, "t_s": self._t(), **message}
+        for sink in self.sinks:
+            sink(topic, message)
+
+    def _act(self, k: int, obs: Observation | None, tick_start: float) -> tuple[Result | None, str]:
+        """The active follower's command for this tick, or None; and the follower mode."""
+        if self.active is None:  # fallback: the safe follower runs here
+            command = self.safe.act(obs) if obs is not None else Command(0.0, 0.0)
+            return Result(k, command, self.safe.mode, 0.0), self.safe.mode
+        worker = self.active
+        worker.poll(0)
+        submitted = obs is not None and worker.submit(k, [obs])
+        if submitted or worker.in_flight is not None:
+            waited = worker.wait_result(worker.in_flight if worker.in_flight is not None else k,
+                                        tick_start + self.settings.act_budget * self.period_s)
+            if waited is None and worker.error is None:
+                self._misses += 1
+            elif waited is not None:
+                self._misses = 0
+        if worker.error is not None:
+            self._trip(f"raised: {worker.error.splitlines()[0]}")
+            return self._act(k, obs, tick_start)
+        if self._misses >= self.settings.watchdog_misses:
+            self._trip(f"missed {self._misses} deadlines in a row")
+            return self._act(k, obs, tick_start)
+        latest = worker.latest()
+        if latest is None or k - latest.k > self.settings.max_command_age_ticks:
+            return None, latest.mode if latest else "none"
+        return latest, latest.mode
+
+    def tick(self, k: int) -> None:
+        """One tick of the loop."""
+        self.k = k
+        tick_start = time.monotonic()
+        self._serve_requests()
+        message = self.source.poll()
+        obs = message.observation if message is not None else None
+        if obs is not None:
+            self.history.append(obs)
+        t_sense = time.monotonic()
+        result, follower_mode = self._act(k, obs, tick_start)
+        self._advance_swap(k, obs)
+        t_act = time.monotonic()
+        if result is not None:
+            self.mux.set("follower", result.command, t_act)
+        if self.heartbeat_at is not None and t_act - self.heartbeat_at > self.settings.deadman_s:
+            self.mux.estop("deadman: operator heartbeat lost")
+        command, source = self.mux.output(t_act)
+        shaped = self.slew(command)
+        if source in ("estop", "teleop"):
+            mode = source
+        elif self.active is None:
+            mode = "fallback"
+        else:
+            mode = "follow" if source == "follower" else "idle"
+        self.tick_mode = mode
+        t_mux = time.monotonic()
+        steering_us, throttle_us, flags = self.link.send(shaped)
+        self.link.poll()
+        t_send = time.monotonic()
+        self._record(k, message, result, follower_mode, source, shaped, (steering_us, throttle_us, flags), mode,
+                     (tick_start, t_sense, t_act, t_mux, t_send))
+        if self.swap is not None and self.swap.phase == "handover":
+            started = time.monotonic()
+            self._hand_over(k)
+            self.stats.swaps[-1]["handover_ms"] = round((time.monotonic() - started) * 1e3, 3)
+
+    def _record(self, k: int, message: Any, result: Result | None, follower_mode: str, source: str,
+                shaped: Command, pulses: tuple[int, int, int], mode: str, times: tuple[float, ...]) -> None:
+        start, t_sense, t_act, t_mux, t_send = times
+        st = self.stats
+        st.steps += 1
+        for name, a, b in (("sense", start, t_sense), ("act", t_sense, t_act), ("mux", t_act, t_mux),
+                           ("send", t_mux, t_send), ("tick", start, t_send)):
+            st.stage_s[name].append(b - a)
+        if message is not None and source == "follower":
+            st.frame_to_link_s.setdefault(self.active_id, []).append(t_send - start)
+        st.sent.append((shaped.steering, shaped.throttle))
+        obs = message.observation if message is not None else None
+        self._event("/mode", mode=mode, follower=self.active_id, follower_mode=follower_mode)
+        if result is not None:
+            self._event("/follower/command", follower=self.active_id, steering=result.command.steering,
+                        throttle=result.command.throttle, emergency_stop=result.command.emergency_stop,
+                        mode=result.mode, compute_s=result.compute_s, age_ticks=k - result.k)
+        self._event("/command", source=source, steering=shaped.steering, throttle=shaped.throttle,
+                    emergency_stop=shaped.emergency_stop, steering_us=pulses[0], throttle_us=pulses[1],
+                    flags=pulses[2])
+        self._event("/timing", sense_s=t_sense - start, act_s=t_act - t_sense, mux_s=t_mux - t_act,
+                    send_s=t_send - t_mux, jitter_s=self.rate.jitter_s[-1] if self.rate.jitter_s else 0.0,
+                    frame_to_link_s=t_send - start)
+        ls = self.link.stats
+        self._event("/link", frames_sent=ls.frames_sent, frames_received=ls.frames_received,
+                    frames_rejected=ls.frames_rejected, board_frames_ok=ls.board_frames_ok,
+                    board_frames_rejected=ls.board_frames_rejected,
+                    board_ms_since_valid=ls.board_ms_since_valid, board_state=ls.board_state)
+        if obs is not None:
+            det = obs.detection
+            self._event("/observation", car_step=message.k, sim_t_s=obs.t_s, speed_mps=obs.odometry.speed_mps,
+                        yaw_rate_radps=obs.odometry.yaw_rate_radps, detected=det is not None,
+                        range_m=det.range_m if det else math.nan, bearing_rad=det.bearing_rad if det else math.nan,
+                        frame=obs.stereo_frame is not None)
+            if obs.truth is not None:
+                self._event("/truth", vehicle=obs.truth.vehicle.__dict__, pedestrian=obs.truth.pedestrian.__dict__)
+        if self.log is not None:
+            self.log.end_tick()
+
+    def run(self, duration_s: float | None = None, swaps_at: list[tuple[float, str]] | None = None,
+            should_stop: Callable[[], bool] | None = None) -> Stats:
+        """Run the loop for ``duration_s`` (None: until ``should_stop`` or the source ends).
+
+        ``swaps_at`` schedules swaps ``(t_s, follower_id)`` as if an operator asked for them.
+        """
+        pending = sorted(swaps_at or [])
+        self.rate = Ratekeeper(self.settings.rate_hz)
+        self.t0 = self.rate.start
+        self.link.arm()
+        info = self.active.info if self.active is not None else None
+        self._event("/meta", car=self.settings.car, rate_hz=self.settings.rate_hz, seed=self.settings.seed,
+                    target_gap_m=info.target_gap_m if info else float("nan"), **self.meta)
+        k = 0
+        try:
+            while True:
+                self.tick(k)
+                if pending and self._t() >= pending[0][0]:
+                    to = pending.pop(0)[1]
+                    self.requests.append(("swap", {"to": to}, self._scheduled_answer(to)))
+                if (duration_s is not None and self._t() >= duration_s) or self.source.finished or \
+                        (should_stop is not None and should_stop()):
+                    break
+                k = self.rate.wait()
+        finally:
+            self.shutdown()
+        return self.stats
+
+    def _scheduled_answer(self, to: str) -> Callable[[dict[str, Any]], None]:
+        def answer(reply: dict[str, Any]) -> None:
+            if not reply["ok"]:
+                self.stats.refused.append({"t_s": round(self._t(), 3), "to": to, "reason": reply["error"]})
+        return answer
+
+    def shutdown(self) -> None:
+        """Brake, stop the followers' workers."""
+        try:
+            self.link.send(Command(0.0, 0.0))
+        except FtlError:
+            pass
+        for worker in (self.active, self.swap.worker if self.swap else None):
+            if worker is not None:
+                worker.stop()
+        self.active, self.swap = None, None

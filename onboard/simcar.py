@@ -1,0 +1,181 @@
+"""The simulated car: the project's World in its own process, in real time, behind the car's own links.
+
+The car's board is the firmware's protocol core (compiled for this machine,
+:mod:`onboard.firmware_core`) on one end of a pty pair: the runtime
+opens the other end as it would open the Arduino's ``/dev/ttyACM0``.  The
+pulses the board applies drive the world's servo and ESC through the
+calibration; every control period the car publishes what its camera sees on
+a Unix socket (:mod:`onboard.sensor_stream`).  Run it as
+``python -m onboard.simcar`` (it prints one JSON line with the pty and
+socket paths) or through :class:`SimCar`.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import select
+import signal
+import socket
+import subprocess
+import sys
+import tempfile
+import time
+import tty
+from pathlib import Path
+
+from onboard.calibration import Calibration, load_calibration
+from onboard.firmware_core import BoardCore
+from onboard.sensor_stream import SensorMessage, encode
+from vehicle_model.errors import LinkError
+from vehicle_model.sensors import Sensor
+
+TELEMETRY_PERIOD_S = 0.1
+BOARD_TICK_S = 0.005
+SENSORS = (Sensor.ODOMETRY, Sensor.DETECTOR, Sensor.STEREO_CAMERA, Sensor.PRIVILEGED_TRUTH)
+
+
+def _write_all(fd: int, data: bytes) -> bool:
+    """Write to the pty without blocking; False if the reader is not keeping up (the bytes are dropped)."""
+    try:
+        os.write(fd, data)
+        return True
+    except BlockingIOError:
+        return False
+
+
+def run_car(scenario_name: str, seed: int, height_px: int, width_px: int, calibration: Calibration,
+            socket_path: Path, announce: bool = True, duration_s: float | None = None) -> None:
+    """Run the simulated car until killed (or for ``duration_s``)."""
+    from onboard.eval_adapter import scenario_world
+
+    world = scenario_world(scenario_name, height_px, width_px)
+    master, slave = os.openpty()
+    tty.setraw(slave)
+    os.set_blocking(master, False)
+    server = socket.socket(socket.AF_UNIX, socket.SOCK_STREAM)
+    server.bind(str(socket_path))
+    server.listen(1)
+    server.setblocking(False)
+    if announce:
+        print(json.dumps({"serial": os.ttyname(slave), "camera": str(socket_path), "pid": os.getpid()}), flush=True)
+    period = world.config.control_period_s
+    start = time.monotonic()
+    board = BoardCore(0)
+
+    def now_ms() -> int:
+        return int((time.monotonic() - start) * 1000.0)
+
+    client: socket.socket | None = None
+    obs = world.reset(seed, SENSORS)
+    k, applied = 0, (calibration.steering_center_us, calibration.throttle_neutral_us, 0, 0xFFFF)
+    last_telemetry = 0.0
+    _write_all(master, board.ready())
+    while duration_s is None or k * period < duration_s:
+        if client is None:
+            try:
+                client, _ = server.accept()
+                client.setblocking(True)
+            except BlockingIOError:
+                pass
+        if client is not None:
+            try:
+                client.sendall(encode(SensorMessage(k, obs, applied)))
+            except OSError:
+                client = None
+        deadline = start + (k + 1) * period
+        while True:
+            left = deadline - time.monotonic()
+            if left <= 0:
+                break
+            # wake at least every BOARD_TICK_S so the failsafe fires on time, as the firmware's loop does
+            ready, _, _ = select.select([master], [], [], min(left, BOARD_TICK_S))
+            if ready:
+                try:
+                    data = os.read(master, 4096)
+                except OSError:
+                    data = b""
+                for reply in board.receive(data, now_ms()):
+                    _write_all(master, reply)
+            board.tick(now_ms())
+            if time.monotonic() - last_telemetry >= TELEMETRY_PERIOD_S:
+                _write_all(master, board.telemetry_frame(now_ms()))
+                last_telemetry = time.monotonic()
+        board.tick(now_ms())
+        state = board.telemetry(now_ms())
+        applied = (state.steering_us, state.throttle_us, state.state, state.ms_since_valid)
+        obs = world.step(calibration.command(*applied[:3]), SENSORS)
+        k += 1
+
+
+class SimCar:
+    """A simulated car in its own process (a context manager; :meth:`kill` for a crash test).
+
+    Parameters
+    ----------
+    scenario, seed
+        What the car drives in.
+    frame_size
+        ``(height, width)`` of the frames its camera serves, px.
+    calibration
+        The car's calibration file (None: the defaults).
+    """
+
+    def __init__(self, scenario: str = "random-walk", seed: int = 0, frame_size: tuple[int, int] = (64, 128),
+                 calibration: str | Path | None = None) -> None:
+        self._dir = tempfile.TemporaryDirectory(prefix="ftl-simcar-")
+        self.socket_path = Path(self._dir.name) / "camera.sock"
+        command = [sys.executable, "-m", "onboard.simcar", "--scenario", scenario, "--seed", str(seed),
+                   "--frame-size", f"{frame_size[0]}x{frame_size[1]}", "--socket", str(self.socket_path)]
+        if calibration is not None:
+            command += ["--calibration", str(calibration)]
+        self.process = subprocess.Popen(command, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+        line = self.process.stdout.readline() if self.process.stdout else ""
+        if not line:
+            err = self.process.stderr.read() if self.process.stderr else ""
+            raise LinkError(f"the simulated car did not start: {err.strip().splitlines()[-1] if err else '?'}")
+        info = json.loads(line)
+        self.serial_port, self.pid = info["serial"], int(info["pid"])
+
+    def kill(self) -> None:
+        """Stop the car's process at once."""
+        if self.process.poll() is None:
+            self.process.send_signal(signal.SIGKILL)
+            self.process.wait()
+
+    def close(self) -> None:
+        """Stop the car and remove its socket."""
+        self.kill()
+        for stream in (self.process.stdout, self.process.stderr):
+            if stream:
+                stream.close()
+        self._dir.cleanup()
+
+    def __enter__(self) -> "SimCar":
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        self.close()
+
+
+def main(argv: list[str] | None = None) -> int:
+    """``python -m onboard.simcar``."""
+    parser = argparse.ArgumentParser(prog="python -m onboard.simcar", description=__doc__.splitlines()[0])
+    parser.add_argument("--scenario", default="random-walk")
+    parser.add_argument("--seed", type=int, default=0)
+    parser.add_argument("--frame-size", default="64x128", help="HxW of the camera frames, px")
+    parser.add_argument("--socket", required=True, help="Unix socket the camera stream is served on")
+    parser.add_argument("--calibration", default=None)
+    parser.add_argument("--duration", type=float, default=None)
+    args = parser.parse_args(argv)
+    height, width = (int(v) for v in args.frame_size.lower().split("x"))
+    from vehicle_model.threads import limit_threads
+    limit_threads(1)
+    run_car(args.scenario, args.seed, height, width, load_calibration(args.calibration), Path(args.socket),
+            duration_s=args.duration)
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

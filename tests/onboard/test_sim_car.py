@@ -1,0 +1,232 @@
+"""The runtime on the simulated car, all real: car process, pty link, worker processes, zenoh, MCAP."""
+
+from __future__ import annotations
+
+import json
+import os
+import signal
+import socket
+import subprocess
+import sys
+import threading
+import time
+
+import pytest
+
+from eval.episode.metrics import compute_metrics
+from onboard.calibration import Calibration
+from onboard.eval_adapter import trajectory_from_run
+from onboard.link import SerialLink
+from onboard.runlog import read_run
+from onboard.runtime import Onboard, OnboardSettings
+from onboard.sensor_stream import StreamReceiver
+from onboard.simcar import SimCar
+from onboard.sources import SimCameraSource
+from vehicle_model.errors import ConfigError, LinkError
+
+FTL = [sys.executable, "-m", "ftl"]
+TICK = 1.0 / 15.0
+
+
+def free_port() -> int:
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        return s.getsockname()[1]
+
+
+def ftl(*args: str, timeout: float = 120) -> subprocess.CompletedProcess:
+    return subprocess.run([*FTL, *args], capture_output=True, text=True, timeout=timeout)
+
+
+def run_onboard(follower: str, duration: float, swaps=(), **settings):
+    with SimCar("random-walk", 0) as car:
+        link = SerialLink(car.serial_port, Calibration())
+        source = SimCameraSource(car.socket_path)
+        onboard = Onboard(source, link, follower, settings=OnboardSettings(**settings),
+                          meta={"scenario": "random-walk"})
+        stats = onboard.run(duration, list(swaps))
+        link.close()
+        source.close()
+    return onboard, stats
+
+
+def test_a_swap_mid_drive_is_bumpless_and_logged_from_the_handover_tick(tmp_path):
+    log = tmp_path / "run.mcap"
+    done = ftl("onboard", "--vehicle", "sim", "--scenario", "random-walk", "--follower", "pursuit-kf-v1",
+               "--swap-at", "2:mpc-v1", "--duration", "6", "--log", str(log), "--json", "--no-control")
+    assert done.returncode == 0, done.stderr
+    summary = json.loads(done.stdout)
+    assert summary["deadline_misses"] == 0
+    (swap,) = summary["swaps"]
+    assert (swap["from"], swap["to"], swap["shadow_ticks"]) == ("pursuit-kf-v1", "mpc-v1", 15)
+    cal = Calibration()
+    assert summary["max_command_step_rc"]["steering"] <= cal.steering_slew_rc_per_s * TICK + 1e-3
+    assert summary["max_command_step_rc"]["throttle"] <= cal.throttle_fall_rc_per_s * TICK + 1e-3
+    topics = read_run(log)
+    followers = {m["tick"]: m["follower"] for m in topics["/mode"]}
+    assert all(f == ("mpc-v1" if k >= swap["handover_tick"] else "pursuit-kf-v1") for k, f in followers.items())
+    assert sum(1 for m in topics["/shadow"] if m["follower"] == "mpc-v1") >= 15
+    metrics = compute_metrics(trajectory_from_run(topics))
+    for key in ("success", "collisions", "distance_error_rms_m"):
+        assert metrics[key] == summary[key]
+    assert summary["link_frames_sent"] == summary["steps"] and summary["link_frames_rejected"]["by_board"] == 0
+    assert max(m["throttle_us"] for m in topics["/command"]) > cal.throttle_neutral_us
+    assert swap["handover_ms"] < 1000 / 15
+
+
+def test_a_follower_that_raises_in_shadow_is_refused_and_the_running_one_keeps_driving():
+    onboard, stats = run_onboard("pursuit-kf-v1", 4.0, [(0.5, "tests.onboard_followers:CreepsThenRaises")])
+    assert stats.swaps == [] and stats.trips == []
+    (refused,) = stats.refused
+    assert "deliberate failure" in refused["reason"]
+    assert {m["follower"] for m in onboard.memory["/mode"]} == {"pursuit-kf-v1"}
+
+
+def test_swaps_to_an_unknown_follower_or_during_a_swap_are_refused():
+    with SimCar("random-walk", 0) as car:
+        onboard = Onboard(SimCameraSource(car.socket_path), SerialLink(car.serial_port, Calibration()),
+                          "pursuit-kf-v1")
+        with pytest.raises(ConfigError, match="unknown follower 'mpc-v9'"):
+            onboard.request_swap("mpc-v9")
+        onboard.request_swap("mpc-v1")
+        with pytest.raises(ConfigError, match="a swap to mpc-v1 is in progress"):
+            onboard.request_swap("l-psi-v1")
+        onboard.shutdown()
+
+
+def test_a_hung_follower_trips_the_watchdog_within_k_ticks_and_the_car_stops():
+    onboard, stats = run_onboard("tests.onboard_followers:HangsAfterWarmup", 6.0, watchdog_misses=3)
+    (trip,) = stats.trips
+    assert "missed 3 deadlines" in trip["cause"]
+    commands = {m["tick"]: m for m in onboard.memory["/follower/command"]}
+    last_answer = max(commands)
+    assert trip["tick"] - last_answer <= 3 + 1
+    modes = [m for m in onboard.memory["/mode"] if m["tick"] > trip["tick"]]
+    assert modes and all(m["mode"] == "fallback" for m in modes)
+    speed = [m["vehicle"]["speed"] for m in onboard.memory["/truth"]]
+    assert max(speed) > 0.3 and speed[-1] < 0.02
+
+
+def test_the_board_brakes_within_250_ms_when_the_runtime_is_killed():
+    with SimCar("random-walk", 0) as car:
+        runtime = subprocess.Popen([*FTL, "onboard", "--vehicle", "serial", "--port", car.serial_port,
+                                    "--camera", f"sim:{car.socket_path}", "--follower", "pursuit-kf-v1",
+                                    "--no-control", "--duration", "30"], stdout=subprocess.PIPE,
+                                   stderr=subprocess.PIPE)
+        time.sleep(4.0)
+        assert runtime.poll() is None, runtime.stderr.read().decode()
+        runtime.send_signal(signal.SIGKILL)
+        runtime.wait()
+        sock = socket.socket(socket.AF_UNIX, socket.SOCK_STREAM)
+        sock.connect(str(car.socket_path))
+        receiver, seen = StreamReceiver(sock), []
+        end = time.monotonic() + 1.0
+        while time.monotonic() < end:
+            seen += receiver.poll()
+            time.sleep(0.01)
+        sock.close()
+    applied = [m.applied for m in seen]
+    assert applied and applied[-1][:3] == (1500, 1500, 0)           # neutral, failsafe
+    for steering_us, throttle_us, state, since_ms in applied:
+        if since_ms > 250 + 10:                                      # the board's loop wakes every 5 ms
+            assert (steering_us, throttle_us, state) == (1500, 1500, 0)
+    assert any(state == 1 for _, _, state, _ in applied) or applied[0][3] > 250  # it was driving until the kill
+
+
+def test_a_port_that_answers_garbage_or_does_not_exist_is_refused():
+    master, slave = os.openpty()
+    stop = threading.Event()
+
+    def babble():
+        while not stop.is_set():
+            os.write(master, b"\x13\x37garbage\x00" * 4)
+            time.sleep(0.05)
+
+    threading.Thread(target=babble, daemon=True).start()
+    try:
+        with pytest.raises(LinkError, match="no READY from the board"):
+            SerialLink(os.ttyname(slave), Calibration(), ready_timeout_s=0.5)
+    finally:
+        stop.set()
+    done = ftl("onboard", "--vehicle", "serial", "--port", "/dev/ttyFTL-missing", "--camera", "replay:x.h5",
+               "--follower", "pursuit-kf-v1", "--no-control")
+    assert done.returncode == 2 and "/dev/ttyFTL-missing: cannot open the serial port" in done.stderr
+    assert "Traceback" not in done.stderr
+
+
+@pytest.mark.parametrize("args, message", [
+    (["--follower", "nope-v1"], "unknown follower 'nope-v1'"),
+    (["--follower", "pursuit-kf-v1", "--swap-at", "3:nope-v1"], "unknown follower 'nope-v1'"),
+    (["--follower", "pursuit-kf-v1", "--calibration", "CAL"], "unknown key 'servo_us'"),
+    (["--follower", "pursuit-kf-v1", "--swap-at", "soon"], "--swap-at wants SECONDS:FOLLOWER"),
+])
+def test_bad_onboard_input_is_one_line_and_exit_2(tmp_path, args, message):
+    cal = tmp_path / "cal.yaml"
+    cal.write_text("servo_us: 1500\n")
+    done = ftl("onboard", "--no-control", "--duration", "1", *[str(cal) if a == "CAL" else a for a in args])
+    assert done.returncode == 2 and message in done.stderr and "Traceback" not in done.stderr
+
+
+def test_swap_estop_status_and_the_deadman_over_zenoh(tmp_path):
+    from onboard.control import ControlClient
+
+    endpoint = f"tcp/127.0.0.1:{free_port()}"
+    car = subprocess.Popen([*FTL, "onboard", "--follower", "pursuit-kf-v1", "--control", endpoint,
+                            "--duration", "25", "--json"], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    try:
+        client = None
+        for _ in range(100):
+            try:
+                client = ControlClient("sim", endpoint, timeout_s=0.3)
+                break
+            except LinkError:
+                time.sleep(0.2)
+        assert client is not None, car.stderr.read() if car.poll() is not None else "car not up"
+        status = json.loads(ftl("status", "--connect", endpoint).stdout)
+        assert status["ok"] and status["follower"] == "pursuit-kf-v1"
+        bad = ftl("swap", "--to", "nope-v1", "--connect", endpoint)
+        assert bad.returncode == 2 and "unknown follower 'nope-v1'" in bad.stderr
+        assert ftl("swap", "--to", "mpc-v1", "--connect", endpoint).returncode == 0
+        busy = ftl("swap", "--to", "l-psi-v1", "--connect", endpoint)
+        assert busy.returncode == 2 and "in progress" in busy.stderr
+        deadline = time.monotonic() + 20
+        while client.call("status")["follower"] != "mpc-v1":
+            assert time.monotonic() < deadline
+            time.sleep(0.2)
+        for _ in range(5):              # teleop wins over the follower while fresh
+            client.teleop(-30.0, 12.0)
+            time.sleep(0.05)
+        assert client.call("status")["mode"] == "teleop"
+        time.sleep(0.4)
+        assert client.call("status")["mode"] == "follow"
+        unreachable = ftl("status", "--connect", f"tcp/127.0.0.1:{free_port()}")
+        assert unreachable.returncode == 2 and "not reachable" in unreachable.stderr
+        for _ in range(10):             # an operator attaches...
+            client.heartbeat()
+            time.sleep(0.1)
+        assert client.call("status")["estop"] is None
+        time.sleep(0.8)                 # ...and is lost
+        assert client.call("status")["estop"].startswith("deadman")
+        assert client.call("estop", {"action": "release"})["estop"] is None
+        client.close()
+    finally:
+        car.send_signal(signal.SIGTERM)
+        out, err = car.communicate(timeout=30)
+    assert car.returncode == 0, err
+    summary = json.loads(out)
+    assert [s["to"] for s in summary["swaps"]] == ["mpc-v1"]
+
+
+def test_the_live_view_serves_the_run_records_on_a_websocket_port():
+    from onboard.live_view import FoxgloveView
+
+    view = FoxgloveView(port=0)
+    try:
+        with socket.create_connection(("127.0.0.1", view.port), timeout=2.0) as conn:
+            conn.sendall(b"GET / HTTP/1.1\r\nHost: x\r\nUpgrade: websocket\r\nConnection: Upgrade\r\n"
+                         b"Sec-WebSocket-Key: dGhlIHNhbXBsZSBub25jZQ==\r\nSec-WebSocket-Version: 13\r\n"
+                         b"Sec-WebSocket-Protocol: foxglove.sdk.v1\r\n\r\n")
+            assert conn.recv(4096).startswith(b"HTTP/1.1 101")
+        view("/mode", {"tick": 0, "t_s": 0.0, "mode": "follow", "follower": "x", "follower_mode": "y"})
+    finally:
+        view.close()
