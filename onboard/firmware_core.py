@@ -17,8 +17,9 @@ from followers.native_build import CompilerNotFound, shared_library
 from onboard import protocol
 from vehicle_model.errors import ConfigError
 
-#: The source tree's firmware directory (``$FTL_FIRMWARE_DIR`` overrides it).
-FIRMWARE_DIR = Path(os.environ.get("FTL_FIRMWARE_DIR", Path(__file__).resolve().parents[1] / "firmware"))
+#: The firmware directory: ``onboard/firmware`` links to the checkout's ``firmware/`` and, in a wheel, holds the
+#: protocol core as package data (``$FTL_FIRMWARE_DIR`` overrides it).
+FIRMWARE_DIR = Path(os.environ.get("FTL_FIRMWARE_DIR", Path(__file__).resolve().parent / "firmware"))
 SOURCES = ("ftl_car/ftl_protocol.c", "ftl_car/ftl_protocol.h")
 
 

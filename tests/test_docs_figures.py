@@ -1,0 +1,51 @@
+"""Measured figures cannot drift: the pages' generated blocks match their sources, and every other figure
+with a unit or % is checked against the file it is measured in or is a listed design constant."""
+
+from __future__ import annotations
+
+import re
+from pathlib import Path
+
+import yaml
+
+from tools.sync_docs import BLOCK, synced
+
+ROOT = Path(__file__).resolve().parents[1]
+LIST = yaml.safe_load((ROOT / "docs" / "figures.yaml").read_text())
+UNIT = (r"(?:%|ms|µs|us|ns|s|min|h|Hz|kHz|m/s|m|mm|cm|rad|deg|MB|GB|GiB|MiB|kB|px|frames/s|images/s|fps|"
+        r"frames|episodes|logs|x)")
+FIGURE = re.compile(r"(?<![\w.\-/])[~≈]?\d[\d,]*(?:\.\d+)?(?:\s?(?:±|-|–|to)\s?\d[\d,]*(?:\.\d+)?)?\s?"
+                    + UNIT + r"(?![\w/])")
+
+
+def figures(text: str) -> list[str]:
+    """Every figure with a unit or % in ``text`` outside generated blocks."""
+    return FIGURE.findall(BLOCK.sub("", text))
+
+
+def test_the_scanner_finds_figures_and_skips_generated_blocks():
+    text = ("about 4 minutes, 0.38 ms a solve, 67% of episodes, 15 Hz, 1.2 m/s, 3x faster\n"
+            "<!-- generated from docs/demo/report.md: Ranking -->\n| 1 | 100 ± 0% |\n<!-- end generated -->\n"
+            "mpc-v2 and version 1 and 2026-12-16 are not figures")
+    assert figures(text) == ["0.38 ms", "67%", "15 Hz", "1.2 m/s", "3x"]
+
+
+def test_generated_blocks_match_their_sources():
+    for page in LIST["pages"]:
+        text = (ROOT / page).read_text()
+        assert BLOCK.search(text) is None or synced(text) == text, f"{page}: run python -m tools.sync_docs"
+
+
+def test_every_figure_is_generated_checked_or_a_design_constant():
+    unknown = []
+    for page in LIST["pages"]:
+        for figure in figures((ROOT / page).read_text()):
+            if figure not in LIST["constants"] and figure not in LIST["checked"]:
+                unknown.append(f"{page}: {figure}")
+    assert unknown == [], "generate these, check them against their source or list them in docs/figures.yaml"
+
+
+def test_every_checked_figure_is_still_in_its_source():
+    stale = [f"{figure} not in {source}" for figure, source in LIST["checked"].items()
+             if figure not in (ROOT / source).read_text()]
+    assert stale == []
