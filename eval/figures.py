@@ -57,3 +57,12 @@ def shade(ax: Axes, t: np.ndarray, mask: np.ndarray, colour: str, label: str) ->
     for i, (a, b) in enumerate(zip(edges[::2], edges[1::2])):
         ax.axvspan(t[a], t[min(b, len(t) - 1)], color=colour, alpha=0.2, lw=0,
                    label=label if i == 0 else None)
+
+
+#: Line styles cycled once the ten default colours are used up.
+LINE_STYLES = ("-", "--", "-.", ":")
+
+
+def line_style(index: int) -> dict[str, str]:
+    """Colour and line style of the ``index``-th curve: distinct for the first 40 (10 colours x 4 styles)."""
+    return {"color": f"C{index % 10}", "linestyle": LINE_STYLES[(index // 10) % len(LINE_STYLES)]}

@@ -107,6 +107,17 @@ def _run(follower: Follower, phase_seed: int, steps: int, detection: bool | None
     return out
 
 
+def command_trace(follower: Follower, *, seed: int = 0, steps: int = 45,
+                  camera: StereoCamera | None = None) -> list[tuple[float, float, bool, str]]:
+    """The follower's commands and modes on the check's random observations: a fingerprint of its behaviour.
+
+    ``(steering, throttle, emergency_stop, mode)`` per step, from ``reset(seed)``
+    on observations drawn from ``seed`` (detections forced on and off at
+    random); the released-settings snapshot pins it for every released id.
+    """
+    return _run(follower, seed, steps, None, _camera_for(follower, camera))
+
+
 def check_attributes(follower: Follower, *, seed: int = 0, steps: int = 150,
                      camera: StereoCamera | None = None) -> None:
     """The :class:`~followers.contract.Follower` attributes are there and sensible.

@@ -24,7 +24,7 @@ import importlib.metadata
 import logging
 import re
 from dataclasses import dataclass, field
-from typing import Any, Mapping, cast
+from typing import Any, Mapping
 
 from followers.contract import BaseFollower, Follower, FollowerSettings, resolve_settings
 from vehicle_model.errors import ConfigError
@@ -149,6 +149,8 @@ def _class_spec(reference: str) -> FollowerSpec:
     """
     probe = FollowerSpec("unregistered-v0", reference, f"unregistered class {reference}", source=reference)
     cls = probe.load()
+    if not isinstance(cls, type):
+        raise ConfigError(f"{reference} is a {type(cls).__name__}, not a follower class")
     own = getattr(cls, "id", None)
     if isinstance(own, str) and ID_PATTERN.match(own):
         return FollowerSpec(own, reference, f"unregistered class {reference}", source=reference)
@@ -227,11 +229,18 @@ def make(follower_id: str, **overrides: Any) -> Follower:
     params = {k: v for k, v in overrides.items() if k not in CALIBRATION_KEYWORDS}
     if isinstance(cls, type) and issubclass(cls, BaseFollower):
         return cls(_settings(entry, cls, params, follower_id), spec=entry, **calibration)
-    follower = cls(**{**entry.kwargs, **overrides})
+    try:
+        follower = cls(**{**entry.kwargs, **overrides})
+    except TypeError as err:
+        raise ConfigError(f"{entry.entry_point} cannot be built with {sorted(overrides) or 'no parameters'} "
+                          f"({err})") from None
+    if not isinstance(follower, Follower):
+        raise ConfigError(f"{entry.entry_point} is not a follower (it lacks the Follower protocol's "
+                          "act, reset and attributes)")
     if getattr(follower, "id", None) != entry.id and entry.id != "unregistered-v0":
         raise ConfigError(f"{entry.entry_point} was registered as {entry.id!r} but calls itself "
                           f"{getattr(follower, 'id', None)!r}")
-    return cast(Follower, follower)
+    return follower
 
 
 for _builtin in (

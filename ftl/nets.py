@@ -135,7 +135,10 @@ def cmd_evaluate(args: argparse.Namespace, out: Output) -> int:
 
     if args.detector:
         return cmd_evaluate_detector(args, out)
-    done = evaluate_networks(args.data, args.out, args.mcn, args.rn, args.shipped, args.release)
+    with out.progress("what") as progress:
+        task = progress.add_task("evaluate", total=None, what="")
+        done = evaluate_networks(args.data, args.out, args.mcn, args.rn, args.shipped, args.release,
+                                 lambda n, total, what: progress.update(task, completed=n, total=total, what=what))
     if args.json:
         out.json([summary_of(result) | {"files": [str(f) for f in files]} for result, files in done])
         return 0

@@ -113,7 +113,7 @@ def cmd_onboard(args: argparse.Namespace, out: Output) -> int:
             from onboard.live_view import FoxgloveView
 
             view = FoxgloveView(*args.foxglove)
-            onboard.sinks.append(view)
+            onboard.add_sink(view)
             closers.append(view)
             out.note(f"foxglove: ws://{args.foxglove[0]}:{view.port}")
         stopping = {"now": False}

@@ -34,6 +34,15 @@ def _run(spec: Any, folder: Path, workers: int, scheduler: str | None, out: Outp
     return {"cells": counts.total, "run": counts.done, "failed": counts.failed, "skipped": counts.skipped}
 
 
+def _report(folder: Path, report_dir: str | None, out: Output) -> dict:
+    from eval.sweep.report import write_report
+
+    with out.progress("name") as progress:
+        task = progress.add_task("report", total=None, name="")
+        return write_report(folder, report_dir, lambda done, total, name: progress.update(
+            task, completed=done, total=total, name=name))
+
+
 def _print_report(result: dict, out: Output, as_json: bool, counts: dict | None = None) -> None:
     if as_json:
         out.json({"report": str(result["report"]), "files": [str(f) for f in result["files"]],
@@ -56,20 +65,17 @@ def cmd_sweep(args: argparse.Namespace, out: Output) -> int:
 
 def cmd_report(args: argparse.Namespace, out: Output) -> int:
     """Write and print the report of a sweep folder."""
-    from eval.sweep.report import write_report
-
-    _print_report(write_report(args.dir, args.report_dir), out, args.json)
+    _print_report(_report(Path(args.dir), args.report_dir, out), out, args.json)
     return 0
 
 
 def cmd_demo(args: argparse.Namespace, out: Output) -> int:
     """The packaged comparison sweep, then its report."""
-    from eval.sweep.report import write_report
     from eval.sweep.spec import demo_spec
 
     folder = Path(args.out)
     counts = _run(demo_spec(), folder, args.workers, None, out)
-    _print_report(write_report(folder, args.report_dir), out, args.json, counts)
+    _print_report(_report(folder, args.report_dir, out), out, args.json, counts)
     return 0
 
 

@@ -10,14 +10,12 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any
-
-import yaml
 
 from onboard import protocol
 from vehicle_model.actuators import STEERING_RANGE_RC, THROTTLE_RANGE_RC, Command
 from vehicle_model.errors import ConfigError
 from vehicle_model.params import ActuatorParams
+from vehicle_model.schema import read_yaml
 from vehicle_model.validation import replace_strict, require_non_negative, require_positive
 
 #: Pulse widths the firmware accepts (its FTL_PULSE_MIN_US / FTL_PULSE_MAX_US), us.
@@ -135,11 +133,5 @@ def load_calibration(path: str | Path | None) -> Calibration:
     """
     if path is None:
         return Calibration()
-    path = Path(path)
-    try:
-        data: Any = yaml.safe_load(path.read_text())
-    except OSError as err:
-        raise ConfigError(f"{path}: cannot read the calibration ({err.strerror})") from None
-    except yaml.YAMLError as err:
-        raise ConfigError(f"{path}: not valid YAML ({err})") from None
+    data = read_yaml(path, "calibration file")
     return replace_strict(Calibration(), data or {}, str(path))

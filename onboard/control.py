@@ -25,8 +25,9 @@ import threading
 import time
 from typing import Any
 
+from onboard.records import Record
 from vehicle_model.actuators import Command
-from vehicle_model.errors import LinkError
+from vehicle_model.errors import ConfigError, LinkError
 from vehicle_model.extras import optional_imports
 
 DEFAULT_ENDPOINT = "tcp/127.0.0.1:7447"
@@ -41,10 +42,13 @@ def zenoh_config(listen: str | None = None, connect: str | None = None) -> Any:
     config = zenoh.Config()
     config.insert_json5("mode", '"peer"')
     config.insert_json5("scouting/multicast/enabled", "false")
-    if listen:
-        config.insert_json5("listen/endpoints", json.dumps([listen]))
-    if connect:
-        config.insert_json5("connect/endpoints", json.dumps([connect]))
+    for key, endpoint in (("listen/endpoints", listen), ("connect/endpoints", connect)):
+        if endpoint:
+            try:
+                config.insert_json5(key, json.dumps([endpoint]))
+            except Exception:  # zenoh raises its own ZError for a malformed endpoint
+                raise ConfigError(f"zenoh endpoint {endpoint!r} is not of the form <protocol>/<address>, "
+                                  f"e.g. {DEFAULT_ENDPOINT}") from None
     return config
 
 
@@ -72,7 +76,7 @@ class CarControl:
                                                               lambda sample: onboard.heartbeat()))
         self._declared.append(self.session.declare_subscriber(f"{prefix}/teleop", self._on_teleop))
         self._publishers: dict[str, Any] = {}
-        onboard.sinks.append(self.publish)
+        onboard.add_sink(self.publish)
 
     def _serving(self, kind: str) -> Any:
         def serve(query: Any) -> None:
@@ -89,7 +93,7 @@ class CarControl:
                     answer.update(result)
                     done.set()
 
-                self.onboard.requests.append((kind, body, answered))
+                self.onboard.submit_request(kind, body, answered)
                 reply = answer if done.wait(QUERY_TIMEOUT_S - 0.5) else {
                     "ok": False, "error": "the car's loop did not answer in time"}
             query.reply(query.key_expr, json.dumps(reply))
@@ -102,27 +106,15 @@ class CarControl:
         except (ValueError, KeyError, TypeError):
             return  # a malformed teleop message is ignored (the mux then times teleop out)
 
-    def _key(self, topic: str, message: dict[str, Any]) -> str | None:
-        prefix = f"ftl/{self.car}"
-        if topic == "/mode":
-            return f"{prefix}/state"
-        if topic == "/command":
-            return f"{prefix}/cmd"
-        if topic == "/shadow":
-            return f"{prefix}/follower/{message['follower']}/shadow"
-        if topic.startswith("/events/"):
-            return f"{prefix}{topic}"
-        return None
-
-    def publish(self, topic: str, message: dict[str, Any]) -> None:
-        """Publish one of the runtime's records (those a laptop watches)."""
-        key = self._key(topic, message)
+    def publish(self, record: Record) -> None:
+        """Publish one of the runtime's records, if it is one a laptop watches (its ``ZENOH_KEY``)."""
+        key = record.zenoh_key(self.car)
         if key is None:
             return
         publisher = self._publishers.get(key)
         if publisher is None:
             publisher = self._publishers[key] = self.session.declare_publisher(key)
-        publisher.put(json.dumps(message))
+        publisher.put(json.dumps(record.to_json()))
 
     def close(self) -> None:
         """Withdraw the liveliness token and close the session."""

@@ -19,13 +19,23 @@ from __future__ import annotations
 import math
 import time
 from pathlib import Path
-from typing import Any
+from typing import Any, TypeVar, cast
 
 import numpy as np
 
 from eval.episode.metrics import compute_metrics
 from eval.episode.scenarios import get_scenario
 from eval.episode.trajectory import COLUMNS, Trajectory
+from onboard.records import (
+    CommandRecord,
+    FollowerCommandRecord,
+    LinkRecord,
+    MetaRecord,
+    ModeRecord,
+    ObservationRecord,
+    Record,
+    TruthRecord,
+)
 from onboard.runtime import MODES, Stats, percentile_ms
 from onboard.sensor_stream import SensorMessage
 from vehicle_model.errors import DataFileError, LinkError
@@ -34,6 +44,8 @@ from vehicle_model.render import RenderSettings
 from vehicle_model.sensors import Detection, Observation, Odometry, Truth, VehicleTruth
 from vehicle_model.world import World
 
+RecordT = TypeVar("RecordT", bound=Record)
+
 
 def scenario_world(scenario_id: str, height_px: int, width_px: int) -> World:
     """The world of scenario ``scenario_id`` with a camera of ``height_px`` x ``width_px`` frames."""
@@ -41,11 +53,11 @@ def scenario_world(scenario_id: str, height_px: int, width_px: int) -> World:
     return scenario.make_world(renderer=scenario.renderer(RenderSettings(height_px=height_px, width_px=width_px)))
 
 
-def _by_tick(messages: list[dict[str, Any]]) -> dict[int, dict[str, Any]]:
-    return {int(m["tick"]): m for m in messages}
+def _by_tick(records: list[RecordT]) -> dict[int, RecordT]:
+    return {r.tick: r for r in records}
 
 
-def trajectory_from_run(topics: dict[str, list[dict[str, Any]]]) -> Trajectory:
+def trajectory_from_run(topics: dict[str, list[Record]]) -> Trajectory:
     """The run as a trajectory: one row per tick that brought a new observation with ground truth.
 
     Raises
@@ -53,48 +65,51 @@ def trajectory_from_run(topics: dict[str, list[dict[str, Any]]]) -> Trajectory:
     DataFileError
         If the run has no metadata or no ground truth (a real car's run).
     """
-    if not topics.get("/meta"):
+    if not topics.get(MetaRecord.TOPIC):
         raise DataFileError("the run log has no /meta record (not an onboard run?)")
-    if not topics.get("/truth"):
+    if not topics.get(TruthRecord.TOPIC):
         raise DataFileError("the run log has no ground truth (/truth): only runs on the simulated car convert "
                             "to a trajectory")
-    meta = topics["/meta"][0]
-    truth, obs = _by_tick(topics["/truth"]), _by_tick(topics["/observation"])
-    sent, modes = _by_tick(topics["/command"]), _by_tick(topics["/mode"])
-    compute = _by_tick(topics.get("/follower/command", []))
+    meta = cast(MetaRecord, topics[MetaRecord.TOPIC][0])
+    truth = _by_tick(cast(list[TruthRecord], topics[TruthRecord.TOPIC]))
+    obs = _by_tick(cast(list[ObservationRecord], topics[ObservationRecord.TOPIC]))
+    sent = _by_tick(cast(list[CommandRecord], topics[CommandRecord.TOPIC]))
+    modes = _by_tick(cast(list[ModeRecord], topics[ModeRecord.TOPIC]))
+    compute = _by_tick(cast(list[FollowerCommandRecord], topics.get(FollowerCommandRecord.TOPIC, [])))
     ticks = sorted(set(truth) & set(obs) & set(sent))
     rows = {name: np.zeros(len(ticks), dtype=dtype) for name, (dtype, _) in COLUMNS.items()}
     for i, k in enumerate(ticks):
-        car, ped, o, c = truth[k]["vehicle"], truth[k]["pedestrian"], obs[k], sent[k]
+        car, ped, o, c = truth[k].vehicle, truth[k].pedestrian, obs[k], sent[k]
         for name, value in (
-            ("t_s", o["sim_t_s"]), ("vehicle_x", car["x"]), ("vehicle_y", car["y"]), ("vehicle_yaw", car["yaw"]),
-            ("vehicle_speed", car["speed"]), ("vehicle_yaw_rate", car["yaw_rate"]), ("steer_rad", car["steer_rad"]),
-            ("ped_x", ped["x"]), ("ped_y", ped["y"]), ("ped_heading", ped["heading"]), ("ped_speed", ped["speed"]),
-            ("ped_present", ped["present"]), ("detected", o["detected"]), ("det_range_m", o["range_m"]),
-            ("det_bearing_rad", o["bearing_rad"]), ("odom_speed", o["speed_mps"]),
-            ("odom_yaw_rate", o["yaw_rate_radps"]), ("cmd_steering", c["steering"]),
-            ("cmd_throttle", c["throttle"]), ("cmd_estop", c["emergency_stop"]),
-            ("compute_s", compute[k]["compute_s"] if k in compute else 0.0),
-            ("mode", MODES.index(modes[k]["mode"]) if k in modes else MODES.index("idle")),
+            ("t_s", o.sim_t_s), ("vehicle_x", car.x), ("vehicle_y", car.y), ("vehicle_yaw", car.yaw),
+            ("vehicle_speed", car.speed), ("vehicle_yaw_rate", car.yaw_rate), ("steer_rad", car.steer_rad),
+            ("ped_x", ped.x), ("ped_y", ped.y), ("ped_heading", ped.heading), ("ped_speed", ped.speed),
+            ("ped_present", ped.present), ("detected", o.detected), ("det_range_m", o.range_m),
+            ("det_bearing_rad", o.bearing_rad), ("odom_speed", o.speed_mps),
+            ("odom_yaw_rate", o.yaw_rate_radps), ("cmd_steering", c.steering),
+            ("cmd_throttle", c.throttle), ("cmd_estop", c.emergency_stop),
+            ("compute_s", compute[k].compute_s if k in compute else 0.0),
+            ("mode", MODES.index(modes[k].mode) if k in modes else MODES.index("idle")),
         ):
             rows[name][i] = value
     # the car's acceleration is not streamed: the derivative of its true speed
     if len(ticks) > 1:
         rows["accel_mps2"] = np.gradient(rows["vehicle_speed"], rows["t_s"])
-    followers = list(dict.fromkeys(m["follower"] for m in topics["/mode"]))
-    scenario = get_scenario(meta["scenario"])
+    followers = list(dict.fromkeys(m.follower for m in modes.values()))
+    scenario = get_scenario(meta.scenario)
     world = scenario.make_world()
-    world.reset(int(meta["seed"]))
-    return Trajectory(rows, ">".join(followers), scenario.id, int(meta["seed"]), MODES,
-                      float(meta["target_gap_m"]), scenario.success, world.plan.pedestrian_id, world.config)
+    world.reset(meta.seed)
+    return Trajectory(rows, ">".join(followers), scenario.id, meta.seed, MODES,
+                      meta.target_gap_m, scenario.success, world.plan.pedestrian_id, world.config,
+                      tuple(scenario.clutter))
 
 
-def summary(stats: Stats, topics: dict[str, list[dict[str, Any]]], deadline_misses: int,
+def summary(stats: Stats, topics: dict[str, list[Record]], deadline_misses: int,
             jitter_s: list[float]) -> dict[str, Any]:
     """The run's JSON summary: loop, swaps, safety, link and (on the simulated car) the scenario's metrics."""
     sent = np.array(stats.sent) if stats.sent else np.zeros((1, 2))
     steps = np.abs(np.diff(sent, axis=0)) if len(sent) > 1 else np.zeros((1, 2))
-    link = topics["/link"][-1] if topics.get("/link") else {}
+    link = topics[LinkRecord.TOPIC][-1].to_json() if topics.get(LinkRecord.TOPIC) else {}
     out: dict[str, Any] = {
         "steps": stats.steps,
         "deadline_misses": deadline_misses,
@@ -114,7 +129,7 @@ def summary(stats: Stats, topics: dict[str, list[dict[str, Any]]], deadline_miss
                                  "by_board": link.get("board_frames_rejected", 0)},
         "board_state": link.get("board_state", "unknown"),
     }
-    if topics.get("/truth"):
+    if topics.get(TruthRecord.TOPIC):
         metrics = compute_metrics(trajectory_from_run(topics))
         out.update({key: metrics[key] for key in ("success", "collisions", "distance_error_rms_m")})
     return out

@@ -15,6 +15,7 @@ from pathlib import Path
 
 from followers.native_build import CompilerNotFound, shared_library
 from onboard import protocol
+from onboard.clock import Clock
 from vehicle_model.errors import ConfigError
 
 #: The firmware directory: ``onboard/firmware`` links to the checkout's ``firmware/`` and, in a wheel, holds the
@@ -105,3 +106,56 @@ class BoardCore:
         message = protocol.decode(protocol.unframe(self.telemetry_frame(now_ms)[:-1]) or b"")
         assert isinstance(message, protocol.Telemetry)
         return message
+
+
+class BoardStream:
+    """The board's protocol core in this process behind the link's byte-stream interface, on a given clock.
+
+    What :class:`~onboard.link.SerialLink` writes is fed to the core at the
+    clock's time; what the core answers (READY, a TELEM per frame) and a
+    periodic TELEM every ``telemetry_period_s`` are what it reads, and the
+    core's failsafe runs on the same clock.  With a
+    :class:`~onboard.clock.FakeClock` the whole link -- arming, the board's
+    failsafe, telemetry -- runs in simulated time (the runtime's loop tests).
+
+    Parameters
+    ----------
+    clock
+        The clock both sides read.
+    telemetry_period_s
+        Seconds between unsolicited TELEM frames (the simulated car's 0.1 s).
+    """
+
+    def __init__(self, clock: Clock, telemetry_period_s: float = 0.1) -> None:
+        self.clock, self.period_s = clock, telemetry_period_s
+        self._start = clock.now()
+        self.core = BoardCore(self._ms())
+        self._out = bytearray(self.core.ready())
+        self._last_telemetry = clock.now()
+
+    def _ms(self) -> int:
+        return int((self.clock.now() - self._start) * 1000.0)
+
+    def write(self, data: bytes) -> int:
+        """Feed the core; its answers are queued for :meth:`read`."""
+        for reply in self.core.receive(bytes(data), self._ms()):
+            self._out += reply
+        return len(data)
+
+    def read(self, size: int) -> bytes:
+        """Run the core's failsafe at the clock's time; up to ``size`` queued bytes."""
+        self.core.tick(self._ms())
+        if self.clock.now() - self._last_telemetry >= self.period_s:
+            self._out += self.core.telemetry_frame(self._ms())
+            self._last_telemetry = self.clock.now()
+        data = bytes(self._out[:size])
+        del self._out[:size]
+        return data
+
+    def applied(self) -> protocol.Telemetry:
+        """What the board applies now (its state and pulses), its failsafe run at the clock's time first."""
+        self.core.tick(self._ms())
+        return self.core.telemetry(self._ms())
+
+    def close(self) -> None:
+        """Nothing to release."""

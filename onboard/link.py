@@ -10,11 +10,12 @@ per tick with a sequence number.  It works the same on the Arduino's
 
 from __future__ import annotations
 
-import time
 from dataclasses import dataclass
+from typing import Protocol
 
 from onboard import protocol
 from onboard.calibration import Calibration
+from onboard.clock import MONOTONIC, Clock
 from vehicle_model.actuators import Command
 from vehicle_model.errors import ConfigError, LinkError
 from vehicle_model.extras import optional_imports
@@ -53,6 +54,22 @@ class LinkStats:
     board_state: str = "unknown"
 
 
+class ByteStream(Protocol):
+    """What the link needs of a port: non-blocking reads and writes of bytes."""
+
+    def read(self, size: int) -> bytes:
+        """Up to ``size`` bytes received (b"" if none)."""
+        ...
+
+    def write(self, data: bytes) -> object:
+        """Send ``data``."""
+        ...
+
+    def close(self) -> None:
+        """Release the port."""
+        ...
+
+
 def _frames(telemetry: protocol.Telemetry) -> int:
     """Frames the board has seen; it never decreases between two READYs."""
     return telemetry.frames_ok + telemetry.frames_rejected
@@ -71,6 +88,12 @@ class SerialLink:
         Line rate, baud (the firmware's 115200).
     ready_timeout_s
         How long to wait for the board's READY, s.
+    clock
+        The clock of the READY wait and of the ESC's arming time (default: the monotonic clock).
+    stream
+        An open byte stream to the board instead of a serial port (``read(n) -> bytes``,
+        ``write(bytes)``, ``close()``; e.g. :class:`onboard.firmware_core.BoardStream`); ``port``
+        then only names it in messages.
 
     Raises
     ------
@@ -81,15 +104,18 @@ class SerialLink:
     """
 
     def __init__(self, port: str, calibration: Calibration, baud: int = 115200,
-                 ready_timeout_s: float = READY_TIMEOUT_S) -> None:
-        with optional_imports(__name__):
-            import serial
-
-        self.port, self.calibration = port, calibration
-        try:
-            self.serial = serial.Serial(port, baud, timeout=0, write_timeout=0)
-        except (serial.SerialException, OSError, ValueError) as err:
-            raise LinkError(f"{port}: cannot open the serial port ({err})") from None
+                 ready_timeout_s: float = READY_TIMEOUT_S, *, clock: Clock = MONOTONIC,
+                 stream: ByteStream | None = None) -> None:
+        self.port, self.calibration, self.clock = port, calibration, clock
+        if stream is not None:
+            self.serial: ByteStream = stream
+        else:
+            with optional_imports(__name__):
+                import serial
+            try:
+                self.serial = serial.Serial(port, baud, timeout=0, write_timeout=0)
+            except (serial.SerialException, OSError, ValueError) as err:
+                raise LinkError(f"{port}: cannot open the serial port ({err})") from None
         self.reader = protocol.FrameReader()
         self.stats = LinkStats()
         self.telemetry: protocol.Telemetry | None = None
@@ -102,20 +128,21 @@ class SerialLink:
         except (LinkError, ConfigError):
             self.serial.close()
             raise
-        self.ready_at = time.monotonic()
+        self.ready_at = clock.now()
 
     def _wait_ready(self, timeout_s: float) -> protocol.Ready:
-        deadline, received, next_sync = time.monotonic() + timeout_s, 0, 0.0
-        while time.monotonic() < deadline:
-            if time.monotonic() >= next_sync:
+        clock = self.clock
+        deadline, received, next_sync = clock.now() + timeout_s, 0, 0.0
+        while clock.now() < deadline:
+            if clock.now() >= next_sync:
                 self._write(protocol.sync_frame())
-                next_sync = time.monotonic() + SYNC_PERIOD_S
+                next_sync = clock.now() + SYNC_PERIOD_S
             data = self._read()
             received += len(data)
             for message in self.reader.feed(data):
                 if isinstance(message, protocol.Ready):
                     return message
-            time.sleep(0.005)
+            clock.sleep(0.005)
         raise LinkError(f"{self.port}: no READY from the board within {timeout_s:g} s ({received} bytes received, "
                         f"{self.reader.frames_rejected} frames rejected): not a follow-the-leader board?")
 
@@ -140,7 +167,7 @@ class SerialLink:
     @property
     def arming(self) -> bool:
         """The ESC is still being held at neutral after the board became ready."""
-        return time.monotonic() - self.ready_at < self.calibration.arming_s
+        return self.clock.now() - self.ready_at < self.calibration.arming_s
 
     def send(self, command: Command) -> tuple[int, int, int]:
         """Send one command; the pulses and flags sent."""

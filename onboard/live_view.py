@@ -3,9 +3,8 @@
 from __future__ import annotations
 
 import json
-from typing import Any
 
-from onboard.runlog import CHANNELS
+from onboard.records import RECORDS, Record
 from vehicle_model.errors import LinkError
 from vehicle_model.extras import optional_imports
 
@@ -22,15 +21,13 @@ class FoxgloveView:
         except Exception as err:  # the SDK raises its own error for a busy port
             raise LinkError(f"foxglove: cannot serve on {host}:{port} ({err})") from None
         self.channels = {topic: foxglove.Channel(topic, schema=foxglove.Schema(
-            name=schema["title"], encoding="jsonschema", data=json.dumps(schema).encode()), message_encoding="json")
-            for topic, schema in CHANNELS.items()}
+            name=cls.TITLE, encoding="jsonschema", data=json.dumps(cls.json_schema()).encode()),
+            message_encoding="json") for topic, cls in RECORDS.items()}
         self.port = self.server.port
 
-    def __call__(self, topic: str, message: dict[str, Any]) -> None:
-        """Log one record."""
-        channel = self.channels.get(topic)
-        if channel is not None:
-            channel.log(message)
+    def __call__(self, record: Record) -> None:
+        """Serve one record on its topic's channel."""
+        self.channels[record.TOPIC].log(record.to_json())
 
     def close(self) -> None:
         """Stop serving."""

@@ -9,7 +9,8 @@ and counts every deadline it skipped as missed.
 from __future__ import annotations
 
 import math
-import time
+
+from onboard.clock import MONOTONIC, Clock
 
 
 class Ratekeeper:
@@ -19,6 +20,8 @@ class Ratekeeper:
     ----------
     rate_hz
         Ticks per second, Hz.
+    clock
+        The clock it reads and sleeps on (default: the monotonic clock).
 
     Attributes
     ----------
@@ -30,9 +33,10 @@ class Ratekeeper:
         Lateness of every wake-up after its deadline, s.
     """
 
-    def __init__(self, rate_hz: float) -> None:
+    def __init__(self, rate_hz: float, clock: Clock = MONOTONIC) -> None:
+        self.clock = clock
         self.period_s = 1.0 / rate_hz
-        self.start = time.monotonic()
+        self.start = clock.now()
         self.k = 0
         self.deadline_misses = 0
         self.jitter_s: list[float] = []
@@ -44,15 +48,15 @@ class Ratekeeper:
     def wait(self) -> int:
         """Sleep until the next tick's deadline; the tick number (later ticks are skipped after an overrun)."""
         target = self.k + 1
-        now = time.monotonic()
+        now = self.clock.now()
         if now > self.deadline(target):
             # overrun: the next deadline still ahead, counting those passed
             ahead = math.floor((now - self.start) / self.period_s) + 1
             self.deadline_misses += ahead - target
             target = ahead
-        delay = self.deadline(target) - time.monotonic()
+        delay = self.deadline(target) - self.clock.now()
         if delay > 0:
-            time.sleep(delay)
-        self.jitter_s.append(max(time.monotonic() - self.deadline(target), 0.0))
+            self.clock.sleep(delay)
+        self.jitter_s.append(max(self.clock.now() - self.deadline(target), 0.0))
         self.k = target
         return target

@@ -1,11 +1,14 @@
 """The onboard run's log: every tick into MCAP files with JSON-Schema channels, and back.
 
-One channel per kind of record (:data:`CHANNELS`), each message a JSON
-object carrying its ``tick``.  Chunks are closed every ``flush_s`` (1 s) and
+One channel per kind of record (:data:`onboard.records.RECORDS`: its topic,
+its JSON Schema), each message a JSON object carrying its ``tick``; the
+file's ``ftl`` metadata record and every ``/meta`` message carry the
+records' schema version.  Chunks are closed every ``flush_s`` (1 s) and
 the file is rotated every ``rotate_s`` (``RUN.mcap``, ``RUN.1.mcap``, ...),
 so a crash loses at most about a second and a long drive is never one huge
 file.  Foxglove opens the files as they are; :func:`read_run` reads a run's
-segments back (a segment cut short by a crash up to its last whole chunk).
+segments back as typed records (a segment cut short by a crash up to its last
+whole chunk), refusing a log of a schema version it does not know.
 """
 
 from __future__ import annotations
@@ -15,43 +18,9 @@ import time
 from pathlib import Path
 from typing import Any, Iterator
 
+from onboard.records import RECORDS, SCHEMA_VERSION, MetaRecord, Record, check_version, parse
 from vehicle_model.errors import DataFileError
 from vehicle_model.extras import optional_imports
-
-_NUMBER = {"type": "number"}
-_STRING = {"type": "string"}
-_INTEGER = {"type": "integer"}
-
-
-def _schema(title: str, **properties: Any) -> dict[str, Any]:
-    return {"title": title, "type": "object", "properties": {"tick": _INTEGER, "t_s": _NUMBER, **properties}}
-
-
-#: Topic -> JSON Schema of its messages.
-CHANNELS: dict[str, dict[str, Any]] = {
-    "/observation": _schema("observation summary", car_step=_INTEGER, sim_t_s=_NUMBER, speed_mps=_NUMBER,
-                            yaw_rate_radps=_NUMBER, detected={"type": "boolean"}, range_m=_NUMBER,
-                            bearing_rad=_NUMBER, frame={"type": "boolean"}),
-    "/truth": _schema("ground truth of the simulated car", vehicle={"type": "object"}, pedestrian={"type": "object"}),
-    "/follower/command": _schema("the active follower's command", follower=_STRING, steering=_NUMBER,
-                                 throttle=_NUMBER, emergency_stop={"type": "boolean"}, mode=_STRING,
-                                 compute_s=_NUMBER, age_ticks=_INTEGER),
-    "/command": _schema("the command after the mux and the slew limiter", source=_STRING, steering=_NUMBER,
-                        throttle=_NUMBER, emergency_stop={"type": "boolean"}, steering_us=_INTEGER,
-                        throttle_us=_INTEGER, flags=_INTEGER),
-    "/mode": _schema("runtime mode and active follower", mode=_STRING, follower=_STRING, follower_mode=_STRING),
-    "/timing": _schema("stage times of the tick, s", sense_s=_NUMBER, act_s=_NUMBER, mux_s=_NUMBER,
-                       send_s=_NUMBER, jitter_s=_NUMBER, frame_to_link_s=_NUMBER),
-    "/link": _schema("link statistics", frames_sent=_INTEGER, frames_received=_INTEGER,
-                     frames_rejected=_INTEGER, board_frames_ok=_INTEGER, board_frames_rejected=_INTEGER,
-                     board_ms_since_valid=_INTEGER, board_state=_STRING),
-    "/shadow": _schema("a shadow follower's command (logged, not sent)", follower=_STRING, steering=_NUMBER,
-                       throttle=_NUMBER, mode=_STRING),
-    "/events/swap": _schema("a swap: requested, refused or handed over", event=_STRING, to=_STRING,
-                            reason=_STRING),
-    "/events/watchdog": _schema("a watchdog trip", follower=_STRING, cause=_STRING, fallback=_STRING),
-    "/meta": _schema("what ran", scenario=_STRING, seed=_INTEGER, car=_STRING, rate_hz=_NUMBER),
-}
 
 
 def segment_path(path: Path, index: int) -> Path:
@@ -73,11 +42,10 @@ class RunLog:
     def __init__(self, path: str | Path, flush_s: float = 1.0, rotate_s: float = 60.0) -> None:
         self.path = Path(path)
         if self.path.exists():
-            raise DataFileError(f"{self.path}: exists; choose another --log (a run log is never overwritten)")
+            raise DataFileError(f"{self.path}: exists; choose another path (a run log is never overwritten)")
         self.path.parent.mkdir(parents=True, exist_ok=True)
         self.flush_s, self.rotate_s = flush_s, rotate_s
         self.segment = -1
-        self.listeners: list[Any] = []
         self._open_next()
 
     def _open_next(self) -> None:
@@ -88,20 +56,20 @@ class RunLog:
         self._stream = open(segment_path(self.path, self.segment), "wb")
         self._writer = Writer(self._stream, chunk_size=64 * 1024)
         self._writer.start(profile="", library="follow-the-leader onboard")
+        self._writer.add_metadata("ftl", {"schema_version": str(SCHEMA_VERSION)})
         self._channels = {}
-        for topic, schema in CHANNELS.items():
-            schema_id = self._writer.register_schema(schema["title"], "jsonschema", json.dumps(schema).encode())
+        for topic, cls in RECORDS.items():
+            schema = cls.json_schema()
+            schema_id = self._writer.register_schema(cls.TITLE, "jsonschema", json.dumps(schema).encode())
             self._channels[topic] = self._writer.register_channel(topic, "json", schema_id)
         now = time.monotonic()
         self._opened, self._flushed = now, now
 
-    def write(self, topic: str, message: dict[str, Any]) -> None:
-        """Log one message on ``topic``."""
+    def write(self, record: Record) -> None:
+        """Log one record on its topic."""
         stamp = time.time_ns()
-        data = json.dumps(message, allow_nan=True).encode()
-        self._writer.add_message(self._channels[topic], stamp, data, stamp)
-        for listener in self.listeners:
-            listener(topic, message)
+        data = json.dumps(record.to_json(), allow_nan=True).encode()
+        self._writer.add_message(self._channels[record.TOPIC], stamp, data, stamp)
 
     def end_tick(self) -> None:
         """Close the chunk every ``flush_s`` and the segment every ``rotate_s``."""
@@ -141,8 +109,8 @@ def _segment_messages(path: Path) -> Iterator[tuple[str, dict[str, Any]]]:
             return  # a segment cut short by a crash: everything up to its last whole chunk
 
 
-def read_run(path: str | Path) -> dict[str, list[dict[str, Any]]]:
-    """Every message of a run (all its segments), by topic, in the order written.
+def read_messages(path: str | Path) -> dict[str, list[dict[str, Any]]]:
+    """Every message of a run (all its segments) as logged, by topic, in the order written.
 
     Raises
     ------
@@ -155,10 +123,25 @@ def read_run(path: str | Path) -> dict[str, list[dict[str, Any]]]:
     with open(path, "rb") as stream:
         if stream.read(8) != b"\x89MCAP0\r\n":
             raise DataFileError(f"{path}: not an MCAP file")
-    topics: dict[str, list[dict[str, Any]]] = {topic: [] for topic in CHANNELS}
+    topics: dict[str, list[dict[str, Any]]] = {topic: [] for topic in RECORDS}
     index = 0
     while segment_path(path, index).exists():
         for topic, message in _segment_messages(segment_path(path, index)):
             topics.setdefault(topic, []).append(message)
         index += 1
     return topics
+
+
+def read_run(path: str | Path) -> dict[str, list[Record]]:
+    """Every record of a run (all its segments), by topic, in the order written.
+
+    Raises
+    ------
+    DataFileError
+        If ``path`` does not exist, is not an MCAP file, is of an unknown schema version, or holds a
+        message that is not a valid record of its topic (the topic and field are named).
+    """
+    messages = read_messages(path)
+    meta = messages.get(MetaRecord.TOPIC) or [{}]
+    version = check_version(meta[0], str(path))
+    return {topic: [parse(topic, m, version, f"{path}: {topic}") for m in found] for topic, found in messages.items()}

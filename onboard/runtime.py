@@ -16,6 +16,18 @@ A swap builds the new follower in its own process off the loop, primes it
 with the recent observations, runs it in shadow for ``shadow_ticks`` and hands
 over at a tick boundary; a follower that fails to build, raises or returns
 non-finite commands in shadow is refused and the running one keeps driving.
+
+Who owns what in :class:`Onboard`: the loop's thread (the caller of
+:meth:`Onboard.run`) owns every field and is the only one to read or write
+them, but for three doors other threads use through methods: zenoh's
+callback threads call :meth:`Onboard.submit_request` (a queue the loop
+drains at the start of a tick, answering through the given callback),
+:meth:`Onboard.heartbeat` and :meth:`Onboard.teleop` (each one assignment of
+an immutable value, read by the loop); sinks are added with
+:meth:`Onboard.add_sink` before :meth:`Onboard.run` and are then called on
+the loop's thread with each :class:`~onboard.records.Record`.  The
+followers live in their worker processes (:mod:`onboard.worker`) and reach
+the loop only as typed messages over a pipe.
 """
 
 from __future__ import annotations
@@ -23,19 +35,33 @@ from __future__ import annotations
 import collections
 import math
 import threading
-import time
 from dataclasses import dataclass, field
 from typing import Any, Callable
 
 import numpy as np
 
 from onboard.calibration import Calibration
+from onboard.clock import MONOTONIC, Clock
 from onboard.link import SerialLink
 from onboard.mux import CommandMux, SlewLimiter
 from onboard.rate import Ratekeeper
+from onboard.records import (
+    CommandRecord,
+    FollowerCommandRecord,
+    LinkRecord,
+    MetaRecord,
+    ModeRecord,
+    ObservationRecord,
+    Record,
+    ShadowRecord,
+    SwapEvent,
+    TimingRecord,
+    TruthRecord,
+    WatchdogEvent,
+)
 from onboard.runlog import RunLog
 from onboard.sources import ObservationSource
-from onboard.worker import FollowerProcess, Result
+from onboard.worker import FollowerProcess, FollowerWorker, Result, WorkerFactory
 from vehicle_model.actuators import Command
 from vehicle_model.errors import ConfigError, FtlError
 from vehicle_model.sensors import Observation
@@ -107,7 +133,7 @@ class Swap:
     """A swap under way."""
 
     to: str
-    worker: FollowerProcess
+    worker: FollowerWorker
     requested_tick: int
     requested_at: float
     phase: str = "building"
@@ -158,15 +184,27 @@ class Onboard:
     safe_follower
         What drives after a watchdog trip (default :class:`StopAndHold`);
         it runs in the loop's process and must be fast.
+    clock
+        The clock of the loop, its deadlines, the swap phases, the watchdog
+        and the deadman (default: the monotonic clock; tests use a
+        :class:`~onboard.clock.FakeClock`).
+    worker_factory
+        How a follower's worker is built (default :class:`FollowerProcess`;
+        :class:`~onboard.worker.InProcessWorker` on a fake clock).
     """
 
     def __init__(self, source: ObservationSource, link: SerialLink, follower_id: str, *,
                  params: dict[str, Any] | None = None, calibration: Calibration | None = None,
                  settings: OnboardSettings | None = None, log: RunLog | None = None,
                  safe_follower: Any = None, meta: dict[str, Any] | None = None,
-                 frame_size: tuple[int, int] | None = None) -> None:
+                 frame_size: tuple[int, int] | None = None, clock: Clock = MONOTONIC,
+                 worker_factory: WorkerFactory = FollowerProcess) -> None:
         self.source, self.link, self.log = source, link, log
-        self.meta = dict(meta or {})
+        self.clock, self.worker_factory = clock, worker_factory
+        unknown = sorted(set(meta or {}) - {"scenario"})
+        if unknown:
+            raise ConfigError(f"Onboard meta: unknown key(s) {unknown} (it holds the simulated car's 'scenario')")
+        self.scenario = str((meta or {}).get("scenario", ""))
         self.frame_size = frame_size
         self.settings = settings or OnboardSettings()
         self.calibration = calibration or link.calibration
@@ -180,24 +218,25 @@ class Onboard:
         self.tick_mode = "idle"
         self.requests: collections.deque[tuple[str, dict[str, Any], Callable[[dict[str, Any]], None]]] = \
             collections.deque()
-        #: Every record goes to each sink ``sink(topic, message)``: the MCAP log, zenoh, the run's memory.
-        self.sinks: list[Callable[[str, dict[str, Any]], None]] = [] if log is None else [log.write]
-        self.memory: dict[str, list[dict[str, Any]]] = collections.defaultdict(list)
-        self.sinks.append(lambda topic, message: self.memory[topic].append(message))
+        #: Every record goes to each sink ``sink(record)``: the MCAP log, zenoh, the run's memory (add with
+        #: :meth:`add_sink`).
+        self.sinks: list[Callable[[Record], None]] = [] if log is None else [log.write]
+        self.memory: dict[str, list[Record]] = collections.defaultdict(list)
+        self.sinks.append(lambda record: self.memory[record.TOPIC].append(record))
         self.heartbeat_at: float | None = None
         self._misses = 0
         #: The active follower's worker; None after a watchdog trip (the safe follower drives: ``fallback``).
-        self.active: FollowerProcess | None = self._build(follower_id, params or {})
+        self.active: FollowerWorker | None = self._build(follower_id, params or {})
         self.active_id = follower_id
         self.k = 0
-        self.t0 = time.monotonic()
+        self.t0 = self.clock.now()
 
     # -- followers -------------------------------------------------------
-    def _build(self, follower_id: str, params: dict[str, Any]) -> FollowerProcess:
+    def _build(self, follower_id: str, params: dict[str, Any]) -> FollowerWorker:
         """Build the first follower (blocking: the loop has not started)."""
-        worker = FollowerProcess(follower_id, params, self.settings.seed, self.settings.worker_threads)
-        deadline = time.monotonic() + 120.0
-        while worker.info is None and worker.error is None and time.monotonic() < deadline:
+        worker = self.worker_factory(follower_id, params, self.settings.seed, self.settings.worker_threads, self.clock)
+        deadline = self.clock.now() + 120.0
+        while worker.info is None and worker.error is None and self.clock.now() < deadline:
             worker.poll(0.1)
         try:
             if worker.info is None:
@@ -208,14 +247,14 @@ class Onboard:
             raise
         return worker
 
-    def _check_compatible(self, worker: FollowerProcess) -> None:
+    def _check_compatible(self, worker: FollowerWorker) -> None:
         info = worker.info
         assert info is not None
         if not math.isclose(info.control_rate_hz, self.settings.rate_hz):
             raise ConfigError(f"{info.id} runs at {info.control_rate_hz} Hz, the loop at {self.settings.rate_hz} Hz")
         if info.frame_size is not None and self.frame_size is not None and info.frame_size != self.frame_size:
             raise ConfigError(f"{info.id} reads {info.frame_size[0]}x{info.frame_size[1]} frames, the camera gives "
-                              f"{self.frame_size[0]}x{self.frame_size[1]} (--frame-size)")
+                              f"{self.frame_size[0]}x{self.frame_size[1]}")
 
     def request_swap(self, to: str, params: dict[str, Any] | None = None) -> None:
         """Start a swap to follower ``to``.
@@ -230,15 +269,15 @@ class Onboard:
         if self.swap is not None:
             raise ConfigError(f"a swap to {self.swap.to} is in progress ({self.swap.phase}); try again when it ends")
         spec(to)  # an unknown id raises here, naming the known ones
-        worker = FollowerProcess(to, params or {}, self.settings.seed, self.settings.worker_threads)
-        self.swap = Swap(to, worker, self.k, time.monotonic())
-        self._event("/events/swap", event="requested", to=to, reason="")
+        worker = self.worker_factory(to, params or {}, self.settings.seed, self.settings.worker_threads, self.clock)
+        self.swap = Swap(to, worker, self.k, self.clock.now())
+        self._emit(SwapEvent, event="requested", to=to, reason="")
 
     def _refuse(self, reason: str) -> None:
         swap = self.swap
         assert swap is not None
         self.stats.refused.append({"t_s": self._t(), "to": swap.to, "reason": reason})
-        self._event("/events/swap", event="refused", to=swap.to, reason=reason)
+        self._emit(SwapEvent, event="refused", to=swap.to, reason=reason)
         self._stop_later(swap.worker)
         self.swap = None
 
@@ -264,12 +303,11 @@ class Onboard:
             if self.history and worker.submit(k, list(self.history)):
                 swap.phase = "shadow"
             return
-        for result in worker.results:
+        for result in worker.take_results():
             if result.k > swap.requested_tick:
                 swap.shadow_done += 1
-                self._event("/shadow", follower=swap.to, steering=result.command.steering,
+                self._emit(ShadowRecord, follower=swap.to, steering=result.command.steering,
                             throttle=result.command.throttle, mode=result.mode)
-        worker.results = worker.results[-1:]
         if swap.shadow_done >= self.settings.shadow_ticks:
             swap.phase = "handover"  # at the end of this tick: the next tick's command is the new follower's
         elif obs is not None:
@@ -280,25 +318,25 @@ class Onboard:
         assert swap is not None
         old, old_id = self.active, self.active_id
         self.active, self.active_id = swap.worker, swap.to
-        self.active.results.clear()
+        self.active.clear_results()
         self._misses = 0
         if old is not None:
             self._stop_later(old)
         record = {"t_s": round(self._t(), 3), "from": old_id, "to": swap.to,
                   "shadow_ticks": swap.shadow_done, "handover_tick": k + 1,
-                  "warmup_s": round(time.monotonic() - swap.requested_at, 3)}
+                  "warmup_s": round(self.clock.now() - swap.requested_at, 3)}
         self.stats.swaps.append(record)
-        self._event("/events/swap", event="handover", to=swap.to, reason="")
+        self._emit(SwapEvent, event="handover", to=swap.to, reason="")
         self.swap = None
 
     @staticmethod
-    def _stop_later(worker: FollowerProcess) -> None:
+    def _stop_later(worker: FollowerWorker) -> None:
         threading.Thread(target=worker.stop, daemon=True).start()
 
     def _trip(self, cause: str) -> None:
         follower = self.active_id
         self.stats.trips.append({"t_s": round(self._t(), 3), "tick": self.k, "follower": follower, "cause": cause})
-        self._event("/events/watchdog", follower=follower, cause=cause, fallback=self.safe.id)
+        self._emit(WatchdogEvent, follower=follower, cause=cause, fallback=self.safe.id)
         if self.active is not None:
             self._stop_later(self.active)
         self.active, self.active_id = None, self.safe.id
@@ -314,13 +352,24 @@ class Onboard:
         self.mux.release()
         self.link.arm()
 
+    def add_sink(self, sink: Callable[[Record], None]) -> None:
+        """Have ``sink(record)`` called with every record from now on (on the loop's thread)."""
+        self.sinks.append(sink)
+
+    def submit_request(self, kind: str, body: dict[str, Any], answer: Callable[[dict[str, Any]], None]) -> None:
+        """Queue a control request (``swap``, ``estop``, ``status``) for the loop; ``answer`` gets its reply.
+
+        Safe from any thread: the loop takes it at the start of its next tick.
+        """
+        self.requests.append((kind, body, answer))
+
     def heartbeat(self) -> None:
         """The operator's heartbeat arrived (the deadman is armed from the first one)."""
-        self.heartbeat_at = time.monotonic()
+        self.heartbeat_at = self.clock.now()
 
     def teleop(self, command: Command) -> None:
         """A teleop command (wins over the follower while fresh)."""
-        self.mux.set("teleop", command, time.monotonic())
+        self.mux.set("teleop", command, self.clock.now())
 
     def status(self) -> dict[str, Any]:
         """What the car is doing now."""
@@ -350,12 +399,13 @@ class Onboard:
 
     # -- the loop --------------------------------------------------------
     def _t(self) -> float:
-        return time.monotonic() - self.t0
+        return self.clock.now() - self.t0
 
-    def _event(self, topic: str, **message: Any) -> None:
-        message = {"tick": self.k, "t_s": self._t(), **message}
+    def _emit(self, record_type: type[Record], **fields: Any) -> None:
+        """Send one record of this tick to every sink (the MCAP log, zenoh, the live view, the run's memory)."""
+        record = record_type(tick=self.k, t_s=self._t(), **fields)
         for sink in self.sinks:
-            sink(topic, message)
+            sink(record)
 
     def _act(self, k: int, obs: Observation | None, tick_start: float) -> tuple[Result | None, str]:
         """The active follower's command for this tick, or None; and the follower mode."""
@@ -386,16 +436,16 @@ class Onboard:
     def tick(self, k: int) -> None:
         """One tick of the loop."""
         self.k = k
-        tick_start = time.monotonic()
+        tick_start = self.clock.now()
         self._serve_requests()
         message = self.source.poll()
         obs = message.observation if message is not None else None
         if obs is not None:
             self.history.append(obs)
-        t_sense = time.monotonic()
+        t_sense = self.clock.now()
         result, follower_mode = self._act(k, obs, tick_start)
         self._advance_swap(k, obs)
-        t_act = time.monotonic()
+        t_act = self.clock.now()
         if result is not None:
             self.mux.set("follower", result.command, t_act)
         if self.heartbeat_at is not None and t_act - self.heartbeat_at > self.settings.deadman_s:
@@ -409,16 +459,16 @@ class Onboard:
         else:
             mode = "follow" if source == "follower" else "idle"
         self.tick_mode = mode
-        t_mux = time.monotonic()
+        t_mux = self.clock.now()
         steering_us, throttle_us, flags = self.link.send(shaped)
         self.link.poll()
-        t_send = time.monotonic()
+        t_send = self.clock.now()
         self._record(k, message, result, follower_mode, source, shaped, (steering_us, throttle_us, flags), mode,
                      (tick_start, t_sense, t_act, t_mux, t_send))
         if self.swap is not None and self.swap.phase == "handover":
-            started = time.monotonic()
+            started = self.clock.now()
             self._hand_over(k)
-            self.stats.swaps[-1]["handover_ms"] = round((time.monotonic() - started) * 1e3, 3)
+            self.stats.swaps[-1]["handover_ms"] = round((self.clock.now() - started) * 1e3, 3)
 
     def _record(self, k: int, message: Any, result: Result | None, follower_mode: str, source: str,
                 shaped: Command, pulses: tuple[int, int, int], mode: str, times: tuple[float, ...]) -> None:
@@ -432,30 +482,30 @@ class Onboard:
             st.frame_to_link_s.setdefault(self.active_id, []).append(t_send - start)
         st.sent.append((shaped.steering, shaped.throttle))
         obs = message.observation if message is not None else None
-        self._event("/mode", mode=mode, follower=self.active_id, follower_mode=follower_mode)
+        self._emit(ModeRecord, mode=mode, follower=self.active_id, follower_mode=follower_mode)
         if result is not None:
-            self._event("/follower/command", follower=self.active_id, steering=result.command.steering,
+            self._emit(FollowerCommandRecord, follower=self.active_id, steering=result.command.steering,
                         throttle=result.command.throttle, emergency_stop=result.command.emergency_stop,
                         mode=result.mode, compute_s=result.compute_s, age_ticks=k - result.k)
-        self._event("/command", source=source, steering=shaped.steering, throttle=shaped.throttle,
+        self._emit(CommandRecord, source=source, steering=shaped.steering, throttle=shaped.throttle,
                     emergency_stop=shaped.emergency_stop, steering_us=pulses[0], throttle_us=pulses[1],
                     flags=pulses[2])
-        self._event("/timing", sense_s=t_sense - start, act_s=t_act - t_sense, mux_s=t_mux - t_act,
+        self._emit(TimingRecord, sense_s=t_sense - start, act_s=t_act - t_sense, mux_s=t_mux - t_act,
                     send_s=t_send - t_mux, jitter_s=self.rate.jitter_s[-1] if self.rate.jitter_s else 0.0,
                     frame_to_link_s=t_send - start)
         ls = self.link.stats
-        self._event("/link", frames_sent=ls.frames_sent, frames_received=ls.frames_received,
+        self._emit(LinkRecord, frames_sent=ls.frames_sent, frames_received=ls.frames_received,
                     frames_rejected=ls.frames_rejected, board_frames_ok=ls.board_frames_ok,
                     board_frames_rejected=ls.board_frames_rejected,
                     board_ms_since_valid=ls.board_ms_since_valid, board_state=ls.board_state)
         if obs is not None:
             det = obs.detection
-            self._event("/observation", car_step=message.k, sim_t_s=obs.t_s, speed_mps=obs.odometry.speed_mps,
+            self._emit(ObservationRecord, car_step=message.k, sim_t_s=obs.t_s, speed_mps=obs.odometry.speed_mps,
                         yaw_rate_radps=obs.odometry.yaw_rate_radps, detected=det is not None,
                         range_m=det.range_m if det else math.nan, bearing_rad=det.bearing_rad if det else math.nan,
                         frame=obs.stereo_frame is not None)
             if obs.truth is not None:
-                self._event("/truth", vehicle=obs.truth.vehicle.__dict__, pedestrian=obs.truth.pedestrian.__dict__)
+                self._emit(TruthRecord, vehicle=obs.truth.vehicle, pedestrian=obs.truth.pedestrian)
         if self.log is not None:
             self.log.end_tick()
 
@@ -466,19 +516,19 @@ class Onboard:
         ``swaps_at`` schedules swaps ``(t_s, follower_id)`` as if an operator asked for them.
         """
         pending = sorted(swaps_at or [])
-        self.rate = Ratekeeper(self.settings.rate_hz)
+        self.rate = Ratekeeper(self.settings.rate_hz, self.clock)
         self.t0 = self.rate.start
         self.link.arm()
         info = self.active.info if self.active is not None else None
-        self._event("/meta", car=self.settings.car, rate_hz=self.settings.rate_hz, seed=self.settings.seed,
-                    target_gap_m=info.target_gap_m if info else float("nan"), **self.meta)
+        self._emit(MetaRecord, car=self.settings.car, rate_hz=self.settings.rate_hz, seed=self.settings.seed,
+                   target_gap_m=info.target_gap_m if info else float("nan"), scenario=self.scenario)
         k = 0
         try:
             while True:
                 self.tick(k)
                 if pending and self._t() >= pending[0][0]:
                     to = pending.pop(0)[1]
-                    self.requests.append(("swap", {"to": to}, self._scheduled_answer(to)))
+                    self.submit_request("swap", {"to": to}, self._scheduled_answer(to))
                 if (duration_s is not None and self._t() >= duration_s) or self.source.finished or \
                         (should_stop is not None and should_stop()):
                     break

@@ -14,10 +14,11 @@ import math
 import multiprocessing as mp
 import time
 import traceback
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass
-from typing import Any
+from typing import Any, Protocol
 
+from onboard.clock import MONOTONIC, Clock
 from vehicle_model.actuators import Command
 from vehicle_model.errors import FollowerError
 from vehicle_model.sensors import Observation, Sensor
@@ -46,6 +47,101 @@ class Result:
     compute_s: float
 
 
+@dataclass(frozen=True)
+class Built:
+    """Worker -> loop: the follower is built."""
+
+    info: FollowerInfo
+
+
+@dataclass(frozen=True)
+class Failed:
+    """Worker -> loop: building (``k = -1``) or answering tick ``k`` failed; ``error`` says how."""
+
+    k: int
+    error: str
+
+
+@dataclass(frozen=True)
+class Observe:
+    """Loop -> worker: tick ``k``'s observation(s), older ones first (to prime a new follower)."""
+
+    k: int
+    observations: list[Observation]
+
+
+@dataclass(frozen=True)
+class Stop:
+    """Loop -> worker: end the process."""
+
+
+#: What a worker sends the loop, and what the loop sends a worker.
+ToLoop = Built | Result | Failed
+ToWorker = Observe | Stop
+
+
+class FollowerWorker(Protocol):
+    """The loop's handle on a follower that computes off the loop (:class:`FollowerProcess`, :class:`InProcessWorker`).
+
+    Attributes
+    ----------
+    follower_id
+        The follower's registry id.
+    info
+        What the built follower declares (None while it is being built).
+    error
+        Why it failed (None while it works).
+    in_flight
+        The tick whose observation it is computing (None when idle).
+    """
+
+    follower_id: str
+    info: FollowerInfo | None
+    error: str | None
+    in_flight: int | None
+
+    def poll(self, timeout_s: float = 0.0) -> None:
+        """Collect what the worker has finished."""
+        ...
+
+    def submit(self, k: int, observations: Sequence[Observation]) -> bool:
+        """Hand over tick ``k``'s observation(s); False while busy."""
+        ...
+
+    def wait_result(self, k: int, until: float) -> Result | None:
+        """Tick ``k``'s result, waiting until ``until`` at most."""
+        ...
+
+    def latest(self) -> Result | None:
+        """The newest result, dropping older ones."""
+        ...
+
+    def take_results(self) -> list[Result]:
+        """Every result since the last call (the newest is kept for :meth:`latest`)."""
+        ...
+
+    def clear_results(self) -> None:
+        """Forget every collected result."""
+        ...
+
+    def stop(self) -> None:
+        """End the worker."""
+        ...
+
+
+#: How the runtime builds a worker: ``factory(follower_id, params, seed, threads, clock)``.
+WorkerFactory = Callable[[str, dict[str, Any], int, int, Clock], FollowerWorker]
+
+
+def _take_new(worker: Any) -> list[Result]:
+    """``worker``'s results newer than any it handed out before; only the newest stays in ``results``."""
+    taken = [r for r in worker.results if r.k > worker.taken_upto]
+    if taken:
+        worker.taken_upto = max(r.k for r in taken)
+    worker.results = worker.results[-1:]
+    return taken
+
+
 def observation_for(sensors: frozenset[Sensor], obs: Observation) -> Observation:
     """``obs`` holding only what a follower declares (the world gives only that)."""
     return Observation(obs.t_s, obs.odometry, obs.detection if Sensor.DETECTOR in sensors else None,
@@ -72,29 +168,29 @@ def _serve(conn: Any, follower_id: str, params: dict[str, Any], seed: int, threa
         sensors = frozenset(follower.sensors)
         frame_size = (render.height_px, render.width_px) if render is not None and \
             Sensor.STEREO_CAMERA in sensors else None
-        conn.send(("built", FollowerInfo(follower.id, sensors, tuple(follower.modes), follower.control_rate_hz,
-                                         follower.target_gap_m, frame_size, time.perf_counter() - started)))
+        conn.send(Built(FollowerInfo(follower.id, sensors, tuple(follower.modes), follower.control_rate_hz,
+                                     follower.target_gap_m, frame_size, time.perf_counter() - started)))
     except BaseException as err:  # noqa: B036 - everything is reported to the loop, which refuses the follower
-        conn.send(("error", -1, f"{type(err).__name__}: {err}"))
+        conn.send(Failed(-1, f"{type(err).__name__}: {err}"))
         return
     while True:
         try:
-            message = conn.recv()
+            message: ToWorker = conn.recv()
         except EOFError:
             return
-        if message[0] == "stop":
+        if isinstance(message, Stop):
             return
-        kind, k, observations = message
+        k = message.k
         try:
-            for obs in observations:
+            for obs in message.observations:
                 t0 = time.perf_counter()
                 command = follower.act(observation_for(sensors, obs))
                 compute_s = time.perf_counter() - t0
             if not _finite(command):
                 raise FollowerError(f"{follower_id} returned a non-finite command {command}")
-            conn.send(("result", Result(k, command, follower.mode, compute_s)))
+            conn.send(Result(k, command, follower.mode, compute_s))
         except BaseException as err:  # noqa: B036
-            conn.send(("error", k, f"{type(err).__name__}: {err}\n{traceback.format_exc(limit=3)}"))
+            conn.send(Failed(k, f"{type(err).__name__}: {err}\n{traceback.format_exc(limit=3)}"))
 
 
 class FollowerProcess:
@@ -108,11 +204,13 @@ class FollowerProcess:
         Seeds the follower's randomness.
     threads
         Thread budget of the worker (numba, torch, BLAS, onnxruntime).
+    clock
+        The clock :meth:`wait_result`'s deadline is on (the loop's; a real process needs a real clock).
     """
 
     def __init__(self, follower_id: str, params: dict[str, Any] | None = None, seed: int = 0,
-                 threads: int = 1) -> None:
-        self.follower_id = follower_id
+                 threads: int = 1, clock: Clock = MONOTONIC) -> None:
+        self.follower_id, self.clock = follower_id, clock
         ctx = mp.get_context("spawn")
         self._conn, child = ctx.Pipe(duplex=True)
         self.process = ctx.Process(target=_serve, args=(child, follower_id, dict(params or {}), seed, threads),
@@ -122,6 +220,7 @@ class FollowerProcess:
         self.info: FollowerInfo | None = None
         self.error: str | None = None
         self.results: list[Result] = []
+        self.taken_upto = -1
         self.in_flight: int | None = None
 
     def poll(self, timeout_s: float = 0.0) -> None:
@@ -129,15 +228,15 @@ class FollowerProcess:
         try:
             ready = self._conn.poll(timeout_s)
             while ready:
-                kind, *rest = self._conn.recv()
-                if kind == "built":
-                    self.info = rest[0]
-                elif kind == "result":
-                    self.results.append(rest[0])
-                    if rest[0].k == self.in_flight:
+                message: ToLoop = self._conn.recv()
+                if isinstance(message, Built):
+                    self.info = message.info
+                elif isinstance(message, Result):
+                    self.results.append(message)
+                    if message.k == self.in_flight:
                         self.in_flight = None
                 else:
-                    self.error = rest[1]
+                    self.error = message.error
                     self.in_flight = None
                 ready = self._conn.poll(0)
         except (EOFError, OSError):
@@ -149,7 +248,7 @@ class FollowerProcess:
         if self.in_flight is not None or self.info is None or self.error is not None:
             return False
         try:
-            self._conn.send(("obs", k, list(observations)))
+            self._conn.send(Observe(k, list(observations)))
         except (BrokenPipeError, OSError):
             self.error = f"the worker of {self.follower_id} died"
             return False
@@ -157,12 +256,12 @@ class FollowerProcess:
         return True
 
     def wait_result(self, k: int, until: float) -> Result | None:
-        """Tick ``k``'s result, waiting until monotonic time ``until`` at most."""
+        """Tick ``k``'s result, waiting until time ``until`` (on the worker's clock) at most."""
         while True:
             for result in self.results:
                 if result.k == k:
                     return result
-            left = until - time.monotonic()
+            left = until - self.clock.now()
             if left <= 0 or self.error is not None:
                 return None
             self.poll(min(left, 0.05))
@@ -175,10 +274,18 @@ class FollowerProcess:
         self.results = [newest]
         return newest
 
+    def take_results(self) -> list[Result]:
+        """The results collected since the last call (each once), keeping only the newest for :meth:`latest`."""
+        return _take_new(self)
+
+    def clear_results(self) -> None:
+        """Forget every collected result."""
+        self.results = []
+
     def stop(self) -> None:
         """End the worker (killed if it does not stop at once: it may be hung in ``act``)."""
         try:
-            self._conn.send(("stop",))
+            self._conn.send(Stop())
         except (BrokenPipeError, OSError):
             pass
         self.process.join(0.2)
@@ -186,3 +293,108 @@ class FollowerProcess:
             self.process.kill()
             self.process.join(1.0)
         self._conn.close()
+
+
+class InProcessWorker:
+    """A follower run in the loop's own process, its answers delivered on the loop's clock.
+
+    The follower really runs (the registry builds it; ``act`` is called on
+    each observation); what is simulated is only *when* its answer arrives:
+    ``compute_s(n)`` seconds of the loop's clock after the ``n``-th
+    submission (``math.inf``: never, a hung follower).  On a
+    :class:`~onboard.clock.FakeClock` the runtime's swap phases, watchdog and
+    deadman then run exactly, in milliseconds.  Parameters as
+    :class:`FollowerProcess`, plus ``compute_s``.
+    """
+
+    def __init__(self, follower_id: str, params: dict[str, Any] | None = None, seed: int = 0,
+                 threads: int = 1, clock: Clock = MONOTONIC,
+                 compute_s: Callable[[int], float] = lambda n: 0.001) -> None:
+        from followers.registry import make
+
+        self.follower_id, self.clock, self.compute_s = follower_id, clock, compute_s
+        self.info: FollowerInfo | None = None
+        self.error: str | None = None
+        self.in_flight: int | None = None
+        self.results: list[Result] = []
+        self.taken_upto = -1
+        self._pending: tuple[float, Result | None, str | None] | None = None
+        self._submitted = 0
+        try:
+            self.follower = make(follower_id, **dict(params or {}))
+            self.follower.reset(seed)
+        except Exception as err:  # noqa: BLE001 - reported as the worker's error, as a process reports it
+            self.error = f"{type(err).__name__}: {err}"
+            return
+        render, sensors = self.follower.render_settings, frozenset(self.follower.sensors)
+        frame_size = (render.height_px, render.width_px) if render is not None and \
+            Sensor.STEREO_CAMERA in sensors else None
+        self.info = FollowerInfo(self.follower.id, sensors, tuple(self.follower.modes),
+                                 self.follower.control_rate_hz, self.follower.target_gap_m, frame_size, 0.0)
+
+    def poll(self, timeout_s: float = 0.0) -> None:
+        """Deliver the pending answer if its time has come."""
+        if self._pending is not None and self.clock.now() >= self._pending[0]:
+            _, result, error = self._pending
+            self._pending, self.in_flight = None, None
+            if error is not None:
+                self.error = error
+            elif result is not None:
+                self.results.append(result)
+
+    def submit(self, k: int, observations: Sequence[Observation]) -> bool:
+        """Run the follower on tick ``k``'s observation(s) now; its answer is due ``compute_s`` later."""
+        if self.in_flight is not None or self.info is None or self.error is not None:
+            return False
+        sensors = self.info.sensors
+        result, error = None, None
+        try:
+            for obs in observations:
+                command = self.follower.act(observation_for(sensors, obs))
+            if not _finite(command):
+                raise FollowerError(f"{self.follower_id} returned a non-finite command {command}")
+            result = Result(k, command, self.follower.mode, 0.0)
+        except Exception as err:  # noqa: BLE001 - reported to the loop, as a process reports it
+            error = f"{type(err).__name__}: {err}"
+        delay = self.compute_s(self._submitted)
+        self._submitted += 1
+        if result is not None:
+            result = Result(k, result.command, result.mode, min(delay, 1e9))
+        self._pending = (self.clock.now() + delay, result, error)
+        self.in_flight = k
+        return True
+
+    def wait_result(self, k: int, until: float) -> Result | None:
+        """Tick ``k``'s result, the clock moved on to its arrival or to ``until``, whichever is first."""
+        for result in self.results:
+            if result.k == k:
+                return result
+        if self._pending is not None and self.in_flight == k:
+            self.clock.sleep(min(self._pending[0], until) - self.clock.now())
+            self.poll()
+            for result in self.results:
+                if result.k == k:
+                    return result
+        return None
+
+    def latest(self) -> Result | None:
+        """The newest result, dropping older ones."""
+        self.poll()
+        if not self.results:
+            return None
+        newest = max(self.results, key=lambda r: r.k)
+        self.results = [newest]
+        return newest
+
+    def take_results(self) -> list[Result]:
+        """The results since the last call (each once; the newest is kept for :meth:`latest`)."""
+        self.poll()
+        return _take_new(self)
+
+    def clear_results(self) -> None:
+        """Forget every collected result."""
+        self.results = []
+
+    def stop(self) -> None:
+        """Nothing runs apart from the loop: forget the pending answer."""
+        self._pending, self.in_flight = None, None

@@ -9,6 +9,9 @@ import time
 from pathlib import Path
 from typing import Any, Sequence
 
+from rich.console import Console
+from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn
+
 from paper_figs.common import Context, MissingInput, Result
 from paper_figs.items import ITEMS, NAMES
 from vehicle_model.atomic import atomic_write_text
@@ -62,6 +65,13 @@ def remember(ctx: Context, built: dict[str, Result], failed: dict[str, str]) -> 
         (folder / f"{name}.json").unlink(missing_ok=True)
 
 
+def labelled(label: str, text: str) -> list[str]:
+    """``**label** text`` as one paragraph; a table (or any block starting with ``|``) on its own lines below."""
+    if text.lstrip().startswith("|"):
+        return [f"**{label}**", "", text, ""]
+    return [f"**{label}** {text}", ""]
+
+
 def write_readme(ctx: Context, failed: dict[str, str]) -> Path:
     """``README.md``: every item in the paper's order, ours beside the paper's and where they differ."""
     lines = ["# The paper's tables and figures, rebuilt", "",
@@ -76,8 +86,8 @@ def write_readme(ctx: Context, failed: dict[str, str]) -> Path:
             lines += [f"## {item.TITLE}", "", f"Not built: {failed[item.NAME]}", ""]
         elif stored.is_file():
             r = json.loads(stored.read_text())
-            lines += [f"## {item.TITLE}", "", "**Ours.**", "", r["ours"], "", "**The paper.** " + r["paper"], "",
-                      "**Where and why they differ.** " + r["difference"], ""]
+            lines += [f"## {item.TITLE}", "", "**Ours.**", "", r["ours"], "", *labelled("The paper.", r["paper"]),
+                      *labelled("Where and why they differ.", r["difference"])]
         else:
             lines += [f"## {item.TITLE}", "", f"Not built yet: `python -m paper_figs --only {item.NAME}`.", ""]
     return atomic_write_text(ctx.out / "README.md", "\n".join(lines))
@@ -110,11 +120,19 @@ def run(args: argparse.Namespace) -> int:
         data = quick_data(out)
     ctx = Context(out, args.quick, data, args.device)
 
-    def report(item: Any, ok: bool, seconds: float, error: str | None) -> None:
-        print(f"{'built ' if ok else 'FAILED'} {item.NAME:<22} {seconds:6.1f} s" + ("" if ok else f"  {error}"),
-              file=sys.stderr, flush=True)
+    wanted = [item for item in ITEMS if not args.only or item.NAME in args.only]
+    with Progress(TextColumn("{task.description}"), BarColumn(), MofNCompleteColumn(), TimeElapsedColumn(),
+                  TextColumn("{task.fields[item]}"), console=Console(stderr=True)) as progress:
+        task = progress.add_task("paper items", total=len(wanted), item=wanted[0].NAME if wanted else "")
 
-    built, failed = build(ctx, args.only, report)
+        def report(item: Any, ok: bool, seconds: float, error: str | None) -> None:
+            progress.console.print(f"{'built ' if ok else 'FAILED'} {item.NAME:<22} {seconds:6.1f} s"
+                                   + ("" if ok else f"  {error}"))
+            following = [i.NAME for i in wanted if i.NAME not in (*built_names, item.NAME)]
+            built_names.append(item.NAME)
+            progress.update(task, advance=1, item=following[0] if following else "")
+        built_names: list[str] = []
+        built, failed = build(ctx, args.only, report)
     remember(ctx, built, failed)
     readme = write_readme(ctx, failed)
     if args.json:

@@ -36,16 +36,39 @@ def test_generated_blocks_match_their_sources():
         assert BLOCK.search(text) is None or synced(text) == text, f"{page}: run python -m tools.sync_docs"
 
 
+def numbers_in(figure: str) -> list[str]:
+    return re.findall(r"\d[\d,]*(?:\.\d+)?", figure)
+
+
+def holds(text: str, figure: str) -> bool:
+    """Whether ``text`` has every number of ``figure`` as a whole number (``0.648`` of ``0.648 m``)."""
+    return all(re.search(r"(?<![\d.,])" + re.escape(n) + r"(?![\d])", text) for n in numbers_in(figure))
+
+
 def test_every_figure_is_generated_checked_or_a_design_constant():
     unknown = []
     for page in LIST["pages"]:
+        checked = LIST["checked"].get(page, {})
         for figure in figures((ROOT / page).read_text()):
-            if figure not in LIST["constants"] and figure not in LIST["checked"]:
+            figure = " ".join(figure.split())
+            if figure not in LIST["constants"] and figure not in checked:
                 unknown.append(f"{page}: {figure}")
     assert unknown == [], "generate these, check them against their source or list them in docs/figures.yaml"
 
 
-def test_every_checked_figure_is_still_in_its_source():
-    stale = [f"{figure} not in {source}" for figure, source in LIST["checked"].items()
-             if figure not in (ROOT / source).read_text()]
+def test_every_checked_figure_is_still_in_its_source_and_its_page():
+    stale = []
+    for page, listed in LIST["checked"].items():
+        text = " ".join((ROOT / page).read_text().split())
+        for figure, source in listed.items():
+            if figure not in text:
+                stale.append(f"{page} no longer quotes {figure} (drop it from docs/figures.yaml)")
+            elif not holds((ROOT / source).read_text(), figure):
+                stale.append(f"{page}: {figure} is not in {source} any more")
     assert stale == []
+
+
+def test_a_figure_that_changed_in_its_source_is_caught():
+    assert holds("| mpc-v1 | 120 | 81.7% | 0.648 |", "0.648 m")
+    assert not holds("| mpc-v1 | 120 | 81.7% | 0.651 |", "0.648 m")
+    assert not holds("10.648", "0.648 m") and holds("0.555 to 0.587", "0.555-0.587 m")

@@ -28,7 +28,8 @@ BLOCK = re.compile(r"(<!-- generated from (?P<source>[^:]+): (?P<heading>[^>]+?)
 def section_table(source: Path, heading: str) -> str:
     """The first Markdown table under the heading of ``source`` that starts with ``heading``."""
     lines = source.read_text().splitlines()
-    starts = [i for i, line in enumerate(lines) if line.startswith("#") and line.lstrip("#").strip().startswith(heading)]
+    starts = [i for i, line in enumerate(lines)
+              if line.startswith("#") and line.lstrip("#").strip().startswith(heading)]
     if not starts:
         raise SystemExit(f"{source}: no heading starting with {heading!r}")
     table, i = [], starts[0] + 1

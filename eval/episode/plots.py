@@ -4,19 +4,36 @@ from __future__ import annotations
 
 import math
 from pathlib import Path
+from typing import Any, Sequence
 
 import numpy as np
-from matplotlib.patches import Polygon
+from matplotlib.patches import Circle, Polygon
 
 from eval.episode.metrics import gap_m, in_view
 from eval.episode.trajectory import Trajectory
 from eval.figures import save_figure, shade, subplots
 from vehicle_model.backend import NUMPY
+from vehicle_model.scene import Clutter
+
+
+def draw_clutter(ax: Any, clutter: Sequence[Clutter]) -> None:
+    """The scene's static objects seen from above, in their own colours: poles as discs, cones, walls as lines."""
+    for c in clutter:
+        colour = tuple(v / 255.0 for v in c.rgb)
+        if c.kind == "wall":
+            ax.plot([c.x, c.x1], [c.y, c.y1], color=colour, lw=3, solid_capstyle="butt")
+        elif c.kind == "cone":
+            ax.plot(c.x, c.y, "^", color=colour, ms=7, mec="k", mew=0.5)
+        else:
+            ax.add_patch(Circle((c.x, c.y), max(c.radius_m, 0.15), color=colour, ec="k", lw=0.5))
+    kinds = sorted({c.kind for c in clutter})
+    if kinds:  # one legend entry for all of them
+        ax.plot([], [], "s", color="0.6", label="clutter (" + ", ".join(kinds) + ")")
 
 
 def plot_episode(traj: Trajectory, path: str | Path, *, wedge_every_s: float = 3.0,
                  wedge_length_m: float = 2.5) -> Path:
-    """Top-down paths with field-of-view wedges, and the distance over time.
+    """Top-down paths with field-of-view wedges and the scene's clutter, and the distance over time.
 
     Parameters
     ----------
@@ -48,6 +65,7 @@ def plot_episode(traj: Trajectory, path: str | Path, *, wedge_every_s: float = 3
         top.add_patch(Polygon(corners, closed=True, color="tab:blue", alpha=0.08, lw=0))
         if present[k]:
             top.plot([mx[k], traj.ped_x[k]], [my[k], traj.ped_y[k]], color="grey", lw=0.5, alpha=0.6)
+    draw_clutter(top, traj.clutter)
     top.set_aspect("equal", adjustable="datalim")
     top.set_xlabel("x east [m]")
     top.set_ylabel("y north [m]")

@@ -80,7 +80,8 @@ class EpisodeLog:
         """The finished episode."""
         f = self.follower
         return Trajectory(self.rows, f.id, self.scenario.id, self.seed, tuple(f.modes), float(f.target_gap_m),
-                          self.scenario.success, self.world.plan.pedestrian_id, self.world.config)
+                          self.scenario.success, self.world.plan.pedestrian_id, self.world.config,
+                          tuple(self.scenario.clutter))
 
 
 def run_episode(follower: Follower, scenario: Scenario, seed: int, *,

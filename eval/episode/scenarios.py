@@ -28,9 +28,9 @@ from typing import Any, Mapping
 
 import numpy as np
 
-from eval import schema
 from eval.episode import walks
 from eval.episode.walks import WalkBuilder
+from vehicle_model import schema
 from vehicle_model.errors import ConfigError
 from vehicle_model.params import VehicleParams
 from vehicle_model.pedestrian import APPEARANCES, Leg, Pause, WalkPlan, Waypoint

@@ -22,6 +22,7 @@ from vehicle_model.atomic import atomic_path
 from vehicle_model.camera import StereoCamera
 from vehicle_model.errors import ConfigError, DataFileError
 from vehicle_model.params import ActuatorParams, VehicleParams
+from vehicle_model.scene import Clutter
 from vehicle_model.sensors import SensorParams
 from vehicle_model.world import Pose, WorldConfig
 
@@ -64,6 +65,8 @@ class Trajectory:
         ``"A"`` or ``"B"``.
     config
         The world's parameters.
+    clutter
+        The scene's static objects (poles, cones, walls), drawn by the episode plot.
     """
 
     columns: dict[str, np.ndarray]
@@ -75,6 +78,7 @@ class Trajectory:
     success_kind: str
     pedestrian_id: str
     config: WorldConfig = field(default_factory=WorldConfig)
+    clutter: tuple[Clutter, ...] = ()
 
     def __post_init__(self) -> None:
         missing = sorted(set(COLUMNS) - set(self.columns))
@@ -110,6 +114,7 @@ class Trajectory:
             "scenario_id": self.scenario_id, "seed": self.seed, "modes": list(self.modes),
             "target_gap_m": self.target_gap_m, "success_kind": self.success_kind,
             "pedestrian_id": self.pedestrian_id, "config": config_to_dict(self.config),
+            "clutter": [dataclasses.asdict(c) for c in self.clutter],
         }
 
     def save(self, path: str | Path) -> Path:
@@ -141,7 +146,8 @@ class Trajectory:
                               f"this version reads {SCHEMA_VERSION}")
         return cls(columns, meta["follower_id"], meta["scenario_id"], int(meta["seed"]),
                    tuple(meta["modes"]), float(meta["target_gap_m"]), meta["success_kind"],
-                   meta["pedestrian_id"], config_from_dict(meta["config"]))
+                   meta["pedestrian_id"], config_from_dict(meta["config"]),
+                   tuple(Clutter(**{**c, "rgb": tuple(c["rgb"])}) for c in meta.get("clutter", ())))
 
 
 def config_to_dict(config: WorldConfig) -> dict[str, Any]:

@@ -135,12 +135,12 @@ class DaggerSettings:
                 raise ConfigError(f"--{name.replace('_', '-')} must be in [0, 1], got {value!r}")
         for name in ("rounds", "rn_epochs", "mcn_epochs", "rn_batch_size", "mcn_batch_size", "episodes_together"):
             if getattr(self, name) < 1:
-                raise ConfigError(f"--{name.replace('_', '-')} must be >= 1, got {getattr(self, name)}")
+                raise ConfigError(f"DaggerSettings.{name} must be >= 1, got {getattr(self, name)}")
         if self.throttle_label not in THROTTLE_LABELS:
-            raise ConfigError(f"--throttle-label must be one of {', '.join(THROTTLE_LABELS)}, "
+            raise ConfigError(f"DaggerSettings.throttle_label must be one of {', '.join(THROTTLE_LABELS)}, "
                               f"got {self.throttle_label!r}")
         if not self.data:
-            raise ConfigError("give at least one --data folder")
+            raise ConfigError("DaggerSettings.data: give at least one data folder")
         if not self.validation or not self.validation_seeds:
             raise ConfigError("give at least one validation scenario and seed")
 
@@ -168,11 +168,11 @@ def check_settings(settings: DaggerSettings) -> tuple[list[Scenario], list[LogPl
             raise ConfigError(f"network file {path} not found")
     learner = followers.spec(settings.learner).load()
     if Sensor.STEREO_CAMERA not in frozenset(getattr(learner, "sensors", ())) or not is_batched(learner):
-        raise ConfigError(f"--learner {settings.learner} does not drive from the stereo camera: DAgger here "
+        raise ConfigError(f"learner {settings.learner} does not drive from the stereo camera: DAgger here "
                           f"trains the DNN hierarchy's networks")
     expert = followers.spec(settings.expert).load()
     if Sensor.PRIVILEGED_TRUTH not in frozenset(getattr(expert, "sensors", ())):
-        raise ConfigError(f"--expert {settings.expert} does not read the true state, so it cannot label the "
+        raise ConfigError(f"expert {settings.expert} does not read the true state, so it cannot label the "
                           f"states the learner visits")
     scenarios = []
     for name in settings.validation:
@@ -244,7 +244,7 @@ class DaggerRun:
         mine = {k: v for k, v in dataclasses.asdict(self.settings).items() if k != "threads"}
         if saved.exists():
             if not resume:
-                raise ConfigError(f"{self.out} already holds a DAgger run: --resume it or choose another --out")
+                raise ConfigError(f"{self.out} already holds a DAgger run: resume it or choose another output folder")
             theirs = json.loads(saved.read_text())
             changed = sorted(k for k in mine if json.loads(json.dumps(mine[k])) != theirs.get(k))
             if changed:

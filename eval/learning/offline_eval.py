@@ -14,7 +14,7 @@ from __future__ import annotations
 
 import json
 from pathlib import Path
-from typing import Any
+from typing import Any, Callable
 
 import numpy as np
 
@@ -212,7 +212,8 @@ def write_evaluation(result: dict, out: str | Path) -> list[Path]:
 
 def evaluate_networks(data: str | Path, out: str | Path, mcn: str | Path | None = None,
                       rn: str | Path | None = None, use_shipped: bool = False,
-                      release: str = "v1") -> list[tuple[dict, list[Path]]]:
+                      release: str = "v1", on_step: Callable[[int, int, str], None] | None = None
+                      ) -> list[tuple[dict, list[Path]]]:
     """Evaluate the MCN and/or the RN on the held-out split of ``data`` and write each one's files.
 
     Parameters
@@ -228,6 +229,8 @@ def evaluate_networks(data: str | Path, out: str | Path, mcn: str | Path | None 
         Evaluate the shipped compact networks for those not given.
     release
         Which shipped networks (:data:`followers.dnn.shipped.RELEASES`).
+    on_step
+        Called as ``on_step(done, total, what)`` before each network and after the files (progress).
 
     Returns
     -------
@@ -241,9 +244,20 @@ def evaluate_networks(data: str | Path, out: str | Path, mcn: str | Path | None 
     """
     if mcn is None and rn is None and not use_shipped:
         raise ConfigError("nothing to evaluate: give an MCN and/or an RN network file, or use the shipped ones")
+    steps = [name for name, wanted in (("MCN", mcn is not None or use_shipped), ("RN", rn is not None or use_shipped))
+             if wanted]
+
+    def step(done: int, what: str) -> None:
+        if on_step is not None:
+            on_step(done, len(steps) + 1, what)
     results = []
-    if mcn is not None or use_shipped:
-        results.append(evaluate_mcn(load_mcn(mcn or shipped("mcn", release=release)), data))
-    if rn is not None or use_shipped:
-        results.append(evaluate_rn(load_rn(rn or shipped("rn", release=release)), data))
-    return [(result, write_evaluation(result, out)) for result in results]
+    for done, name in enumerate(steps):
+        step(done, f"evaluating the {name}")
+        if name == "MCN":
+            results.append(evaluate_mcn(load_mcn(mcn or shipped("mcn", release=release)), data))
+        else:
+            results.append(evaluate_rn(load_rn(rn or shipped("rn", release=release)), data))
+    step(len(steps), "writing the plots")
+    written = [(result, write_evaluation(result, out)) for result in results]
+    step(len(steps) + 1, "done")
+    return written

@@ -18,8 +18,9 @@ import numpy as np
 from PIL import Image, ImageDraw
 
 from eval.episode.metrics import gap_m
+from eval.episode.plots import draw_clutter
 from eval.episode.trajectory import Trajectory
-from eval.figures import save_figure, shade, subplots
+from eval.figures import line_style, save_figure, shade, subplots
 from eval.sweep.execution import TRAJECTORIES_DIR
 
 KEY_METRICS = {"distance_error_rms_m": ("gap error RMS [m]", "low"), "min_distance_m": ("min distance [m]", "high"),
@@ -52,14 +53,15 @@ def plot_scenario(out: Path, scenario: str, rows: list[dict], path: Path) -> Pat
         traj = load_cell_trajectory(out, row)
         if traj is None:
             continue
-        colour = f"C{i % 10}"
+        style = line_style(i)
         present = traj.ped_present
         if not drawn_pedestrian:
             top.plot(traj.ped_x[present], traj.ped_y[present], color="k", lw=2.0, alpha=0.35, label="pedestrian")
             dist.axhline(traj.target_gap_m, color="k", ls="--", lw=1, label=f"target gap {traj.target_gap_m:g} m")
+            draw_clutter(top, traj.clutter)
             drawn_pedestrian = True
-        top.plot(traj.vehicle_x, traj.vehicle_y, color=colour, lw=1.2, label=row["label"])
-        dist.plot(traj.t_s, np.where(present, gap_m(traj), np.nan), color=colour, lw=1.0, label=row["label"])
+        top.plot(traj.vehicle_x, traj.vehicle_y, lw=1.2, label=row["label"], **style)
+        dist.plot(traj.t_s, np.where(present, gap_m(traj), np.nan), lw=1.0, label=row["label"], **style)
     top.set_aspect("equal", adjustable="datalim")
     top.set(xlabel="x east [m]", ylabel="y north [m]", title=f"{scenario}, seed {rows[0]['seed']}")
     dist.set(xlabel="time [s]", ylabel="camera-pedestrian distance [m]", title="distance to the pedestrian")

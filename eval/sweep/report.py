@@ -14,7 +14,7 @@ from __future__ import annotations
 import math
 from collections import defaultdict
 from pathlib import Path
-from typing import Any
+from typing import Any, Callable
 
 import numpy as np
 from scipy import stats
@@ -142,8 +142,12 @@ def plot_stem(scenario: str) -> str:
     return Path(scenario).stem if scenario.endswith((".yaml", ".yml")) else scenario.replace("/", "_")
 
 
-def write_report(out: str | Path, report_dir: str | Path | None = None) -> dict[str, Any]:
-    """Write ``report.md``, the PNGs and the GIF; returns the tables and the files written."""
+def write_report(out: str | Path, report_dir: str | Path | None = None,
+                 on_progress: Callable[[int, int, str], None] | None = None) -> dict[str, Any]:
+    """Write ``report.md``, the PNGs and the GIF; returns the tables and the files written.
+
+    ``on_progress(done, total, name)`` is called after each plot (the CLI's progress bar).
+    """
     out = Path(out)
     target = Path(report_dir) if report_dir else out / "report"
     target.mkdir(parents=True, exist_ok=True)
@@ -155,21 +159,24 @@ def write_report(out: str | Path, report_dir: str | Path | None = None) -> dict[
         by_scenario = defaultdict(list)
         for (_, scenario), row in first_of_each(ok, lambda r: (r["label"], r["scenario"])).items():
             by_scenario[scenario].append(row)
+        total = len(by_scenario) + 5
+
+        def done(name: str, made: Path | None) -> None:
+            if made is not None:
+                files.append(made)
+            if on_progress is not None:
+                on_progress(len(files), total, name)
         for scenario, chosen in sorted(by_scenario.items()):
             seed = min(r["seed"] for r in chosen)
-            files.append(plot_scenario(out, scenario, [r for r in chosen if r["seed"] == seed] or chosen,
-                                       target / f"scenario-{plot_stem(scenario)}.png"))
-        files.append(plot_boxes(rows, target / "metrics-boxplots.png"))
-        files.append(plot_success_heatmap(rows, target / "success-heatmap.png"))
-        modes = plot_mode_timelines(out, rows, target / "dnn-modes.png")
-        if modes:
-            files.append(modes)
-        files.append(plot_compute(out, rows, target / "compute-per-step.png"))
+            done(scenario, plot_scenario(out, scenario, [r for r in chosen if r["seed"] == seed] or chosen,
+                                         target / f"scenario-{plot_stem(scenario)}.png"))
+        done("metrics", plot_boxes(rows, target / "metrics-boxplots.png"))
+        done("success", plot_success_heatmap(rows, target / "success-heatmap.png"))
+        done("modes", plot_mode_timelines(out, rows, target / "dnn-modes.png"))
+        done("compute", plot_compute(out, rows, target / "compute-per-step.png"))
         gif_row = next((r for r in sorted(ok, key=lambda r: (r["seed"], r["scenario"]))
                         if r["follower"].startswith("dnn-") and "lap" in r["scenario"]), ok[0])
-        gif = episode_gif(out, gif_row, target / "episode.gif")
-        if gif:
-            files.append(gif)
+        done("episode gif", episode_gif(out, gif_row, target / "episode.gif"))
     n_ok = len(ok)
     lines = [f"# Sweep report: {rows[0]['sweep']}", "",
              f"{len(rows)} episodes ({n_ok} ok, {len(rows) - n_ok} failed), "

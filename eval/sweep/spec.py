@@ -33,8 +33,8 @@ from pathlib import Path
 from typing import Any
 
 import followers
-from eval import schema
 from eval.episode.scenarios import get_scenario
+from vehicle_model import schema
 from vehicle_model.errors import ConfigError
 
 #: Condition name -> (what it changes, lower bound, upper bound).

@@ -68,7 +68,7 @@ class CameraDetector:
         folder = Path(folder)
         if not (folder / INFO_FILE).is_file():
             raise DataFileError(f"{folder} lacks {INFO_FILE}: not a detector export (write one with "
-                                "`ftl export --detector NET.pt --out DIR`)")
+                                "followers.vision.export.export_detector, or ftl export)")
         try:
             info = json.loads((folder / INFO_FILE).read_text())
         except (OSError, json.JSONDecodeError) as err:

@@ -29,6 +29,7 @@ from followers.pursuit import PursuitFollower, PursuitSettings
 from vehicle_model.actuators import Command
 from vehicle_model.errors import ConfigError
 from vehicle_model.sensors import Detection, Observation, Sensor
+from vehicle_model.validation import require_positive
 
 if TYPE_CHECKING:  # the renderer pulls in numba; importing a follower module does not need it
     from vehicle_model.render import RenderSettings
@@ -60,6 +61,22 @@ class CameraPerception:
     max_relative_range_sigma: float = 0.5
     max_bearing_sigma_rad: float = 0.2
 
+    def check_perception(self) -> None:
+        """Validate the perception's fields (each vision settings class calls it from ``__post_init__``).
+
+        Raises
+        ------
+        ConfigError
+            Naming the class, the field and the value.
+        """
+        name = type(self).__name__
+        if not 0.0 < self.in_view_threshold < 1.0:
+            raise ConfigError(f"{name}.in_view_threshold must be in (0, 1), got {self.in_view_threshold!r}")
+        if isinstance(self.detector_threads, bool) or not isinstance(self.detector_threads, int) \
+                or self.detector_threads < 1:
+            raise ConfigError(f"{name}.detector_threads must be an integer >= 1, got {self.detector_threads!r}")
+        require_positive(self, "max_relative_range_sigma", "max_bearing_sigma_rad")
+
 
 class CameraPerceptionMixin:
     """Replaces the simulated detector by the learned one on the frame; put before a classical follower."""
@@ -73,12 +90,6 @@ class CameraPerceptionMixin:
         from vehicle_model.render import RenderSettings
 
         s = self.settings
-        if not 0.0 < s.in_view_threshold < 1.0:
-            raise ConfigError(f"in_view_threshold must be in (0, 1), got {s.in_view_threshold}")
-        if s.detector_threads < 1:
-            raise ConfigError(f"detector_threads must be >= 1, got {s.detector_threads}")
-        if not (s.max_relative_range_sigma > 0 and s.max_bearing_sigma_rad > 0):
-            raise ConfigError("max_relative_range_sigma and max_bearing_sigma_rad must be > 0")
         self.detector = load_detector(s.detector, s.detector_threads)
         #: The detection the latest ``act`` used (the runner records it as the episode's detection).
         self.detection: Detection | None = None
@@ -101,15 +112,27 @@ class CameraPerceptionMixin:
 class PursuitVisionSettings(PursuitSettings, CameraPerception):
     """``pursuit-kf-v1``'s tunables and the camera perception's."""
 
+    def __post_init__(self) -> None:
+        super().__post_init__()
+        self.check_perception()
+
 
 @dataclass(frozen=True)
 class MpcVisionSettings(MpcFollowerSettings, CameraPerception):
     """``mpc-v1``'s tunables and the camera perception's."""
 
+    def __post_init__(self) -> None:
+        super().__post_init__()
+        self.check_perception()
+
 
 @dataclass(frozen=True)
 class LPsiVisionSettings(LPsiSettings, CameraPerception):
     """``l-psi-v1``'s tunables and the camera perception's."""
+
+    def __post_init__(self) -> None:
+        super().__post_init__()
+        self.check_perception()
 
 
 class PursuitVisionFollower(CameraPerceptionMixin, PursuitFollower):

@@ -89,6 +89,8 @@ def test_cli_list_shows_followers_and_scenarios(capsys):
     (["run", "--follower", "expert-v1", "--scenario", "moonwalk"], "unknown scenario 'moonwalk'"),
     (["run", "--follower", "expert-v1", "--scenario", "missing.yaml"], "missing.yaml: no such scenario file"),
     (["run", "--follower", "expert-v1", "--scenario", "vanish", "--seed", "-1"], "--seed must be >= 0"),
+    (["run", "--follower", "os.path:join", "--scenario", "vanish"], "os.path:join is a function, not a follower"),
+    (["run", "--follower", "collections:OrderedDict", "--scenario", "vanish"], "is not a follower (it lacks"),
 ])
 def test_cli_user_errors_exit_2_with_one_line_and_no_traceback(args, message, tmp_path):
     out = subprocess.run([sys.executable, "-m", "ftl", *args, "--out", str(tmp_path)],

@@ -63,14 +63,14 @@ def test_a_swap_mid_drive_is_bumpless_and_logged_from_the_handover_tick(tmp_path
     assert summary["max_command_step_rc"]["steering"] <= cal.steering_slew_rc_per_s * TICK + 1e-3
     assert summary["max_command_step_rc"]["throttle"] <= cal.throttle_fall_rc_per_s * TICK + 1e-3
     topics = read_run(log)
-    followers = {m["tick"]: m["follower"] for m in topics["/mode"]}
+    followers = {m.tick: m.follower for m in topics["/mode"]}
     assert all(f == ("mpc-v1" if k >= swap["handover_tick"] else "pursuit-kf-v1") for k, f in followers.items())
-    assert sum(1 for m in topics["/shadow"] if m["follower"] == "mpc-v1") >= 15
+    assert sum(1 for m in topics["/shadow"] if m.follower == "mpc-v1") >= 15
     metrics = compute_metrics(trajectory_from_run(topics))
     for key in ("success", "collisions", "distance_error_rms_m"):
         assert metrics[key] == summary[key]
     assert summary["link_frames_sent"] == summary["steps"] and summary["link_frames_rejected"]["by_board"] == 0
-    assert max(m["throttle_us"] for m in topics["/command"]) > cal.throttle_neutral_us
+    assert max(m.throttle_us for m in topics["/command"]) > cal.throttle_neutral_us
     assert swap["handover_ms"] < 1000 / 15
 
 
@@ -79,7 +79,7 @@ def test_a_follower_that_raises_in_shadow_is_refused_and_the_running_one_keeps_d
     assert stats.swaps == [] and stats.trips == []
     (refused,) = stats.refused
     assert "deliberate failure" in refused["reason"]
-    assert {m["follower"] for m in onboard.memory["/mode"]} == {"pursuit-kf-v1"}
+    assert {m.follower for m in onboard.memory["/mode"]} == {"pursuit-kf-v1"}
 
 
 def test_swaps_to_an_unknown_follower_or_during_a_swap_are_refused():
@@ -98,12 +98,12 @@ def test_a_hung_follower_trips_the_watchdog_within_k_ticks_and_the_car_stops():
     onboard, stats = run_onboard("tests.onboard_followers:HangsAfterWarmup", 6.0, watchdog_misses=3)
     (trip,) = stats.trips
     assert "missed 3 deadlines" in trip["cause"]
-    commands = {m["tick"]: m for m in onboard.memory["/follower/command"]}
+    commands = {m.tick: m for m in onboard.memory["/follower/command"]}
     last_answer = max(commands)
     assert trip["tick"] - last_answer <= 3 + 1
-    modes = [m for m in onboard.memory["/mode"] if m["tick"] > trip["tick"]]
-    assert modes and all(m["mode"] == "fallback" for m in modes)
-    speed = [m["vehicle"]["speed"] for m in onboard.memory["/truth"]]
+    modes = [m for m in onboard.memory["/mode"] if m.tick > trip["tick"]]
+    assert modes and all(m.mode == "fallback" for m in modes)
+    speed = [m.vehicle.speed for m in onboard.memory["/truth"]]
     assert max(speed) > 0.3 and speed[-1] < 0.02
 
 
@@ -159,11 +159,13 @@ def test_a_port_that_answers_garbage_or_does_not_exist_is_refused():
     (["--follower", "pursuit-kf-v1", "--swap-at", "3:nope-v1"], "unknown follower 'nope-v1'"),
     (["--follower", "pursuit-kf-v1", "--calibration", "CAL"], "unknown key 'servo_us'"),
     (["--follower", "pursuit-kf-v1", "--swap-at", "soon"], "--swap-at wants SECONDS:FOLLOWER"),
+    (["--follower", "pursuit-kf-v1", "--control", "not an endpoint"], "zenoh endpoint 'not an endpoint' is not"),
 ])
 def test_bad_onboard_input_is_one_line_and_exit_2(tmp_path, args, message):
     cal = tmp_path / "cal.yaml"
     cal.write_text("servo_us: 1500\n")
-    done = ftl("onboard", "--no-control", "--duration", "1", *[str(cal) if a == "CAL" else a for a in args])
+    control = [] if "--control" in args else ["--no-control"]
+    done = ftl("onboard", *control, "--duration", "1", *[str(cal) if a == "CAL" else a for a in args])
     assert done.returncode == 2 and message in done.stderr and "Traceback" not in done.stderr
 
 

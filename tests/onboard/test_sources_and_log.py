@@ -11,6 +11,7 @@ import numpy as np
 import pytest
 
 from onboard.eval_adapter import ReplaySource
+from onboard.records import ModeRecord
 from onboard.runlog import RunLog, read_run, segment_path
 from onboard.sources import pack_side_by_side
 from vehicle_model.errors import DataFileError, LinkError
@@ -60,23 +61,24 @@ def test_a_drive_log_replays_its_frames_with_detections_from_its_poses(tiny_prot
 def test_the_run_log_rotates_and_reads_back_every_segment_in_order(tmp_path):
     log = RunLog(tmp_path / "run.mcap", flush_s=0.05, rotate_s=0.2)
     for tick in range(60):
-        log.write("/mode", {"tick": tick, "t_s": tick * 0.01, "mode": "follow", "follower": "x", "follower_mode": "y"})
+        log.write(ModeRecord(tick=tick, t_s=tick * 0.01, mode="follow", follower="x", follower_mode="y"))
         log.end_tick()
         time.sleep(0.01)
     log.close()
     assert segment_path(tmp_path / "run.mcap", 2).exists()
-    assert [m["tick"] for m in read_run(tmp_path / "run.mcap")["/mode"]] == list(range(60))
+    assert [m.tick for m in read_run(tmp_path / "run.mcap")["/mode"]] == list(range(60))
     with pytest.raises(DataFileError, match="exists"):
         RunLog(tmp_path / "run.mcap")
 
 
 WRITER = """
 import sys, time
+from onboard.records import ModeRecord
 from onboard.runlog import RunLog
 log = RunLog(sys.argv[1], flush_s=0.1)
 tick = 0
 while True:
-    log.write("/mode", {"tick": tick, "t_s": 0.0, "mode": "follow", "follower": "x", "follower_mode": "y"})
+    log.write(ModeRecord(tick=tick, t_s=0.0, mode="follow", follower="x", follower_mode="y"))
     log.end_tick()
     print(tick, flush=True)
     tick += 1
@@ -91,7 +93,7 @@ def test_a_run_killed_mid_write_reads_back_up_to_about_a_second_before(tmp_path)
     writer.send_signal(signal.SIGKILL)
     written = [int(line) for line in writer.stdout.read().split()]
     writer.wait()
-    ticks = [m["tick"] for m in read_run(path)["/mode"]]
+    ticks = [m.tick for m in read_run(path)["/mode"]]
     assert ticks == list(range(len(ticks)))
     assert written[-1] - ticks[-1] <= 15 + 2     # at most about a second lost
 

@@ -122,3 +122,12 @@ def test_the_quick_closed_loop_comparison_covers_every_registered_follower(tmp_p
 def test_every_item_has_a_unique_name_in_the_papers_order():
     assert len(set(NAMES)) == len(NAMES) and NAMES[0] == "hierarchy" and NAMES[-1] == "closed-loop"
     assert Path("paper_figs/__main__.py").exists()
+
+
+def test_a_quoted_table_starts_on_its_own_line_so_markdown_renders_it():
+    from paper_figs.build import labelled
+
+    assert labelled("The paper.", "| a | b |\n|---|---|\n| 1 | 2 |")[:3] == ["**The paper.**", "", "| a | b |\n|---|---|\n| 1 | 2 |"]
+    assert labelled("The paper.", "Two conv blocks.") == ["**The paper.** Two conv blocks.", ""]
+    readme = (Path(__file__).resolve().parents[2] / "docs" / "paper" / "README.md").read_text()
+    assert "**The paper.** |" not in readme and "**Where and why they differ.** |" not in readme

@@ -163,3 +163,18 @@ def test_a_detection_the_detector_is_unsure_of_is_dropped():
     assert detector.detection(frame, 1.0, 0.0, max_relative_range_sigma=0.5 * out.range_sigma_m / out.range_m) is None
     assert detector.detection(frame, 1.0, 0.0, max_bearing_sigma_rad=0.5 * out.bearing_sigma_rad) is None
     assert detector.detection(frame, 1.0, min(1.0, out.p_in_view + 1e-9)) is None
+
+
+@pytest.mark.parametrize("params, message", [
+    ({"in_view_threshold": 2}, r"MpcVisionSettings.in_view_threshold must be in \(0, 1\), got 2"),
+    ({"detector_threads": 0}, r"detector_threads must be an integer >= 1, got 0"),
+    ({"max_bearing_sigma_rad": -1.0}, r"max_bearing_sigma_rad must be > 0"),
+])
+def test_a_sweep_spec_with_a_bad_perception_setting_is_refused_when_it_is_read(tmp_path, params, message):
+    from eval.sweep.spec import load_spec
+
+    spec = tmp_path / "spec.yaml"
+    spec.write_text(f"name: bad\nfollowers: [{{id: mpc-vision-v1, params: {params!r}}}]\n"
+                    "scenarios: [vanish]\nseeds: [0]\n".replace("'", ""))
+    with pytest.raises(ConfigError, match=message):
+        load_spec(spec)

@@ -1,4 +1,4 @@
-"""The one schema layer of the project's YAML files (scenarios and sweep specs).
+"""The one schema layer of the project's YAML files (scenarios, sweep specs, the car's calibration).
 
 Every reader checks its document with these few rules, so every message has
 one shape: the file, the key path, the value, and what is allowed, e.g.
@@ -40,6 +40,8 @@ def read_yaml(path: str | Path, what: str) -> Any:
         return yaml.safe_load(Path(path).read_text())
     except FileNotFoundError:
         raise ConfigError(f"{path}: no such {what}") from None
+    except OSError as err:
+        raise ConfigError(f"{path}: cannot read the {what} ({err.strerror})") from None
     except yaml.YAMLError as err:
         raise ConfigError(f"{path}: not valid YAML ({err})") from None
 

@@ -1,0 +1,109 @@
+"""The onboard runtime's typed records: schemas derived from the dataclasses, every record of a real run valid
+against its schema, a reader that refuses malformed messages and unknown versions, and logs made before the
+schema version existed still read."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import jsonschema
+import pytest
+
+from eval.episode.metrics import compute_metrics
+from onboard.eval_adapter import trajectory_from_run
+from onboard.records import RECORDS, SCHEMA_VERSION, MetaRecord, ModeRecord, ShadowRecord, TruthRecord
+from onboard.runlog import RunLog, read_messages, read_run
+from vehicle_model.errors import DataFileError
+from vehicle_model.pedestrian import PedestrianState
+from vehicle_model.sensors import VehicleTruth
+
+DATA = Path(__file__).resolve().parents[1] / "data"
+#: A 2-second run of pursuit-kf-v1 on the simulated car, logged by the runtime before records had a version.
+V1_LOG = DATA / "onboard-run-v1.mcap"
+
+
+def test_every_schema_is_closed_and_requires_every_field():
+    for topic, cls in RECORDS.items():
+        schema = cls.json_schema()
+        assert schema["additionalProperties"] is False and set(schema["required"]) == set(schema["properties"])
+        assert {"tick", "t_s"} <= set(schema["properties"]), topic
+    assert "target_gap_m" in MetaRecord.json_schema()["properties"]
+    truth = TruthRecord.json_schema()["properties"]
+    assert truth["vehicle"]["additionalProperties"] is False and "steer_rad" in truth["vehicle"]["required"]
+
+
+def test_every_record_of_a_real_run_is_valid_against_its_schema(tmp_path):
+    from onboard.calibration import Calibration
+    from onboard.link import SerialLink
+    from onboard.runtime import Onboard, OnboardSettings
+    from onboard.simcar import SimCar
+    from onboard.sources import SimCameraSource
+
+    path = tmp_path / "run.mcap"
+    with SimCar("lap-ccw-12", 0) as car:
+        link = SerialLink(car.serial_port, Calibration())
+        source = SimCameraSource(car.socket_path)
+        log = RunLog(path)
+        onboard = Onboard(source, link, "pursuit-kf-v1", settings=OnboardSettings(), log=log,
+                          meta={"scenario": "lap-ccw-12"})
+        onboard.run(2.0, [(0.5, "l-psi-v1")])
+        log.close()
+        link.close()
+        source.close()
+    messages = read_messages(path)
+    assert {"/meta", "/mode", "/command", "/truth", "/observation", "/link", "/timing", "/events/swap"} <= \
+        {topic for topic, found in messages.items() if found}
+    for topic, found in messages.items():
+        validator = jsonschema.Draft202012Validator(RECORDS[topic].json_schema())
+        for message in found:
+            validator.validate(message)
+    assert messages["/meta"][0]["schema_version"] == SCHEMA_VERSION
+    records = read_run(path)
+    assert [r.tick for r in records["/mode"]] == sorted(r.tick for r in records["/mode"])
+    def dump(by_topic):  # as JSON: NaN (no detection) equals itself there
+        return json.dumps({topic: [r.to_json() for r in by_topic[topic]] for topic in records})
+    assert dump(records) == dump(onboard.memory)
+
+
+def test_a_log_made_before_the_schema_version_still_reads_and_converts():
+    messages = read_messages(V1_LOG)
+    assert "schema_version" not in messages["/meta"][0]  # the committed file really is of the old layout
+    records = read_run(V1_LOG)
+    assert records["/meta"][0].schema_version == 1 and records["/meta"][0].scenario == "lap-ccw-12"
+    trajectory = trajectory_from_run(records)
+    assert len(trajectory.columns["t_s"]) >= 20 and trajectory.follower_id == "pursuit-kf-v1"
+    assert compute_metrics(trajectory)["collisions"] == 0
+
+
+def test_a_log_of_an_unknown_version_is_refused_naming_it(tmp_path):
+    path = tmp_path / "future.mcap"
+    log = RunLog(path)
+    log.write(MetaRecord(tick=0, t_s=0.0, car="sim", rate_hz=15.0, seed=0, target_gap_m=1.0, scenario="",
+                         schema_version=99))
+    log.close()
+    with pytest.raises(DataFileError, match="schema version 99"):
+        read_run(path)
+
+
+@pytest.mark.parametrize("change, message", [
+    ({"colour": "red"}, r"unknown field\(s\) \['colour'\]"),
+    ({"mode": None}, r"/mode.mode: expected str"),
+    ({"tick": 1.5}, r"/mode.tick: expected int"),
+])
+def test_the_reader_refuses_a_malformed_message_naming_the_field(change, message):
+    good = ModeRecord(tick=1, t_s=0.1, mode="follow", follower="x", follower_mode="track").to_json()
+    assert ModeRecord.from_json(good) == ModeRecord(1, 0.1, "follow", "x", "track")
+    with pytest.raises(DataFileError, match=message):
+        ModeRecord.from_json({**good, **change})
+    with pytest.raises(DataFileError, match=r"missing field\(s\) \['follower'\]"):
+        ModeRecord.from_json({k: v for k, v in good.items() if k != "follower"})
+
+
+def test_nested_records_and_zenoh_keys_round_trip():
+    truth = TruthRecord(3, 0.2, VehicleTruth(1.0, 2.0, 0.1, 0.5, 0.0, 0.02),
+                        PedestrianState(3.0, 2.0, 0.0, 1.2, True, 2.1))
+    assert TruthRecord.from_json(json.loads(json.dumps(truth.to_json()))) == truth
+    assert ShadowRecord(0, 0.0, "mpc-v1", 1.0, 2.0, "track").zenoh_key("car7") == "ftl/car7/follower/mpc-v1/shadow"
+    assert ModeRecord(0, 0.0, "follow", "x", "y").zenoh_key("car7") == "ftl/car7/state"
+    assert TruthRecord.ZENOH_KEY is None
