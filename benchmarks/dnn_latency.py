@@ -65,8 +65,9 @@ def main() -> None:
             for threads in ((1,) if size == "compact" else (1, 2)):
                 budget = "< 5 ms" if size == "compact" else "< 66 ms (15 Hz)"
                 for backend, label in (("torch", "torch"), ("onnx", "onnxruntime")):
-                    follower = followers.make("dnn-hierarchy-v1", backend=backend, mcn_weights=str(mcn),
-                                              rn_weights=str(rn), onnx_dir=str(onnx_dir), threads=threads)
+                    files = {"mcn_weights": str(mcn), "rn_weights": str(rn)} if backend == "torch" else \
+                        {"onnx_dir": str(onnx_dir)}
+                    follower = followers.make("dnn-hierarchy-v1", backend=backend, threads=threads, **files)
                     t = step_times(follower, args.steps if size == "compact" else max(50, args.steps // 4)) * 1e3
                     line = (f"| {size} | {threads} | {label} | {np.median(t):.2f} | {np.percentile(t, 99):.2f} | "
                             f"{budget} |")

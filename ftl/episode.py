@@ -61,5 +61,5 @@ def add_parsers(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--json", action="store_true", help="print the metrics as one JSON object")
     p.add_argument("--out", default="runs", help="folder for the trajectory, plot and metrics (default runs/)")
     p.add_argument("--backend", choices=BACKENDS, default=None,
-                   help="inference backend of a DNN follower (dnn-hierarchy-v1)")
+                   help="inference backend of a DNN follower (default onnx; torch needs the train extra)")
     p.set_defaults(handler=cmd_run)

@@ -121,8 +121,9 @@ def run(args: argparse.Namespace) -> int:
     ctx = Context(out, args.quick, data, args.device)
 
     wanted = [item for item in ITEMS if not args.only or item.NAME in args.only]
+    console = Console(stderr=True)
     with Progress(TextColumn("{task.description}"), BarColumn(), MofNCompleteColumn(), TimeElapsedColumn(),
-                  TextColumn("{task.fields[item]}"), console=Console(stderr=True)) as progress:
+                  TextColumn("{task.fields[item]}"), console=console, disable=not console.is_terminal) as progress:
         task = progress.add_task("paper items", total=len(wanted), item=wanted[0].NAME if wanted else "")
 
         def report(item: Any, ok: bool, seconds: float, error: str | None) -> None:

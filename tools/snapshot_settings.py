@@ -56,7 +56,7 @@ def released(follower_id: str) -> dict[str, Any]:
     from followers.check import command_trace
 
     follower = followers.make(follower_id)
-    return {"settings": flat_settings(getattr(follower, "settings")),
+    return {"settings": flat_settings(follower.settings),
             "trace_sha256": trace_fingerprint(command_trace(follower))}
 
 

@@ -63,6 +63,12 @@ class DnnHierarchySettings(FollowerSettings):
         super().__post_init__()
         require_choice(self, "backend", BACKENDS)
         require_choice(self, "release", RELEASES)
+        if self.backend == "onnx" and (self.mcn_weights or self.rn_weights):
+            raise ConfigError("DnnHierarchySettings.mcn_weights and rn_weights are network files for backend "
+                              "'torch'; backend 'onnx' (the default) reads an export folder, onnx_dir")
+        if self.backend == "torch" and self.onnx_dir:
+            raise ConfigError("DnnHierarchySettings.onnx_dir is an export folder for backend 'onnx'; backend "
+                              "'torch' reads network files, mcn_weights and rn_weights")
         if isinstance(self.threads, bool) or not isinstance(self.threads, int) or self.threads < 1:
             raise ConfigError(f"DnnHierarchySettings.threads must be an integer >= 1, got {self.threads!r}")
 

@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import math
 import subprocess
 import sys
 import textwrap
@@ -30,9 +29,22 @@ def test_the_registry_is_not_empty():
     assert "expert-v1" in FOLLOWER_IDS
 
 
+def without_wall_clock(follower_id: str) -> dict:
+    """The overrides that take a wall-clock deadline out of a follower's law (mpc-v1 and the MPCs built on it).
+
+    A solve slower than ``deadline_s`` is discarded, so under load the same observations can give other
+    commands: the determinism check is run on the law itself, with no deadline (the wall-clock deadline's
+    own removal from results is the benchmark issue's).
+    """
+    problem = getattr(followers.make(follower_id).settings, "problem", None)
+    return {"problem": {"deadline_s": 1e9}} if hasattr(problem, "deadline_s") else {}
+
+
 @pytest.mark.parametrize("follower_id", FOLLOWER_IDS)
 def test_every_registered_follower_passes_check_follower(follower_id):
-    followers.check_follower(followers.make(follower_id))
+    checks = [name for name in followers.CHECKS if name != "determinism"]
+    followers.check_follower(followers.make(follower_id), checks=checks)
+    followers.check_follower(followers.make(follower_id, **without_wall_clock(follower_id)), checks=["determinism"])
 
 
 finite = st.floats(min_value=-1e3, max_value=1e3, allow_nan=False)

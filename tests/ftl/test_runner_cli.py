@@ -116,3 +116,10 @@ def test_gymnasium_environment_passes_the_env_checker():
     assert total < 0
     # once the module is imported, the bare id works too
     assert gymnasium.make("ftl/FollowTheLeader-v0").unwrapped.scenario.id == "lap-ccw-12-v1"
+
+
+def test_ftl_version_names_the_installed_distribution():
+    from importlib import metadata
+
+    out = subprocess.run([sys.executable, "-m", "ftl", "--version"], capture_output=True, text=True)
+    assert out.returncode == 0 and out.stdout.strip() == f"ftl {metadata.version('follow-the-leader')}"

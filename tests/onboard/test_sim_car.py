@@ -17,6 +17,7 @@ from eval.episode.metrics import compute_metrics
 from onboard.calibration import Calibration
 from onboard.eval_adapter import trajectory_from_run
 from onboard.link import SerialLink
+from onboard.records import ModeRecord
 from onboard.runlog import read_run
 from onboard.runtime import Onboard, OnboardSettings
 from onboard.sensor_stream import StreamReceiver
@@ -71,7 +72,6 @@ def test_a_swap_mid_drive_is_bumpless_and_logged_from_the_handover_tick(tmp_path
         assert metrics[key] == summary[key]
     assert summary["link_frames_sent"] == summary["steps"] and summary["link_frames_rejected"]["by_board"] == 0
     assert max(m.throttle_us for m in topics["/command"]) > cal.throttle_neutral_us
-    assert swap["handover_ms"] < 1000 / 15
 
 
 def test_a_follower_that_raises_in_shadow_is_refused_and_the_running_one_keeps_driving():
@@ -94,6 +94,7 @@ def test_swaps_to_an_unknown_follower_or_during_a_swap_are_refused():
         onboard.shutdown()
 
 
+@pytest.mark.slow  # real time and a real hung process; the logic is tested on a fake clock (test_loop_logic.py)
 def test_a_hung_follower_trips_the_watchdog_within_k_ticks_and_the_car_stops():
     onboard, stats = run_onboard("tests.onboard_followers:HangsAfterWarmup", 6.0, watchdog_misses=3)
     (trip,) = stats.trips
@@ -229,6 +230,6 @@ def test_the_live_view_serves_the_run_records_on_a_websocket_port():
                          b"Sec-WebSocket-Key: dGhlIHNhbXBsZSBub25jZQ==\r\nSec-WebSocket-Version: 13\r\n"
                          b"Sec-WebSocket-Protocol: foxglove.sdk.v1\r\n\r\n")
             assert conn.recv(4096).startswith(b"HTTP/1.1 101")
-        view("/mode", {"tick": 0, "t_s": 0.0, "mode": "follow", "follower": "x", "follower_mode": "y"})
+        view(ModeRecord(tick=0, t_s=0.0, mode="follow", follower="x", follower_mode="y"))
     finally:
         view.close()

@@ -127,7 +127,8 @@ def test_every_item_has_a_unique_name_in_the_papers_order():
 def test_a_quoted_table_starts_on_its_own_line_so_markdown_renders_it():
     from paper_figs.build import labelled
 
-    assert labelled("The paper.", "| a | b |\n|---|---|\n| 1 | 2 |")[:3] == ["**The paper.**", "", "| a | b |\n|---|---|\n| 1 | 2 |"]
+    table = "| a | b |\n|---|---|\n| 1 | 2 |"
+    assert labelled("The paper.", table)[:3] == ["**The paper.**", "", table]
     assert labelled("The paper.", "Two conv blocks.") == ["**The paper.** Two conv blocks.", ""]
     readme = (Path(__file__).resolve().parents[2] / "docs" / "paper" / "README.md").read_text()
     assert "**The paper.** |" not in readme and "**Where and why they differ.** |" not in readme

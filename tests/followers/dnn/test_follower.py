@@ -128,3 +128,12 @@ def test_the_onnx_backend_runs_without_importing_torch():
             "print('torch' in sys.modules)")
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
     assert out.stdout.strip() == "False"
+
+
+@pytest.mark.parametrize("params, message", [
+    ({"mcn_weights": "mcn.pt"}, "mcn_weights and rn_weights are network files for backend 'torch'"),
+    ({"backend": "torch", "onnx_dir": "export/"}, "onnx_dir is an export folder for backend 'onnx'"),
+])
+def test_model_files_of_the_other_backend_are_refused_not_ignored(params, message):
+    with pytest.raises(ConfigError, match=message):
+        followers.check_params("dnn-hierarchy-v2", params)
