@@ -64,7 +64,7 @@ class Output:
         self.notes.print(escape(text))
 
     def progress(self, *fields: str) -> Progress:
-        """A progress display on stderr (a terminal only; piped or logged, none): bar, done/total, time left, ``fields``."""
+        """A progress bar on stderr (drawn on a terminal only): done/total, time left, then ``fields``."""
         columns: Iterable[Any] = (TextColumn("{task.description}"), BarColumn(), MofNCompleteColumn(),
                                   TimeRemainingColumn(), *(TextColumn(f"{{task.fields[{f}]}}") for f in fields))
         return Progress(*columns, console=self.notes, disable=not self.notes.is_terminal)

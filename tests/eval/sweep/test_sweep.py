@@ -111,7 +111,8 @@ def test_run_twice_second_does_nothing_and_a_failing_cell_is_recorded(tmp_path):
     # ... while a cell that fails only when it runs (a weights file that is not there) is recorded
     broken = load_spec(write_spec(tmp_path, f"""
         name: broken
-        followers: [{{id: dnn-hierarchy-v1, params: {{backend: torch, mcn_weights: {tmp_path / 'none.pt'}}}}}, pid-gap-v1]
+        followers: [{{id: dnn-hierarchy-v1, params: {{backend: torch, mcn_weights: {tmp_path / 'none.pt'}}}}},
+                    pid-gap-v1]
         scenarios: [stand-12]
         seeds: [0]
         """, "broken.yaml"))
