@@ -109,7 +109,7 @@ def test_no_import_cycle_between_followers_modules():
     ("import eval", set()),
     ("import eval.episode.scenarios, eval.episode.runner, eval.episode.metrics, eval.episode.artefacts", set()),
     ("import vehicle_model.schema, eval.figures, eval.tables", set()),
-    ("import eval.sweep.spec, eval.sweep.execution, eval.sweep.report", {"pyarrow"}),
+    ("import eval.sweep.spec, eval.sweep.execution, eval.sweep.report, eval.sweep.plots", {"pyarrow"}),
     ("import eval.learning.drive_log, eval.learning.protocols, eval.learning.recorder, eval.learning.show",
      {"h5py"}),
     ("import eval.learning.train, eval.learning.offline_eval", {"h5py", "torch"}),

@@ -70,6 +70,17 @@ def test_one_episode_of_each_kind(venv, tmp_path, follower_id):
     assert row["path_length_m"] > 1.0 and 0.0 <= row["in_view_fraction"] <= 1.0
 
 
+def test_a_sweep_and_its_report_run_in_the_base_install(venv, tmp_path):
+    spec = tmp_path / "tiny.yaml"
+    spec.write_text("name: tiny\nfollowers: [pid-gap-v1, dnn-hierarchy-v2]\nscenarios: [lap-ccw-12]\nseeds: [0]\n")
+    swept = run([venv / "bin" / "ftl", "sweep", spec, "--out", tmp_path / "out", "--workers", "1"], cwd=tmp_path)
+    assert swept.returncode == 0, swept.stderr[-3000:]
+    report = run([venv / "bin" / "ftl", "report", tmp_path / "out"], cwd=tmp_path)
+    assert report.returncode == 0, report.stderr[-3000:]
+    written = tmp_path / "out" / "report"
+    assert (written / "report.md").is_file() and (written / "episode.gif").is_file()
+
+
 def test_with_the_onboard_extra_the_simulated_car_runs(venv, tmp_path):
     wheel = (venv.parent / "wheel-path").read_text()
     added = run([venv / "bin" / "pip", "install", "-q", f"{wheel}[onboard]"], cwd=tmp_path)

@@ -251,3 +251,10 @@ class StereoRenderer:
     def __call__(self, world) -> np.ndarray:
         """One ``(6, H, W)`` frame of the world now (the World's renderer hook)."""
         return self.render([self.frame_of(world)])[0]
+
+
+def stereo_pair(frame: np.ndarray) -> np.ndarray:
+    """A ``(6, H, W)`` frame as one ``(H, 2W + 2, 3)`` image, left beside right (for plots and GIFs)."""
+    left, right = frame[:3].transpose(1, 2, 0), frame[3:].transpose(1, 2, 0)
+    gap = np.full((left.shape[0], 2, 3), 255, np.uint8)
+    return np.concatenate([left, gap, right], axis=1)

@@ -9,13 +9,7 @@ from PIL import Image, ImageDraw
 
 from eval.figures import save_figure, subplots
 from eval.learning.drive_log import DriveLog
-
-
-def stereo_pair(frame: np.ndarray) -> np.ndarray:
-    """A ``(6, H, W)`` frame as one ``(H, 2W + 2, 3)`` image, left beside right."""
-    left, right = frame[:3].transpose(1, 2, 0), frame[3:].transpose(1, 2, 0)
-    gap = np.full((left.shape[0], 2, 3), 255, np.uint8)
-    return np.concatenate([left, gap, right], axis=1)
+from vehicle_model.render import stereo_pair
 
 
 def contact_sheet(log: DriveLog, path: str | Path, tiles: int = 12) -> Path:

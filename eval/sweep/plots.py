@@ -179,9 +179,8 @@ def trajectory_gif(traj: Trajectory, scenario: Any, path: Path, max_frames: int 
 
     ``scenario`` gives the scene to render (None: the top-down view only).
     """
-    from eval.learning.show import stereo_pair
     from vehicle_model.pedestrian import PedestrianState
-    from vehicle_model.render import FrameSpec
+    from vehicle_model.render import FrameSpec, stereo_pair
 
     renderer = scenario.renderer(None, traj.config) if scenario is not None else None
     n = len(traj)
