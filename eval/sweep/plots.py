@@ -45,6 +45,11 @@ def first_of_each(rows: list[dict], key: Callable[[dict], Any]) -> dict:
     return chosen
 
 
+def scenario_name(scenario: str) -> str:
+    """How the report names a scenario: its id, or a scenario file's name (the folders it was run from left out)."""
+    return Path(scenario).name if scenario.endswith((".yaml", ".yml")) else scenario
+
+
 def plot_scenario(out: Path, scenario: str, rows: list[dict], path: Path) -> Path:
     """Top-down paths of every follower on one scenario and seed, and their distance over time."""
     fig, (top, dist) = subplots(1, 2, figsize=(13, 5.2), gridspec_kw={"width_ratios": [1.1, 1]})
@@ -63,7 +68,7 @@ def plot_scenario(out: Path, scenario: str, rows: list[dict], path: Path) -> Pat
         top.plot(traj.vehicle_x, traj.vehicle_y, lw=1.2, label=row["label"], **style)
         dist.plot(traj.t_s, np.where(present, gap_m(traj), np.nan), lw=1.0, label=row["label"], **style)
     top.set_aspect("equal", adjustable="datalim")
-    top.set(xlabel="x east [m]", ylabel="y north [m]", title=f"{scenario}, seed {rows[0]['seed']}")
+    top.set(xlabel="x east [m]", ylabel="y north [m]", title=f"{scenario_name(scenario)}, seed {rows[0]['seed']}")
     dist.set(xlabel="time [s]", ylabel="camera-pedestrian distance [m]", title="distance to the pedestrian")
     for ax in (top, dist):
         ax.grid(alpha=0.3)

@@ -29,6 +29,7 @@ from eval.sweep.plots import (
     plot_mode_timelines,
     plot_scenario,
     plot_success_heatmap,
+    scenario_name,
 )
 from eval.tables import markdown_table
 from vehicle_model.errors import ConfigError
@@ -74,7 +75,7 @@ def summary_tables(rows: list[dict[str, Any]]) -> dict[str, list[list[str]]]:
     per_cell = [header]
     for (label, scenario), rs in sorted(groups.items()):
         success = [r["success"] for r in rs]
-        per_cell.append([label, scenario, str(len(rs)), f"{100 * np.mean(success):.0f}%"]
+        per_cell.append([label, scenario_name(scenario), str(len(rs)), f"{100 * np.mean(success):.0f}%"]
                         + [_fmt(*mean_ci([r[m] for r in rs])) for m in KEY_METRICS])
     by_follower: dict[str, list[dict]] = defaultdict(list)
     for r in ok:
@@ -108,7 +109,7 @@ def summary_tables(rows: list[dict[str, Any]]) -> dict[str, list[list[str]]]:
     failed = [r for r in rows if r["status"] != "ok"]
     if failed:
         tables["failed cells"] = [["follower", "scenario", "seed", "error"]] + [
-            [r["label"], r["scenario"], str(r["seed"]), r["error"]] for r in failed]
+            [r["label"], scenario_name(r["scenario"]), str(r["seed"]), r["error"]] for r in failed]
     return tables
 
 
@@ -132,8 +133,9 @@ def perception_table(ok: list[dict[str, Any]]) -> list[list[str]] | None:
 
     table = [header]
     for scenario in [*sorted({r["scenario"] for r in ok}), None]:
-        table.append([scenario or "all"] + [f"{rate(twin, scenario)} / {rate(vision, scenario)}"
-                                            for vision, twin in pairs] + [rate(d, scenario) for d in dnns])
+        name = scenario_name(scenario) if scenario else "all"
+        table.append([name] + [f"{rate(twin, scenario)} / {rate(vision, scenario)}" for vision, twin in pairs]
+                     + [rate(d, scenario) for d in dnns])
     return table
 
 
