@@ -54,7 +54,7 @@ def run_onboard(follower: str, duration: float, swaps=(), **settings):
 def test_a_swap_mid_drive_is_bumpless_and_logged_from_the_handover_tick(tmp_path):
     log = tmp_path / "run.mcap"
     done = ftl("onboard", "--vehicle", "sim", "--scenario", "random-walk", "--follower", "pursuit-kf-v1",
-               "--swap-at", "2:mpc-v1", "--duration", "6", "--log", str(log), "--json", "--no-control")
+               "--swap-at", "2:mpc-v1", "--duration", "9", "--log", str(log), "--json", "--no-control")
     assert done.returncode == 0, done.stderr
     summary = json.loads(done.stdout)
     assert summary["deadline_misses"] == 0
