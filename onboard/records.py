@@ -308,7 +308,5 @@ def parse(topic: str, message: dict[str, Any], version: int, where: str) -> Reco
         raise DataFileError(f"{where}: unknown topic {topic!r}")
     if version == 1 and topic == MetaRecord.TOPIC:
         message = {"scenario": "", **message, "schema_version": 1}
-    if version == 1 and topic == TruthRecord.TOPIC:
-        message = {**message, "pedestrian": {"distance_m": 0.0, **message.get("pedestrian", {})}}
     return RECORDS[topic].from_json(message)
 

@@ -133,13 +133,62 @@ class FollowerWorker(Protocol):
 WorkerFactory = Callable[[str, dict[str, Any], int, int, Clock], FollowerWorker]
 
 
-def _take_new(worker: Any) -> list[Result]:
-    """``worker``'s results newer than any it handed out before; only the newest stays in ``results``."""
-    taken = [r for r in worker.results if r.k > worker.taken_upto]
-    if taken:
-        worker.taken_upto = max(r.k for r in taken)
-    worker.results = worker.results[-1:]
-    return taken
+class ResultStore:
+    """The answers a worker has delivered, and the three ways the loop takes them."""
+
+    def __init__(self) -> None:
+        self.results: list[Result] = []
+        self.taken_upto = -1
+
+    def _delivered(self, k: int) -> Result | None:
+        return next((r for r in self.results if r.k == k), None)
+
+    def latest(self) -> Result | None:
+        """The newest result, dropping older ones."""
+        if not self.results:
+            return None
+        newest = max(self.results, key=lambda r: r.k)
+        self.results = [newest]
+        return newest
+
+    def take_results(self) -> list[Result]:
+        """The results collected since the last call (each once), keeping only the newest for :meth:`latest`."""
+        taken = [r for r in self.results if r.k > self.taken_upto]
+        if taken:
+            self.taken_upto = max(r.k for r in taken)
+        self.results = self.results[-1:]
+        return taken
+
+    def clear_results(self) -> None:
+        """Forget every collected result."""
+        self.results = []
+
+
+def follower_info(follower: Any, build_s: float) -> FollowerInfo:
+    """What the loop needs to know of a built ``follower``."""
+    render, sensors = follower.render_settings, frozenset(follower.sensors)
+    frame_size = (render.height_px, render.width_px) if render is not None and \
+        Sensor.STEREO_CAMERA in sensors else None
+    return FollowerInfo(follower.id, sensors, tuple(follower.modes), follower.control_rate_hz,
+                        follower.target_gap_m, frame_size, build_s)
+
+
+def answer(follower: Any, follower_id: str, sensors: frozenset[Sensor],
+           observations: Sequence[Observation]) -> tuple[Command, float]:
+    """``follower``'s command on the last of ``observations`` (the others prime it) and that act's time, s.
+
+    Raises
+    ------
+    FollowerError
+        If the command is not finite (whatever ``act`` raises passes through).
+    """
+    for obs in observations:
+        t0 = time.perf_counter()
+        command = follower.act(observation_for(sensors, obs))
+        compute_s = time.perf_counter() - t0
+    if not _finite(command):
+        raise FollowerError(f"{follower_id} returned a non-finite command {command}")
+    return command, compute_s
 
 
 def observation_for(sensors: frozenset[Sensor], obs: Observation) -> Observation:
@@ -164,12 +213,8 @@ def _serve(conn: Any, follower_id: str, params: dict[str, Any], seed: int, threa
 
         follower = make(follower_id, **params)
         follower.reset(seed)
-        render = follower.render_settings
         sensors = frozenset(follower.sensors)
-        frame_size = (render.height_px, render.width_px) if render is not None and \
-            Sensor.STEREO_CAMERA in sensors else None
-        conn.send(Built(FollowerInfo(follower.id, sensors, tuple(follower.modes), follower.control_rate_hz,
-                                     follower.target_gap_m, frame_size, time.perf_counter() - started)))
+        conn.send(Built(follower_info(follower, time.perf_counter() - started)))
     except BaseException as err:  # noqa: B036 - everything is reported to the loop, which refuses the follower
         conn.send(Failed(-1, f"{type(err).__name__}: {err}"))
         return
@@ -182,18 +227,13 @@ def _serve(conn: Any, follower_id: str, params: dict[str, Any], seed: int, threa
             return
         k = message.k
         try:
-            for obs in message.observations:
-                t0 = time.perf_counter()
-                command = follower.act(observation_for(sensors, obs))
-                compute_s = time.perf_counter() - t0
-            if not _finite(command):
-                raise FollowerError(f"{follower_id} returned a non-finite command {command}")
+            command, compute_s = answer(follower, follower_id, sensors, message.observations)
             conn.send(Result(k, command, follower.mode, compute_s))
         except BaseException as err:  # noqa: B036
             conn.send(Failed(k, f"{type(err).__name__}: {err}\n{traceback.format_exc(limit=3)}"))
 
 
-class FollowerProcess:
+class FollowerProcess(ResultStore):
     """The loop's handle on one follower's worker process.
 
     Parameters
@@ -210,6 +250,7 @@ class FollowerProcess:
 
     def __init__(self, follower_id: str, params: dict[str, Any] | None = None, seed: int = 0,
                  threads: int = 1, clock: Clock = MONOTONIC) -> None:
+        super().__init__()
         self.follower_id, self.clock = follower_id, clock
         ctx = mp.get_context("spawn")
         self._conn, child = ctx.Pipe(duplex=True)
@@ -219,8 +260,6 @@ class FollowerProcess:
         child.close()
         self.info: FollowerInfo | None = None
         self.error: str | None = None
-        self.results: list[Result] = []
-        self.taken_upto = -1
         self.in_flight: int | None = None
 
     def poll(self, timeout_s: float = 0.0) -> None:
@@ -258,29 +297,12 @@ class FollowerProcess:
     def wait_result(self, k: int, until: float) -> Result | None:
         """Tick ``k``'s result, waiting until time ``until`` (on the worker's clock) at most."""
         while True:
-            for result in self.results:
-                if result.k == k:
-                    return result
+            if (result := self._delivered(k)) is not None:
+                return result
             left = until - self.clock.now()
             if left <= 0 or self.error is not None:
                 return None
             self.poll(min(left, 0.05))
-
-    def latest(self) -> Result | None:
-        """The newest result, dropping older ones."""
-        if not self.results:
-            return None
-        newest = max(self.results, key=lambda r: r.k)
-        self.results = [newest]
-        return newest
-
-    def take_results(self) -> list[Result]:
-        """The results collected since the last call (each once), keeping only the newest for :meth:`latest`."""
-        return _take_new(self)
-
-    def clear_results(self) -> None:
-        """Forget every collected result."""
-        self.results = []
 
     def stop(self) -> None:
         """End the worker (killed if it does not stop at once: it may be hung in ``act``)."""
@@ -295,7 +317,7 @@ class FollowerProcess:
         self._conn.close()
 
 
-class InProcessWorker:
+class InProcessWorker(ResultStore):
     """A follower run in the loop's own process, its answers delivered on the loop's clock.
 
     The follower really runs (the registry builds it; ``act`` is called on
@@ -312,12 +334,11 @@ class InProcessWorker:
                  compute_s: Callable[[int], float] = lambda n: 0.001) -> None:
         from followers.registry import make
 
+        super().__init__()
         self.follower_id, self.clock, self.compute_s = follower_id, clock, compute_s
         self.info: FollowerInfo | None = None
         self.error: str | None = None
         self.in_flight: int | None = None
-        self.results: list[Result] = []
-        self.taken_upto = -1
         self._pending: tuple[float, Result | None, str | None] | None = None
         self._submitted = 0
         try:
@@ -326,11 +347,7 @@ class InProcessWorker:
         except Exception as err:  # noqa: BLE001 - reported as the worker's error, as a process reports it
             self.error = f"{type(err).__name__}: {err}"
             return
-        render, sensors = self.follower.render_settings, frozenset(self.follower.sensors)
-        frame_size = (render.height_px, render.width_px) if render is not None and \
-            Sensor.STEREO_CAMERA in sensors else None
-        self.info = FollowerInfo(self.follower.id, sensors, tuple(self.follower.modes),
-                                 self.follower.control_rate_hz, self.follower.target_gap_m, frame_size, 0.0)
+        self.info = follower_info(self.follower, 0.0)
 
     def poll(self, timeout_s: float = 0.0) -> None:
         """Deliver the pending answer if its time has come."""
@@ -346,54 +363,24 @@ class InProcessWorker:
         """Run the follower on tick ``k``'s observation(s) now; its answer is due ``compute_s`` later."""
         if self.in_flight is not None or self.info is None or self.error is not None:
             return False
-        sensors = self.info.sensors
-        result, error = None, None
-        try:
-            for obs in observations:
-                command = self.follower.act(observation_for(sensors, obs))
-            if not _finite(command):
-                raise FollowerError(f"{self.follower_id} returned a non-finite command {command}")
-            result = Result(k, command, self.follower.mode, 0.0)
-        except Exception as err:  # noqa: BLE001 - reported to the loop, as a process reports it
-            error = f"{type(err).__name__}: {err}"
         delay = self.compute_s(self._submitted)
         self._submitted += 1
-        if result is not None:
-            result = Result(k, result.command, result.mode, min(delay, 1e9))
+        result, error = None, None
+        try:
+            command, _ = answer(self.follower, self.follower_id, self.info.sensors, observations)
+            result = Result(k, command, self.follower.mode, min(delay, 1e9))
+        except Exception as err:  # noqa: BLE001 - reported to the loop, as a process reports it
+            error = f"{type(err).__name__}: {err}"
         self._pending = (self.clock.now() + delay, result, error)
         self.in_flight = k
         return True
 
     def wait_result(self, k: int, until: float) -> Result | None:
         """Tick ``k``'s result, the clock moved on to its arrival or to ``until``, whichever is first."""
-        for result in self.results:
-            if result.k == k:
-                return result
-        if self._pending is not None and self.in_flight == k:
+        if self._delivered(k) is None and self._pending is not None and self.in_flight == k:
             self.clock.sleep(min(self._pending[0], until) - self.clock.now())
             self.poll()
-            for result in self.results:
-                if result.k == k:
-                    return result
-        return None
-
-    def latest(self) -> Result | None:
-        """The newest result, dropping older ones."""
-        self.poll()
-        if not self.results:
-            return None
-        newest = max(self.results, key=lambda r: r.k)
-        self.results = [newest]
-        return newest
-
-    def take_results(self) -> list[Result]:
-        """The results since the last call (each once; the newest is kept for :meth:`latest`)."""
-        self.poll()
-        return _take_new(self)
-
-    def clear_results(self) -> None:
-        """Forget every collected result."""
-        self.results = []
+        return self._delivered(k)
 
     def stop(self) -> None:
         """Nothing runs apart from the loop: forget the pending answer."""

@@ -124,15 +124,14 @@ def run(args: argparse.Namespace) -> int:
     console = Console(stderr=True)
     with Progress(TextColumn("{task.description}"), BarColumn(), MofNCompleteColumn(), TimeElapsedColumn(),
                   TextColumn("{task.fields[item]}"), console=console, disable=not console.is_terminal) as progress:
-        task = progress.add_task("paper items", total=len(wanted), item=wanted[0].NAME if wanted else "")
+        names = [item.NAME for item in wanted] + [""]  # build() reports them in this order
+        task = progress.add_task("paper items", total=len(wanted), item=names[0])
 
         def report(item: Any, ok: bool, seconds: float, error: str | None) -> None:
             progress.console.print(f"{'built ' if ok else 'FAILED'} {item.NAME:<22} {seconds:6.1f} s"
                                    + ("" if ok else f"  {error}"))
-            following = [i.NAME for i in wanted if i.NAME not in (*built_names, item.NAME)]
-            built_names.append(item.NAME)
-            progress.update(task, advance=1, item=following[0] if following else "")
-        built_names: list[str] = []
+            progress.advance(task)
+            progress.update(task, item=names[int(progress.tasks[0].completed)])
         built, failed = build(ctx, args.only, report)
     remember(ctx, built, failed)
     readme = write_readme(ctx, failed)
