@@ -5,8 +5,10 @@
 #   - checked: listed under `checked`, per page, with the file whose text must hold its numbers; or
 #   - a design constant: listed under `constants`, with what it is (settings, the paper's facts,
 #     targets, benchmark conditions; never a measurement).
-# Not covered yet: the model cards (followers/*/weights/MODEL_CARD*.md), whose figures come from
-# training runs that are not committed.
+# The model cards' sources are committed beside the other measurements: docs/dnn-v1/, docs/dnn-v2/
+# and docs/detector-v1/ (evaluations, sweep specs with their reports), the network files' meta.
+# A checked figure's source may be a data file (.json, .csv, a network file's meta): its
+# numbers must then be values of that file as rounded on the page.
 pages:
 - README.md
 - docs/benchmarks.md
@@ -20,6 +22,9 @@ pages:
 - docs/paper-figures.md
 - docs/perception.md
 - docs/sweeps.md
+- followers/dnn/weights/MODEL_CARD.md
+- followers/dnn/weights/MODEL_CARD-v2.md
+- followers/vision/weights/MODEL_CARD.md
 constants:
   95%: the confidence level of every interval the reports print
   2 s: the MPCs' prediction horizon and ros_arduino_bridge's link timeout (design values)
@@ -65,12 +70,35 @@ constants:
   120 episodes: 12 scenarios x 10 seeds (the benchmark's size, by construction)
   1x: the baseline of a ratio column
   1.8 m: the braking distance from 3 m/s at the ESC model's brake deceleration (derived)
+  6 x: the stereo frame's channels (left and right RGB), a network input's shape
+  64 x: the networks' input height in pixels (64 x 128), a shape
+  5 x: the RN's window of 5 frames, a shape
+  0.67 s: 10 frames at 15 Hz (derived)
+  0.8 m/s: expert-v2's speed margin over the pedestrian (a setting)
+  35%: the share of the brake expert-v2 plans its closing speed with (a setting)
+  1.0 m: expert-v2's gap and the DNN's close-range hold distance (settings)
+  3 s: dnn-hierarchy-v2's brake hold (a setting)
+  99%: the MCN's and the detector's accuracy target (the paper; an issue)
+  8%: the detector's range-error target (an issue)
+  0.03 rad: the detector's bearing-error target (an issue)
+  62-74%: the detector's calibration target (an issue)
+  0.3-3 m: how far from clutter the detector protocol places a fifth of its views (a setting)
+  15%: the detector protocol's share of views without a pedestrian (a setting)
+  0.01 rad: the simulated detector's bearing noise (vehicle_model/sensors.py)
+  4 m: a range bin's edge of the detector evaluation (RANGE_BINS_M)
+  6 m: a range bin's edge of the detector evaluation (RANGE_BINS_M)
+  1 to 6 m: range bins' edges of the detector evaluation (RANGE_BINS_M)
+  0.06 rad: how close to the view's edge a misjudged frame was counted as at a boundary (the analysis's bound)
+  4 px: 0.06 rad at the detector's input resolution (derived)
+  0.15 m: how close to the minimum depth a misjudged frame was counted as at a boundary (the analysis's bound)
+  0.8 m: how close to the maximum depth a misjudged frame was counted as at a boundary (the analysis's bound)
+  10 m: the simulated detector's maximum range (vehicle_model/sensors.py)
 checked:
   docs/benchmarks.md:
     5.97x: benchmarks/RESULTS.md
   docs/dnn.md:
-    99.97%: followers/dnn/weights/MODEL_CARD.md
-    9.6%: followers/dnn/weights/MODEL_CARD.md
+    99.97%: docs/dnn-v1/evaluation/evaluation-mcn.json
+    9.6%: docs/dnn-v1/evaluation/evaluation-rn.json
     5.97x: benchmarks/RESULTS.md
   docs/layout.md:
     0.38 ms: benchmarks/RESULTS.md
@@ -103,9 +131,83 @@ checked:
     32.5%: benchmarks/RESULTS.md
     31.7%: benchmarks/RESULTS.md
   docs/perception.md:
-    99.97%: followers/vision/weights/MODEL_CARD.md
-    0.9%: followers/vision/weights/MODEL_CARD.md
-    0.0036 rad: followers/vision/weights/MODEL_CARD.md
-    96.86%: followers/vision/weights/MODEL_CARD.md
-    1.9%: followers/vision/weights/MODEL_CARD.md
-    0.0068 rad: followers/vision/weights/MODEL_CARD.md
+    99.97%: docs/detector-v1/laps/detector-eval.md
+    0.9%: docs/detector-v1/laps/detector-eval.md
+    0.0036 rad: docs/detector-v1/laps/detector-eval.md
+    96.86%: docs/detector-v1/random-poses/detector-eval.md
+    1.9%: docs/detector-v1/random-poses/detector-eval.md
+    0.0068 rad: docs/detector-v1/random-poses/detector-eval.md
+  followers/dnn/weights/MODEL_CARD.md:
+    13,632 frames: followers/dnn/weights/mcn-compact.pt
+    3,408 frames: docs/dnn-v1/evaluation/evaluation-mcn.json
+    13,976 frames: docs/dnn-v1/evaluation/evaluation-mcn.json
+    99.97%: docs/dnn-v1/evaluation/evaluation-mcn.json
+    93.52%: docs/dnn-v1/evaluation/evaluation-mcn.json
+    88.55%: docs/dnn-v1/evaluation/evaluation-mcn.json
+    9.6%: docs/dnn-v1/evaluation/evaluation-rn.json
+    2.4%: docs/dnn-v1/evaluation/evaluation-rn.json
+    6.0%: docs/dnn-v1/evaluation/evaluation-rn.json
+    2.2%: docs/dnn-v1/evaluation/evaluation-rn.json
+    5.0%: docs/dnn-v1/evaluation/evaluation-rn.json
+    2.3%: docs/dnn-v1/evaluation/evaluation-rn.json
+    5.4%: docs/dnn-v1/evaluation/evaluation-rn.json
+    7.2%: docs/dnn-v1/evaluation/evaluation-rn.json
+    12 episodes: docs/dnn-v1/closed-loop/report.md
+    8 ± 18%: docs/dnn-v1/closed-loop/report.md
+    36 episodes: docs/demo/report.md
+    83-100%: docs/demo/report.md
+  followers/dnn/weights/MODEL_CARD-v2.md:
+    23 ± 12%: docs/dnn-v2/supervisor-ablation.md
+    71-73%: docs/dnn-v2/supervisor-ablation.md
+    71 ± 13%: docs/dnn-v2/supervisor-ablation.md
+    73 ± 13%: docs/dnn-v2/supervisor-ablation.md
+    170 episodes: docs/dnn-v2/experts/report.md
+    89 ± 5%: docs/dnn-v2/experts/report.md
+    0%: docs/dnn-v2/experts/report.md
+    8 episodes: docs/dnn-v2/dagger.csv
+    38%: docs/dnn-v2/dagger.csv
+    88%: docs/dnn-v2/dagger.csv
+    62%: docs/dnn-v2/dagger.csv
+    1.31 m: docs/dnn-v2/dagger.csv
+    0.57 m: docs/dnn-v2/dagger.csv
+    1.13 m: docs/dnn-v2/dagger.csv
+    1.25 m: docs/dnn-v2/dagger.csv
+    0.87 m: docs/dnn-v2/dagger.csv
+    14.0%: docs/dnn-v2/dagger.csv
+    11.2%: docs/dnn-v2/dagger.csv
+    12.5%: docs/dnn-v2/dagger.csv
+    12.4%: docs/dnn-v2/dagger.csv
+    13.9%: docs/dnn-v2/dagger.csv
+    3,408 frames: docs/dnn-v2/evaluation/evaluation-mcn.json
+    13,976 frames: docs/dnn-v2/evaluation/evaluation-mcn.json
+    100.00%: docs/dnn-v2/evaluation/evaluation-mcn.json
+    99.99%: docs/dnn-v2/evaluation/evaluation-mcn.json
+    377 frames: docs/dnn-v2/evaluation/evaluation-mcn.json
+    99.47%: docs/dnn-v2/evaluation/evaluation-mcn.json
+    98.53%: docs/dnn-v1/evaluation/evaluation-mcn-extended.json
+    82.49%: docs/dnn-v1/evaluation/evaluation-mcn-extended.json
+    10.9%: docs/dnn-v2/evaluation/evaluation-rn.json
+    2.1-4.9%: docs/dnn-v2/evaluation/evaluation-rn.json
+    3.1-10.9%: docs/dnn-v2/evaluation/evaluation-rn.json
+    64 ± 16%: docs/demo/report.md
+    36 episodes: docs/demo/report.md
+    0 ± 0%: docs/demo/report.md
+    24 episodes: docs/demo/report.md
+    10.30 m: docs/demo/report.md
+    50 ± 33%: docs/heldout/report.md
+    12 episodes: docs/heldout/report.md
+    100 ± 0%: docs/heldout/report.md
+  followers/vision/weights/MODEL_CARD.md:
+    82,516 frames: followers/vision/weights/detector-compact-v1.pt
+    1-2 m: docs/detector-v1/laps/detector-eval.md
+    16,000 frames: docs/detector-v1/random-poses/detector-eval.md
+    1.9%: docs/detector-v1/random-poses/detector-eval.md
+    0.0068 rad: docs/detector-v1/random-poses/detector-eval.md
+    96.86%: docs/detector-v1/random-poses/detector-eval.md
+    70.6%: docs/detector-v1/random-poses/detector-eval.md
+    70.3%: docs/detector-v1/random-poses/detector-eval.md
+    0.9%: docs/detector-v1/laps/detector-eval.md
+    0.0036 rad: docs/detector-v1/laps/detector-eval.md
+    99.97%: docs/detector-v1/laps/detector-eval.md
+    78.9%: docs/detector-v1/laps/detector-eval.md
+    71.1%: docs/detector-v1/laps/detector-eval.md

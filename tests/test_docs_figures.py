@@ -3,6 +3,9 @@ with a unit or % is checked against the file it is measured in or is a listed de
 
 from __future__ import annotations
 
+import csv
+import json
+import math
 import re
 from pathlib import Path
 
@@ -56,6 +59,44 @@ def test_every_figure_is_generated_checked_or_a_design_constant():
     assert unknown == [], "generate these, check them against their source or list them in docs/figures.yaml"
 
 
+def values_of(source: str) -> list[float]:
+    """Every number a data file holds: a JSON file's, a CSV file's cells, a network file's ``meta``."""
+    path = ROOT / source
+    if path.suffix == ".pt":
+        import torch
+
+        data = torch.load(path, weights_only=True)["meta"]
+    elif path.suffix == ".json":
+        data = json.loads(path.read_text())
+    else:
+        data = list(csv.reader(path.read_text().splitlines()))
+
+    def walk(value) -> list[float]:
+        if isinstance(value, dict):
+            return [x for v in value.values() for x in walk(v)]
+        if isinstance(value, list):
+            return [x for v in value for x in walk(v)]
+        if isinstance(value, bool) or value is None:
+            return []
+        try:
+            return [float(value)]
+        except ValueError:
+            return []
+    return [x for x in walk(data) if math.isfinite(x)]
+
+
+def holds_value(values: list[float], figure: str) -> bool:
+    """Whether every number of ``figure`` is one of ``values`` (or a fraction of them, in %) rounded as written."""
+    def close(written: str) -> bool:
+        number, digits = float(written.replace(",", "")), len(written.partition(".")[2])
+        scales = (1.0, 100.0) if figure.endswith("%") else (1.0,)
+        return any(abs(s * v - number) <= 0.5 * 10 ** -digits + 1e-9 for v in values for s in scales)
+    return all(close(n) for n in numbers_in(figure))
+
+
+DATA_FILES = (".json", ".csv", ".pt")
+
+
 def test_every_checked_figure_is_still_in_its_source_and_its_page():
     stale = []
     for page, listed in LIST["checked"].items():
@@ -63,6 +104,9 @@ def test_every_checked_figure_is_still_in_its_source_and_its_page():
         for figure, source in listed.items():
             if figure not in text:
                 stale.append(f"{page} no longer quotes {figure} (drop it from docs/figures.yaml)")
+            elif source.endswith(DATA_FILES):
+                if not holds_value(values_of(source), figure):
+                    stale.append(f"{page}: {figure} is not a value of {source} any more")
             elif not holds((ROOT / source).read_text(), figure):
                 stale.append(f"{page}: {figure} is not in {source} any more")
     assert stale == []
@@ -72,3 +116,10 @@ def test_a_figure_that_changed_in_its_source_is_caught():
     assert holds("| mpc-v1 | 120 | 81.7% | 0.648 |", "0.648 m")
     assert not holds("| mpc-v1 | 120 | 81.7% | 0.651 |", "0.648 m")
     assert not holds("10.648", "0.648 m") and holds("0.555 to 0.587", "0.555-0.587 m")
+
+
+def test_a_figure_is_checked_against_a_data_file_as_rounded():
+    assert holds_value([0.9997065], "99.97%") and holds_value([13632.0], "13,632 frames")
+    assert holds_value([0.375, 0.875], "38-88%")
+    assert not holds_value([0.9996], "99.97%") and not holds_value([13631.0], "13,632 frames")
+    assert not holds_value([0.0997], "9.97 m")  # a fraction is a percentage only where the page says %

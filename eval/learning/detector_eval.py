@@ -20,6 +20,7 @@ import numpy as np
 
 from eval.figures import save_figure, subplots
 from eval.learning.samples import DETECTOR, StreamedWindows, gather, load_samples
+from eval.tables import markdown_table
 from followers.vision.config import DetectorConfig
 from vehicle_model.atomic import atomic_write_text
 from vehicle_model.sensors import SensorParams
@@ -148,12 +149,42 @@ def plot(result: dict, out: Path) -> list[Path]:
     return files
 
 
+def markdown(result: dict, title: str = "Detector evaluation") -> str:
+    """The evaluation as a Markdown page: the headline figures in one paragraph, then the table by range.
+
+    Model cards copy the table from it (``python -m tools.sync_docs``) and a
+    test checks the paragraph's figures against it.
+    """
+    within1, within2 = result["within_1sigma"], result["within_2sigma"]
+    headline = (f"{result['frames']:,} frames ({result['in_view_frames']:,} in view): in-view accuracy "
+                f"**{100 * result['in_view_accuracy']:.2f}%**, precision {100 * result['precision']:.2f}%, recall "
+                f"{100 * result['recall']:.2f}%; median range error at 1-4 m "
+                f"**{result['median_range_error_pct_1_4m']:.1f}%**, median bearing error "
+                f"**{result['median_bearing_error_rad']:.4f} rad**; within 1σ: range {100 * within1['range']:.1f}%, "
+                f"bearing {100 * within1['bearing']:.1f}%; within 2σ: range {100 * within2['range']:.1f}%, "
+                f"bearing {100 * within2['bearing']:.1f}%.")
+    rows = [[f"{b['range_m'][0]:g}-{b['range_m'][1]:g}", str(b["frames"]),
+             f"{b['range_error_pct']['median']:.1f}% / {b['range_error_pct']['p90']:.1f}%",
+             f"{b['simulated_detector']['range_error_pct']['median']:.1f}% / "
+             f"{b['simulated_detector']['range_error_pct']['p90']:.1f}%",
+             f"{b['bearing_error_rad']['median']:.4f} / {b['bearing_error_rad']['p90']:.4f}",
+             f"{b['simulated_detector']['bearing_error_rad']['median']:.4f} / "
+             f"{b['simulated_detector']['bearing_error_rad']['p90']:.4f}",
+             f"{100 * b['within_1sigma_range']:.0f}% / {100 * b['within_1sigma_bearing']:.0f}%"]
+            for b in result["bins"] if b["frames"]]
+    table = markdown_table([["true range [m]", "frames", "range error median / p90", "simulated detector median / p90",
+                             "bearing error median / p90 [rad]", "simulated median / p90",
+                             "within 1σ range / bearing"], *rows])
+    return f"# {title}\n\n## Headline\n\n{headline}\n\n## By true range\n\n{table}\n"
+
+
 def evaluate_detector(raw: RawDetector, config: DetectorConfig, data: str | Path | list, out: str | Path,
                       threshold: float = 0.5, split: str = "test") -> tuple[dict, list[Path]]:
-    """Score a detector on a split, write ``detector-eval.json`` and the plots into ``out``."""
+    """Score a detector on a split; write ``detector-eval.json``, ``detector-eval.md`` and the plots into ``out``."""
     out = Path(out)
     outputs, targets = raw_outputs(raw, data, config.input_hw, split)
     result = score(outputs, targets, threshold)
     files = plot(result, out)
     files.append(atomic_write_text(out / "detector-eval.json", json.dumps(result, indent=2) + "\n"))
+    files.append(atomic_write_text(out / "detector-eval.md", markdown(result)))
     return result, files

@@ -197,3 +197,14 @@ def test_the_shipped_specs_parse_and_the_demo_copy_is_the_packaged_one():
     assert {f.id for f in spec.followers} == {s.id for s in followers.registered()}
     assert {"lap-cw-12-v1", "vanish-v1"} <= {s + "-v1" if not s.endswith("-v1") else s for s in spec.scenarios}
     assert len(load_spec(REPO / "examples" / "sweep-small.yaml").cells()) == 16
+
+
+def test_the_model_cards_sweeps_parse_and_their_reports_cover_every_cell():
+    """The sweeps whose committed reports the model cards quote (docs/dnn-v1, docs/dnn-v2) still run as written."""
+    spec_files = sorted((REPO / "docs").glob("*/*/sweep.yaml"))
+    assert len(spec_files) >= 2
+    for spec_file in spec_files:
+        spec = load_spec(spec_file)
+        report = (spec_file.parent / "report.md").read_text()
+        assert report.startswith(f"# Sweep report: {spec.name}\n"), spec_file
+        assert f"{len(spec.cells())} episodes ({len(spec.cells())} ok, 0 failed)" in report, spec_file
