@@ -4,7 +4,9 @@ The simulated car runs the board's own C code (``firmware/ftl_car/``), so the
 board it simulates cannot drift from the one on the car, and the host tests
 drive the same code.  The shared library is built once per machine and
 source version with the system C compiler (``$CC``, else ``cc``) into a
-cache (:mod:`followers.native_build`).
+cache (:mod:`followers.native_build`).  With ``FTL_FIRMWARE_SANITIZE=1`` it
+is built with AddressSanitizer and UndefinedBehaviorSanitizer, every report
+fatal (the fuzz test runs it so, with the sanitizer runtime preloaded).
 """
 
 from __future__ import annotations
@@ -22,6 +24,14 @@ from vehicle_model.errors import ConfigError
 #: protocol core as package data (``$FTL_FIRMWARE_DIR`` overrides it).
 FIRMWARE_DIR = Path(os.environ.get("FTL_FIRMWARE_DIR", Path(__file__).resolve().parent / "firmware"))
 SOURCES = ("ftl_car/ftl_protocol.c", "ftl_car/ftl_protocol.h")
+#: The warnings every build of the C core is held to (the Makefile's too).
+WARNINGS = ("-std=c11", "-O2", "-Wall", "-Wextra", "-Werror")
+SANITIZERS = ("-fsanitize=address,undefined", "-fno-sanitize-recover=all", "-fno-omit-frame-pointer", "-g")
+
+
+def sanitized() -> bool:
+    """Whether this process builds and loads the sanitized core (``FTL_FIRMWARE_SANITIZE=1``)."""
+    return os.environ.get("FTL_FIRMWARE_SANITIZE") == "1"
 
 
 def build_library() -> Path:
@@ -37,9 +47,9 @@ def build_library() -> Path:
         raise ConfigError(f"firmware source {FIRMWARE_DIR / missing[0]} not found (run from a source checkout "
                           "or set FTL_FIRMWARE_DIR)")
     try:
-        return shared_library("ftl_protocol", FIRMWARE_DIR / SOURCES[0],
-                              ("-std=c99", "-O2", "-Wall", "-Wextra", "-Werror"),
-                              depends=tuple(FIRMWARE_DIR / s for s in SOURCES[1:])).path
+        flags = WARNINGS + (SANITIZERS if sanitized() else ())
+        return shared_library("ftl_protocol-asan" if sanitized() else "ftl_protocol", FIRMWARE_DIR / SOURCES[0],
+                              flags, depends=tuple(FIRMWARE_DIR / s for s in SOURCES[1:])).path
     except CompilerNotFound as err:
         raise ConfigError(f"the firmware core needs a C compiler: {err}") from None
 
@@ -53,7 +63,7 @@ def library() -> ctypes.CDLL:
     if _LIBRARY is None:
         lib = ctypes.CDLL(str(build_library()))
         lib.ftl_core_size.restype = ctypes.c_size_t
-        lib.ftl_core_init.argtypes = [ctypes.c_void_p, ctypes.c_uint32]
+        lib.ftl_core_init.argtypes = [ctypes.c_void_p, ctypes.c_uint32, ctypes.c_uint8]
         lib.ftl_core_rx.argtypes = [ctypes.c_void_p, ctypes.c_uint8, ctypes.c_uint32]
         lib.ftl_core_tick.argtypes = [ctypes.c_void_p, ctypes.c_uint32]
         lib.ftl_core_take_sync.argtypes = [ctypes.c_void_p]
@@ -70,10 +80,10 @@ def library() -> ctypes.CDLL:
 class BoardCore:
     """One board's protocol state, driven with an explicit clock (ms)."""
 
-    def __init__(self, now_ms: int = 0) -> None:
+    def __init__(self, now_ms: int = 0, reset_cause: int = 0) -> None:
         self._lib = library()
         self._state = ctypes.create_string_buffer(self._lib.ftl_core_size())
-        self._lib.ftl_core_init(self._state, now_ms & 0xFFFFFFFF)
+        self._lib.ftl_core_init(self._state, now_ms & 0xFFFFFFFF, reset_cause)
 
     def receive(self, data: bytes, now_ms: int) -> list[bytes]:
         """Feed received bytes; the frames the board sends in answer (READY after a SYNC, TELEM per frame)."""
@@ -92,7 +102,7 @@ class BoardCore:
     def ready(self) -> bytes:
         """The board's READY frame."""
         out = ctypes.create_string_buffer(64)
-        length = self._lib.ftl_core_ready(out)
+        length = self._lib.ftl_core_ready(self._state, out)
         return out.raw[:length]
 
     def telemetry_frame(self, now_ms: int) -> bytes:
@@ -133,6 +143,11 @@ class BoardStream:
         self._out = bytearray(self.core.ready())
         self._last_telemetry = clock.now()
 
+    def reset(self, cause: int = protocol.RESET_WATCHDOG) -> None:
+        """The board resets (as its watchdog would): a fresh core, disarmed, announcing READY with ``cause``."""
+        self.core = BoardCore(self._ms(), cause)
+        self._out = bytearray(self.core.ready())
+
     def _ms(self) -> int:
         return int((self.clock.now() - self._start) * 1000.0)
 
@@ -151,6 +166,10 @@ class BoardStream:
         data = bytes(self._out[:size])
         del self._out[:size]
         return data
+
+    def inject(self, data: bytes) -> None:
+        """Bytes the host will read as if the board had sent them (fault tests)."""
+        self._out += data
 
     def applied(self) -> protocol.Telemetry:
         """What the board applies now (its state and pulses), its failsafe run at the clock's time first."""

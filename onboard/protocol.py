@@ -1,4 +1,4 @@
-"""The car link's wire format, host side: COBS framing, CRC-16, the four messages.
+"""The car link's wire format, host side: COBS framing, CRC-16, the four messages (protocol version 2).
 
 The board side is the C core in ``firmware/ftl_car/ftl_protocol.c``; its
 header documents the format.  A frame is ``COBS(body || crc16_be(body))``
@@ -13,17 +13,28 @@ import binascii
 import struct
 from dataclasses import dataclass
 
-PROTOCOL_VERSION = 1
+PROTOCOL_VERSION = 2
 MSG_CMD, MSG_SYNC, MSG_READY, MSG_TELEM = 0x01, 0x02, 0x80, 0x81
+#: Test builds of the firmware only: a frame that hangs the board's loop (the watchdog test).
+MSG_TEST_HANG = 0x7F
 FLAG_ESTOP, FLAG_ARM = 0x01, 0x02
-STATE_FAILSAFE, STATE_RUNNING, STATE_ESTOP = 0, 1, 2
-STATE_NAMES = {STATE_FAILSAFE: "failsafe", STATE_RUNNING: "running", STATE_ESTOP: "estop"}
+STATE_FAILSAFE, STATE_RUNNING, STATE_ESTOP, STATE_DISARMED = 0, 1, 2, 3
+STATE_NAMES = {STATE_FAILSAFE: "failsafe", STATE_RUNNING: "running", STATE_ESTOP: "estop",
+               STATE_DISARMED: "disarmed"}
+RESET_POWER_ON, RESET_WATCHDOG, RESET_EXTERNAL, RESET_BROWN_OUT, RESET_UNKNOWN = 0, 1, 2, 3, 0xFF
+RESET_CAUSES = {RESET_POWER_ON: "power-on", RESET_WATCHDOG: "watchdog", RESET_EXTERNAL: "external",
+                RESET_BROWN_OUT: "brown-out", RESET_UNKNOWN: "unknown"}
+#: How far ahead of the last applied sequence number the board accepts a CMD.
+SEQ_WINDOW = 8
+#: Rejections in a row (the board's ``rejected_in_row``) after which the host sends SYNC again.
+RESYNC_AFTER = 3
 #: Longest encoded frame either side accepts (delimiter excluded), bytes.
 MAX_ENCODED = 32
 
-_CMD = struct.Struct("<BHHHB")
-_READY = struct.Struct("<BBHHHHH")
-_TELEM = struct.Struct("<BHHHIIHB")
+_CMD = struct.Struct("<BHHHHB")
+_SYNC = struct.Struct("<BHH")
+_READY = struct.Struct("<BBHHHHHBH")
+_TELEM = struct.Struct("<BHHHIIHBHB")
 
 
 def crc16(data: bytes) -> int:
@@ -75,19 +86,23 @@ def unframe(encoded: bytes) -> bytes | None:
     return raw[:-2]
 
 
-def command_frame(seq: int, steering_us: int, throttle_us: int, flags: int = 0) -> bytes:
-    """A CMD frame: sequence number (mod 2^16), pulse widths (us), flags."""
-    return frame(_CMD.pack(MSG_CMD, seq & 0xFFFF, steering_us, throttle_us, flags))
+def command_frame(session: int, seq: int, steering_us: int, throttle_us: int, flags: int = 0) -> bytes:
+    """A CMD frame: the host's session, sequence number (mod 2^16), pulse widths (us), flags."""
+    return frame(_CMD.pack(MSG_CMD, session, seq & 0xFFFF, steering_us, throttle_us, flags))
 
 
-def sync_frame() -> bytes:
-    """A SYNC frame: the board forgets its sequence window and answers READY."""
-    return frame(bytes([MSG_SYNC]))
+def sync_frame(session: int, seq: int) -> bytes:
+    """A SYNC frame: the board takes ``session`` (a new one disarms it), anchors its window at ``seq``, says READY."""
+    return frame(_SYNC.pack(MSG_SYNC, session, seq & 0xFFFF))
 
 
 @dataclass(frozen=True)
 class Ready:
-    """The board's READY message: its protocol version and its own safe pulse widths, us."""
+    """The board's READY message.
+
+    Its protocol version, its own safe pulse widths (us), why it last reset (a key of
+    :data:`RESET_CAUSES`) and the session it holds (0: none yet).
+    """
 
     version: int
     steer_neutral_us: int
@@ -95,11 +110,19 @@ class Ready:
     throttle_brake_us: int
     pulse_min_us: int
     pulse_max_us: int
+    reset_cause: int = 0xFF
+    session: int = 0
+
+    @property
+    def reset_cause_name(self) -> str:
+        """``power-on``, ``watchdog``, ``external``, ``brown-out`` or ``unknown``."""
+        return RESET_CAUSES.get(self.reset_cause, "unknown")
 
     def body(self) -> bytes:
         """The message's body."""
         return _READY.pack(MSG_READY, self.version, self.steer_neutral_us, self.throttle_neutral_us,
-                           self.throttle_brake_us, self.pulse_min_us, self.pulse_max_us)
+                           self.throttle_brake_us, self.pulse_min_us, self.pulse_max_us, self.reset_cause,
+                           self.session)
 
 
 @dataclass(frozen=True)
@@ -117,7 +140,11 @@ class Telemetry:
     ms_since_valid
         Time since the last valid command, ms (65535: none yet or longer).
     state
-        ``STATE_FAILSAFE``, ``STATE_RUNNING`` or ``STATE_ESTOP``.
+        ``STATE_FAILSAFE``, ``STATE_RUNNING``, ``STATE_ESTOP`` or ``STATE_DISARMED``.
+    session
+        The session the board holds (0: none yet).
+    rejected_in_row
+        Frames the board rejected since its last valid one (at most 255).
     """
 
     seq: int
@@ -127,10 +154,12 @@ class Telemetry:
     frames_rejected: int
     ms_since_valid: int
     state: int
+    session: int = 0
+    rejected_in_row: int = 0
 
     @property
     def state_name(self) -> str:
-        """``failsafe``, ``running`` or ``estop``."""
+        """``failsafe``, ``running``, ``estop`` or ``disarmed``."""
         return STATE_NAMES.get(self.state, f"unknown({self.state})")
 
 
@@ -138,13 +167,25 @@ class Telemetry:
 class Command:
     """A decoded CMD message (what the board receives)."""
 
+    session: int
     seq: int
     steering_us: int
     throttle_us: int
     flags: int
 
 
-def decode(body: bytes) -> Ready | Telemetry | Command | None:
+@dataclass(frozen=True)
+class Sync:
+    """A decoded SYNC message (what the board receives)."""
+
+    session: int
+    seq: int
+
+
+Message = Ready | Telemetry | Command | Sync
+
+
+def decode(body: bytes) -> Message | None:
     """The message in a frame's body, or None for an unknown type or a wrong length."""
     kind = body[0] if body else None
     try:
@@ -154,6 +195,8 @@ def decode(body: bytes) -> Ready | Telemetry | Command | None:
             return Ready(*_READY.unpack(body)[1:])
         if kind == MSG_CMD:
             return Command(*_CMD.unpack(body)[1:])
+        if kind == MSG_SYNC:
+            return Sync(*_SYNC.unpack(body)[1:])
     except struct.error:
         return None
     return None
@@ -172,9 +215,9 @@ class FrameReader:
         self.frames_ok = 0
         self.frames_rejected = 0
 
-    def feed(self, data: bytes) -> list[Ready | Telemetry | Command]:
+    def feed(self, data: bytes) -> list[Message]:
         """The messages completed by ``data``."""
-        messages: list[Ready | Telemetry | Command] = []
+        messages: list[Message] = []
         for byte in data:
             if byte:
                 if len(self._buffer) < MAX_ENCODED:

@@ -5,9 +5,17 @@
  * Steering servo on OC1A (PB5, Arduino pin 11), ESC on OC1B (PB6, pin 12):
  * Timer1 fast PWM with ICR1 as TOP, 0.5 us ticks, 20 ms period (50 Hz).
  * Timer0 gives a 1 ms clock for the failsafe.  UART0 at 115200 baud.
+ *
+ * The hardware watchdog (WATCHDOG_TIMEOUT, 120 ms) resets a loop that stops
+ * running; start-up reads and clears the reset flags and disables the watchdog
+ * before anything else (.init3), so a watchdog reset cannot loop, then enables
+ * it again once the loop starts.  After any reset the core starts DISARMED
+ * (see ftl_protocol.h: the board drives only after an explicit ARM) and READY
+ * reports the reset's cause.
  */
 #include <avr/interrupt.h>
 #include <avr/io.h>
+#include <avr/wdt.h>
 #include <stdint.h>
 
 #include "../ftl_car/ftl_protocol.h"
@@ -17,6 +25,25 @@
 #endif
 #define BAUD 115200UL
 #define TELEMETRY_PERIOD_MS 100u
+#define WATCHDOG_TIMEOUT WDTO_120MS
+
+/* MCUSR as it was at reset, read before anything can clear it. */
+static uint8_t reset_flags __attribute__((section(".noinit")));
+
+void read_reset_flags(void) __attribute__((naked, used, section(".init3")));
+void read_reset_flags(void) {
+    reset_flags = MCUSR;
+    MCUSR = 0;
+    wdt_disable();
+}
+
+static uint8_t reset_cause(uint8_t flags) {
+    if (flags & _BV(WDRF)) return FTL_RESET_WATCHDOG;
+    if (flags & _BV(BORF)) return FTL_RESET_BROWN_OUT;
+    if (flags & _BV(EXTRF)) return FTL_RESET_EXTERNAL;
+    if (flags & _BV(PORF)) return FTL_RESET_POWER_ON;
+    return FTL_RESET_UNKNOWN;
+}
 
 static volatile uint32_t millis_count;
 static volatile uint8_t rx_ring[64];
@@ -73,14 +100,17 @@ int main(void) {
     ICR1 = (uint16_t)(F_CPU / 8UL / 50UL - 1UL);
 
     ftl_core core;
-    ftl_core_init(&core, 0);
+    ftl_core_init(&core, 0, reset_cause(reset_flags));
     apply_pulses(&core);
     sei();
 
     uint8_t out[FTL_TX_MAX];
-    uart_send(out, ftl_core_ready(out));
+    size_t length = ftl_core_ready(&core, out);
+    uart_send(out, length);
     uint32_t last_telemetry = 0;
+    wdt_enable(WATCHDOG_TIMEOUT);
     for (;;) {
+        wdt_reset();
         uint32_t now = now_ms();
         int answered = 0;
         while (rx_tail != rx_head) {
@@ -88,15 +118,22 @@ int main(void) {
             rx_tail = (uint8_t)((rx_tail + 1u) & 63u);
             if (ftl_core_rx(&core, byte, now)) {
                 if (ftl_core_take_sync(&core)) {
-                    uart_send(out, ftl_core_ready(out));
+                    length = ftl_core_ready(&core, out);
+                    uart_send(out, length);
                 }
                 answered = 1;
             }
         }
+#ifdef FTL_TEST_HOOKS
+        while (core.test_hang) {
+            /* a hung loop: only the watchdog gets the board out of here */
+        }
+#endif
         ftl_core_tick(&core, now);
         apply_pulses(&core);
         if (answered || (uint32_t)(now - last_telemetry) >= TELEMETRY_PERIOD_MS) {
-            uart_send(out, ftl_core_telemetry(&core, now, out));
+            length = ftl_core_telemetry(&core, now, out);
+            uart_send(out, length);
             last_telemetry = now;
         }
     }

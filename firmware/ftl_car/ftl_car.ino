@@ -4,7 +4,11 @@
 // on the Arduino core: Serial at 115200 baud, millis() for the failsafe clock, and Timer1 driving the
 // steering servo on pin 11 (OC1A) and the ESC on pin 12 (OC1B) with 50 Hz hardware PWM (no Servo
 // library: its interrupt-driven pulses jitter while Serial is busy).  The protocol and the failsafe are
-// ftl_protocol.c, shared by every build.
+// ftl_protocol.c, shared by every build.  The hardware watchdog (120 ms) resets a hung loop; the Mega's
+// bootloader clears the reset flags, so READY reports FTL_RESET_UNKNOWN here (the bare build reports the
+// cause), and after any reset the board stays DISARMED until the host's ARM.
+#include <avr/wdt.h>
+
 #include "ftl_protocol.h"
 
 static ftl_core core;
@@ -24,19 +28,21 @@ void setup() {
   TCCR1A = _BV(COM1A1) | _BV(COM1B1) | _BV(WGM11);
   TCCR1B = _BV(WGM13) | _BV(WGM12) | _BV(CS11);
   ICR1 = (uint16_t)(F_CPU / 8UL / 50UL - 1UL);
-  ftl_core_init(&core, millis());
+  ftl_core_init(&core, millis(), FTL_RESET_UNKNOWN);
   apply_pulses();
   Serial.begin(115200);
-  Serial.write(out, ftl_core_ready(out));
+  Serial.write(out, ftl_core_ready(&core, out));
+  wdt_enable(WDTO_120MS);
 }
 
 void loop() {
+  wdt_reset();
   unsigned long now = millis();
   bool answered = false;
   while (Serial.available() > 0) {
     if (ftl_core_rx(&core, (uint8_t)Serial.read(), now)) {
       if (ftl_core_take_sync(&core)) {
-        Serial.write(out, ftl_core_ready(out));
+        Serial.write(out, ftl_core_ready(&core, out));
       }
       answered = true;
     }

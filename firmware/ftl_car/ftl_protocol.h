@@ -9,24 +9,39 @@
  * Multi-byte body fields are little-endian.
  *
  *   host -> board
- *     CMD   0x01  seq u16, steering_us u16, throttle_us u16, flags u8     (8 bytes)
- *     SYNC  0x02                                                         (1 byte)
+ *     CMD   0x01  session u16, seq u16, steering_us u16, throttle_us u16, flags u8   (10 bytes)
+ *     SYNC  0x02  session u16, seq u16 (the last seq the host sent)                  (5 bytes)
  *   board -> host
  *     READY 0x80  version u8, steer_neutral_us u16, throttle_neutral_us u16,
- *                 throttle_brake_us u16, pulse_min_us u16, pulse_max_us u16  (12 bytes)
- *     TELEM 0x81  seq u16 (last applied), steering_us u16, throttle_us u16,
+ *                 throttle_brake_us u16, pulse_min_us u16, pulse_max_us u16,
+ *                 reset_cause u8, session u16                                      (15 bytes)
+ *     TELEM 0x81  seq u16 (of the last CMD applied), steering_us u16, throttle_us u16,
  *                 frames_ok u32, frames_rejected u32, ms_since_valid u16,
- *                 state u8                                                (18 bytes)
+ *                 state u8, session u16, rejected_in_row u8                        (21 bytes)
  *
- * A CMD is applied only if its CRC, length and pulse widths are valid and its
- * sequence number is newer than the last applied one (a replayed or reordered
- * frame is rejected).  SYNC starts a new session (the host restarted): the
- * sequence window is forgotten and READY is sent again.
+ * Sessions and sequence numbers.  The host draws a session number (not 0) at
+ * start and sends SYNC with it; every CMD carries it, and a CMD of another
+ * session is rejected, so frames a restarted host left buffered (or any other
+ * session's) never drive.  A CMD is applied only if its CRC, length, session
+ * and pulse widths are valid and its sequence number is 1 to FTL_SEQ_WINDOW
+ * ahead of the last one (a replayed, reordered or far-ahead frame is rejected:
+ * a corrupted or forged number can lock the host out for at most
+ * FTL_SEQ_WINDOW frames).  SYNC anchors the window at its seq (older frames
+ * stay rejected) and is answered with READY; the host sends it again after
+ * FTL_RESYNC_AFTER rejections in a row (TELEM's rejected_in_row).  Without a
+ * key the link does not resist a deliberate attacker on the wire: the CRC and
+ * the session only keep faults and stale frames out.
  *
- * Failsafe: FTL_FAILSAFE_MS without a valid CMD -> neutral steering and
- * neutral throttle (the ESC brakes at neutral).  A CMD with FTL_FLAG_ESTOP ->
- * the ESC's brake pulse, latched until a CMD carries FTL_FLAG_ARM without
- * FTL_FLAG_ESTOP.
+ * The rule: the board drives only after an explicit ARM.  At power-on, after
+ * a watchdog reset, after a SYNC of a new session and on every failsafe the
+ * board holds neutral steering and neutral throttle (the ESC brakes at
+ * neutral) in state DISARMED or FAILSAFE, latched: valid CMDs are counted but
+ * not applied until one carries FTL_FLAG_ARM (without FTL_FLAG_ESTOP).
+ * Failsafe: FTL_FAILSAFE_MS without a valid CMD.  A CMD with FTL_FLAG_ESTOP
+ * -> the ESC's brake pulse, latched the same way.  The AVR builds also run the
+ * hardware watchdog, which resets a hung loop (the pins are silent during the
+ * reset: the ESC must brake on signal loss) into DISARMED, and report the
+ * reset's cause in READY.
  */
 #ifndef FTL_PROTOCOL_H
 #define FTL_PROTOCOL_H
@@ -38,25 +53,40 @@
 extern "C" {
 #endif
 
-#define FTL_PROTOCOL_VERSION 1u
+#define FTL_PROTOCOL_VERSION 2u
 
 #define FTL_MSG_CMD 0x01u
 #define FTL_MSG_SYNC 0x02u
 #define FTL_MSG_READY 0x80u
 #define FTL_MSG_TELEM 0x81u
+/* Test builds only (-DFTL_TEST_HOOKS): a 1-byte frame that makes the loop hang (the watchdog test). */
+#define FTL_MSG_TEST_HANG 0x7Fu
 
-#define FTL_CMD_LEN 8u
-#define FTL_SYNC_LEN 1u
-#define FTL_READY_LEN 12u
-#define FTL_TELEM_LEN 18u
+#define FTL_CMD_LEN 10u
+#define FTL_SYNC_LEN 5u
+#define FTL_READY_LEN 15u
+#define FTL_TELEM_LEN 21u
 
 #define FTL_FLAG_ESTOP 0x01u
 #define FTL_FLAG_ARM 0x02u
 
 /* Board states reported in TELEM. */
-#define FTL_STATE_FAILSAFE 0u
+#define FTL_STATE_FAILSAFE 0u /* no valid CMD for FTL_FAILSAFE_MS: neutral, latched until ARM */
 #define FTL_STATE_RUNNING 1u
-#define FTL_STATE_ESTOP 2u
+#define FTL_STATE_ESTOP 2u    /* brake, latched until ARM without ESTOP */
+#define FTL_STATE_DISARMED 3u /* power-on, reset, new session: neutral until ARM */
+
+/* Causes of the last reset reported in READY. */
+#define FTL_RESET_POWER_ON 0u
+#define FTL_RESET_WATCHDOG 1u
+#define FTL_RESET_EXTERNAL 2u
+#define FTL_RESET_BROWN_OUT 3u
+#define FTL_RESET_UNKNOWN 0xFFu
+
+/* How far ahead of the last applied sequence number a CMD may be. */
+#define FTL_SEQ_WINDOW 8u
+/* Rejections in a row after which the host sends SYNC again. */
+#define FTL_RESYNC_AFTER 3u
 
 /* The board's own safe outputs: they must not depend on the host. */
 #ifndef FTL_STEER_NEUTRAL_US
@@ -80,23 +110,29 @@ extern "C" {
 
 /* Longest encoded frame accepted (delimiter excluded); longer -> rejected. */
 #define FTL_RX_MAX 32u
-/* Largest encoded frame the board sends, delimiter included. */
-#define FTL_TX_MAX 24u
+/* Largest encoded frame the board sends, delimiter included: body, CRC, one COBS byte, the delimiter. */
+#define FTL_TX_MAX 32u
 
 typedef struct {
     uint8_t rx[FTL_RX_MAX];
     uint8_t rx_len;
     uint8_t rx_overflow;
-    uint8_t have_seq;
     uint8_t state;
     uint8_t sync_requested;  /* a SYNC arrived: the caller sends READY */
-    uint16_t last_seq;
+    uint8_t reset_cause;     /* FTL_RESET_*: what READY reports */
+    uint8_t rejected_in_row; /* frames rejected since the last valid one (saturates at 255) */
+    uint16_t session;        /* 0: none yet (every CMD is rejected until a SYNC) */
+    uint16_t last_seq;       /* the window's anchor: the last valid CMD's seq, or a SYNC's */
+    uint16_t applied_seq;    /* the seq of the CMD whose pulses are out (what TELEM reports) */
     uint16_t steering_us;    /* pulse widths being applied */
     uint16_t throttle_us;
     uint32_t frames_ok;
     uint32_t frames_rejected;
     uint32_t last_valid_ms;
     uint8_t ever_valid;
+#ifdef FTL_TEST_HOOKS
+    uint8_t test_hang;
+#endif
 } ftl_core;
 
 uint16_t ftl_crc16(const uint8_t *data, size_t len);
@@ -105,13 +141,14 @@ size_t ftl_cobs_encode(const uint8_t *in, size_t len, uint8_t *out);
 /* Returns the decoded length, or 0 for malformed input. */
 size_t ftl_cobs_decode(const uint8_t *in, size_t len, uint8_t *out, size_t cap);
 
-void ftl_core_init(ftl_core *core, uint32_t now_ms);
+/* reset_cause: FTL_RESET_* (what the caller read from the MCU's reset flags). */
+void ftl_core_init(ftl_core *core, uint32_t now_ms, uint8_t reset_cause);
 /* Feed one received byte; returns 1 when it completed a frame (valid or not). */
 int ftl_core_rx(ftl_core *core, uint8_t byte, uint32_t now_ms);
 /* Apply the failsafe timeout; call every loop. */
 void ftl_core_tick(ftl_core *core, uint32_t now_ms);
 /* Frames to send, delimiter included; out holds FTL_TX_MAX bytes. */
-size_t ftl_core_ready(uint8_t *out);
+size_t ftl_core_ready(const ftl_core *core, uint8_t *out);
 size_t ftl_core_telemetry(const ftl_core *core, uint32_t now_ms, uint8_t *out);
 /* 1 once after a SYNC arrived (the caller then sends READY). */
 int ftl_core_take_sync(ftl_core *core);

@@ -6,7 +6,10 @@
  * Usage: ftl_simavr FIRMWARE.elf
  * stdout: "pty <path>" once, then "pwm <t_ms> <channel> <width_us>" for every
  * completed pulse whose width differs from the previous one on that channel,
- * and "pwm <t_ms> <channel> <width_us>" at least every 100 ms per channel.
+ * and "pwm <t_ms> <channel> <width_us>" at least every 100 ms per channel;
+ * "rx <t_ms>" for every frame delimiter the board's UART receives.  Every
+ * time is emulated time (the CPU's cycles), so tests measure the firmware, not
+ * this machine's load.
  */
 #include <stdio.h>
 #include <stdlib.h>
@@ -14,6 +17,7 @@
 #include <time.h>
 
 #include "avr_ioport.h"
+#include "avr_uart.h"
 #include "sim_avr.h"
 #include "sim_elf.h"
 #include "uart_pty.h"
@@ -40,6 +44,15 @@ static void on_pin(struct avr_irq_t *irq, uint32_t value, void *param) {
         fflush(stdout);
         last_width[ch] = width;
         last_print[ch] = avr->cycle;
+    }
+}
+
+static void on_rx(struct avr_irq_t *irq, uint32_t value, void *param) {
+    (void)irq;
+    (void)param;
+    if ((value & 0xFFu) == 0u) {
+        printf("rx %.3f\n", (double)avr->cycle * 1000.0 / FREQ);
+        fflush(stdout);
     }
 }
 
@@ -73,6 +86,7 @@ int main(int argc, char **argv) {
     fflush(stdout);
     avr_irq_register_notify(avr_io_getirq(avr, AVR_IOCTL_IOPORT_GETIRQ('B'), 5), on_pin, (void *)(intptr_t)0);
     avr_irq_register_notify(avr_io_getirq(avr, AVR_IOCTL_IOPORT_GETIRQ('B'), 6), on_pin, (void *)(intptr_t)1);
+    avr_irq_register_notify(avr_io_getirq(avr, AVR_IOCTL_UART_GETIRQ('0'), UART_IRQ_INPUT), on_rx, NULL);
     double start = wall_s();
     avr_cycle_count_t next_sync = FREQ / 1000;
     for (;;) {

@@ -10,6 +10,7 @@ from pathlib import Path
 
 import pytest
 
+from onboard import protocol
 from onboard.calibration import Calibration
 from onboard.firmware_core import FIRMWARE_DIR
 from onboard.link import SerialLink
@@ -22,13 +23,12 @@ pytestmark = pytest.mark.skipif(bool(MISSING), reason=f"AVR toolchain/simulator 
                                 " apt-get install gcc-avr avr-libc simavr libsimavr-dev libelf-dev")
 
 
-@pytest.fixture(scope="module")
-def emulated_board(tmp_path_factory):
-    build = tmp_path_factory.mktemp("avr")
-    subprocess.run(["make", "-s", "-C", str(FIRMWARE_DIR), "avr", "simavr", f"BUILD={build}"], check=True)
-    process = subprocess.Popen([str(build / "ftl_simavr"), str(build / "ftl_car.elf")], stdout=subprocess.PIPE,
+def start_board(build: Path, image: str):
+    """Run ``image`` in simavr; its pty and the events it reports: ``(t_ms, "pwm", channel, width)`` and
+    ``(t_ms, "rx", 0, 0)`` (a frame delimiter received), every time emulated."""
+    process = subprocess.Popen([str(build / "ftl_simavr"), str(build / image)], stdout=subprocess.PIPE,
                                stderr=subprocess.DEVNULL, text=True, bufsize=1)
-    pulses: list[tuple[float, int, int]] = []
+    events: list[tuple[float, str, int, int]] = []
     port = None
     for line in process.stdout:
         if line.startswith("pty "):
@@ -40,50 +40,114 @@ def emulated_board(tmp_path_factory):
         for line in process.stdout:
             if line.startswith("pwm "):
                 _, t_ms, channel, width = line.split()
-                pulses.append((float(t_ms), int(channel), int(width)))
+                events.append((float(t_ms), "pwm", int(channel), int(width)))
+            elif line.startswith("rx "):
+                events.append((float(line.split()[1]), "rx", 0, 0))
 
     threading.Thread(target=collect, daemon=True).start()
-    yield port, pulses
+    return process, port, events
+
+
+@pytest.fixture(scope="module")
+def build(tmp_path_factory):
+    build = tmp_path_factory.mktemp("avr")
+    subprocess.run(["make", "-s", "-C", str(FIRMWARE_DIR), "avr", "avr-test", "simavr", f"BUILD={build}"], check=True)
+    return build
+
+
+@pytest.fixture()
+def emulated_board(build):
+    process, port, events = start_board(build, "ftl_car.elf")
+    yield port, events
     process.kill()
     process.wait()
 
 
-def test_the_emulated_board_applies_commands_and_fails_safe_after_250_ms(emulated_board):
-    port, pulses = emulated_board
+@pytest.fixture()
+def emulated_test_board(build):
+    process, port, events = start_board(build, "ftl_car_test.elf")
+    yield port, events
+    process.kill()
+    process.wait()
+
+
+def pulses(events, channel: int) -> list[tuple[float, int]]:
+    return [(t, w) for t, kind, ch, w in events if kind == "pwm" and ch == channel]
+
+
+def test_the_emulated_board_applies_commands_and_fails_safe_250_ms_of_its_time_after_the_last(emulated_board):
+    port, events = emulated_board
     link = SerialLink(port, Calibration(arming_s=0.0))
-    assert link.ready.version == 1
+    assert link.ready.version == protocol.PROTOCOL_VERSION and link.ready.reset_cause_name == "power-on"
     cal = Calibration()
+    link.arm()
     for i in range(20):  # 15 Hz for 1.3 s, a new throttle each frame so each frame shows in the pulses
         link.send(Command(40.0, 20.0 + i))
         time.sleep(1 / 15)
         link.poll()
-    last_width = cal.throttle_us(20.0 + 19)
+    last_rx = max(t for t, kind, _, _ in events if kind == "rx")
     time.sleep(0.6)
     link.poll()
-    link.close()
-    steer = [w for _, ch, w in pulses if ch == 0]
+    steer = [w for _, w in pulses(events, 0)]
     assert cal.steering_us(40.0) in steer and abs(cal.steering_us(40.0) - 1700) <= 1
-    throttle = [(t, w) for t, ch, w in pulses if ch == 1]
-    applied_at = next(t for t, w in throttle if w == last_width)
-    neutral_at = next(t for t, w in throttle if t > applied_at and w == 1500)
-    # the last frame arrived within one PWM period before its first pulse; the failsafe fires 250 ms later
-    assert 250.0 - 20.0 <= neutral_at - applied_at <= 250.0 + 20.0 + 20.0
-    assert link.telemetry is not None and link.telemetry.state_name == "failsafe"
-    assert link.stats.board_frames_rejected == 0
+    neutral_at = next(t for t, w in pulses(events, 1) if t > last_rx and w == cal.throttle_neutral_us)
+    # emulated time: the failsafe fires 250 ms after the last frame; the next 50 Hz pulse shows it
+    assert 250.0 <= neutral_at - last_rx <= 250.0 + 20.0 + 3.0
+    assert link.board_state == "failsafe" and link.stats.board_frames_rejected == 0
+    # latched: a valid command without ARM is counted, not applied
+    link.send(Command(40.0, 30.0))
+    time.sleep(0.1)
+    link.poll()
+    assert link.board_state == "failsafe" and link.telemetry.throttle_us == cal.throttle_neutral_us
+    link.close()
 
 
 def test_the_emulated_board_rejects_corrupted_frames(emulated_board):
-    from onboard import protocol
-
     port, _ = emulated_board
     link = SerialLink(port, Calibration(arming_s=0.0))
+    link.arm()
     link.send(Command(0.0, 10.0))
-    good = protocol.command_frame(link.seq + 1, 1600, 1600)
+    good = protocol.command_frame(link.session, link.seq + 1, 1600, 1600)
     flipped = bytearray(good)
     flipped[4] ^= 0x01
     link.serial.write(bytes(flipped) + good[:4] + b"\x00" + good)
-    time.sleep(0.3)
+    time.sleep(0.15)  # less than the failsafe's 250 ms
     link.poll()
     link.close()
     t = link.telemetry
     assert t is not None and t.frames_rejected >= 2 and t.steering_us == 1600
+
+
+def test_the_hardware_watchdog_resets_a_hung_loop_into_disarmed(emulated_test_board):
+    port, events = emulated_test_board
+    cal = Calibration()
+    link = SerialLink(port, Calibration(arming_s=0.0))
+    link.arm()
+    for _ in range(10):
+        link.send(Command(0.0, 30.0))
+        time.sleep(1 / 15)
+        link.poll()
+    assert link.board_state == "running"
+    link.serial.write(protocol.frame(bytes([protocol.MSG_TEST_HANG])))  # the test image's loop hangs
+    time.sleep(0.05)
+    hang_rx = max(t for t, kind, _, _ in events if kind == "rx")
+    for _ in range(20):  # the host goes on sending: only the watchdog gets the board going again
+        link.send(Command(0.0, 30.0))
+        time.sleep(1 / 15)
+        link.poll()
+    assert link.stats.board_resets == 1 and link.last_ready is not None
+    assert link.last_ready.reset_cause_name == "watchdog"
+    assert link.board_state == "disarmed"  # re-synced, but it drives only after an explicit ARM
+    throttle = pulses(events, 1)
+    reset_at = next(t for t, w in throttle if t > hang_rx and w == cal.throttle_neutral_us)
+    # emulated time: WDTO_120MS is 16K cycles of the 128 kHz watchdog oscillator (125 ms), then start-up and the
+    # first 50 Hz pulse at neutral; the hardware PWM kept the last command's pulses while the loop hung
+    assert 120.0 <= reset_at - hang_rx <= 125.0 + 20.0 + 15.0
+    assert all(w == cal.throttle_neutral_us for t, w in throttle if t > reset_at)  # no drive without ARM
+    link.arm()
+    for _ in range(5):
+        link.send(Command(0.0, 30.0))
+        time.sleep(1 / 15)
+        link.poll()
+    assert link.board_state == "running" and link.telemetry.throttle_us == cal.throttle_us(30.0)
+    link.close()

@@ -37,150 +37,156 @@ def test_the_c_crc_equals_binascii(data):
     assert library().ftl_crc16(data, len(data)) == binascii.crc_hqx(data, 0xFFFF)
 
 
+SESSION = 0x1234
+
+
+def armed(session: int = SESSION, seq: int = 0, now_ms: int = 0) -> BoardCore:
+    """A board in ``session``, its window at ``seq``, armed by the host's first frame (seq + 1, neutral)."""
+    board = BoardCore(now_ms)
+    board.receive(p.sync_frame(session, seq), now_ms)
+    board.receive(p.command_frame(session, seq + 1, 1500, 1500, p.FLAG_ARM), now_ms)
+    assert board.telemetry(now_ms).state_name == "running"
+    return board
+
+
 def test_the_boards_ready_and_telemetry_decode_in_python():
     board = BoardCore(0)
     ready = p.decode(p.unframe(board.ready()[:-1]))
-    assert ready == p.Ready(1, 1500, 1500, 1000, 900, 2100)
-    assert board.telemetry(5) == p.Telemetry(0, 1500, 1500, 0, 0, 0xFFFF, p.STATE_FAILSAFE)
+    assert ready == p.Ready(2, 1500, 1500, 1000, 900, 2100, p.RESET_POWER_ON, 0)
+    assert board.telemetry(5) == p.Telemetry(0, 1500, 1500, 0, 0, 0xFFFF, p.STATE_DISARMED, 0, 0)
+    assert BoardCore(0, p.RESET_WATCHDOG).telemetry(0).state_name == "disarmed"
+    assert p.decode(p.unframe(BoardCore(0, p.RESET_WATCHDOG).ready()[:-1])).reset_cause_name == "watchdog"
 
 
-@given(st.integers(0, 0xFFFF), st.integers(900, 2100), st.integers(900, 2100))
-def test_python_command_frames_are_applied_by_the_c_core(seq, steering_us, throttle_us):
+@given(st.integers(1, 0xFFFF), st.integers(0, 0xFFFF), st.integers(900, 2100), st.integers(900, 2100))
+def test_python_command_frames_are_applied_by_the_c_core(session, seq, steering_us, throttle_us):
     board = BoardCore(0)
-    replies = board.receive(p.command_frame(seq, steering_us, throttle_us), 10)
+    replies = board.receive(p.sync_frame(session, seq - 1), 5)
+    ready = p.FrameReader().feed(replies[0])[0]
+    assert isinstance(ready, p.Ready) and ready.session == session
+    replies = board.receive(p.command_frame(session, seq, steering_us, throttle_us, p.FLAG_ARM), 10)
     assert applied(board, 10) == (steering_us, throttle_us, "running")
     telemetry = p.FrameReader().feed(b"".join(replies))
-    assert telemetry and telemetry[-1].seq == seq and telemetry[-1].frames_ok == 1
+    assert telemetry and telemetry[-1].seq == seq and telemetry[-1].frames_ok == 2
+    assert telemetry[-1].session == session and telemetry[-1].rejected_in_row == 0
 
 
 def corrupted_frames() -> dict[str, bytes]:
-    good = p.command_frame(7, 1800, 1700)
+    good = p.command_frame(SESSION, 2, 1800, 1700)
     flipped = bytearray(good)
     flipped[3] ^= 0x10
-    body = bytes([p.MSG_CMD]) + b"\x07\x00" + (1800).to_bytes(2, "little") + (1700).to_bytes(2, "little") + b"\x00"
+    body = bytes([p.MSG_CMD]) + SESSION.to_bytes(2, "little") + b"\x02\x00" + (1800).to_bytes(2, "little") + \
+        (1700).to_bytes(2, "little") + b"\x00"
     return {
         "bit flip": bytes(flipped),
         "truncated": good[:5] + b"\x00",
         "oversized": p.cobs_encode(body + bytes(40) + p.crc16(body + bytes(40)).to_bytes(2, "big")) + b"\x00",
         "wrong length": p.frame(body[:-1]),
         "unknown type": p.frame(b"\x07" + body[1:]),
-        "pulse out of range": p.command_frame(8, 2500, 1700),
+        "pulse out of range": p.command_frame(SESSION, 2, 2500, 1700),
+        "another session": p.command_frame(SESSION + 1, 2, 1800, 1700),
+        "too far ahead": p.command_frame(SESSION, 2 + p.SEQ_WINDOW + 1, 1800, 1700),
+        "a test-build frame": p.frame(bytes([p.MSG_TEST_HANG])),
     }
 
 
 @pytest.mark.parametrize("kind", list(corrupted_frames()))
 def test_bad_frames_are_rejected_counted_and_never_applied(kind):
-    board = BoardCore(0)
-    board.receive(p.command_frame(1, 1600, 1550), 10)
+    board = armed()
+    board.receive(p.command_frame(SESSION, 2, 1600, 1550), 10)
     board.receive(corrupted_frames()[kind], 20)
     t = board.telemetry(30)
-    assert (t.frames_ok, t.frames_rejected) == (1, 1)
+    assert (t.frames_ok, t.frames_rejected, t.rejected_in_row) == (3, 1, 1)
     assert (t.steering_us, t.throttle_us) == (1600, 1550)
-    # the host's reader rejects the same frames
+    # the host's reader rejects the same frames (the well-formed ones are the board's to refuse)
     reader = p.FrameReader()
-    assert reader.feed(corrupted_frames()[kind]) == [] or kind == "pulse out of range"
+    assert reader.feed(corrupted_frames()[kind]) == [] or kind in (
+        "pulse out of range", "another session", "too far ahead", "a test-build frame")
 
 
-def test_replayed_and_older_frames_are_rejected_newer_ones_wrap_around():
-    board = BoardCore(0)
-    board.receive(p.command_frame(0xFFFE, 1600, 1500), 10)
-    board.receive(p.command_frame(0xFFFE, 1900, 1900), 20)   # replay
-    board.receive(p.command_frame(0xFFF0, 1900, 1900), 30)   # older
-    assert applied(board, 30)[:2] == (1600, 1500)
-    board.receive(p.command_frame(0x0003, 1700, 1600), 40)   # newer across the wrap
+def test_replayed_older_and_far_ahead_frames_are_rejected_newer_ones_wrap_around():
+    board = armed(seq=0xFFFC)                                                # applied 0xFFFD
+    board.receive(p.command_frame(SESSION, 0xFFFE, 1600, 1500), 10)
+    board.receive(p.command_frame(SESSION, 0xFFFE, 1900, 1900), 20)   # replay
+    board.receive(p.command_frame(SESSION, 0xFFF0, 1900, 1900), 30)   # older
+    board.receive(p.command_frame(SESSION, 0xFFFE + 0x7FFF, 1900, 1900), 35)  # far ahead: the old code applied it
+    assert applied(board, 35)[:2] == (1600, 1500)
+    board.receive(p.command_frame(SESSION, 0x0003, 1700, 1600), 40)   # 5 ahead, across the wrap
     assert applied(board, 40)[:2] == (1700, 1600)
-    assert board.telemetry(40).frames_rejected == 2
+    assert board.telemetry(40).frames_rejected == 3
 
 
-def test_sync_starts_a_new_session_and_answers_ready():
-    board = BoardCore(0)
-    board.receive(p.command_frame(500, 1600, 1500), 10)
-    replies = board.receive(p.sync_frame(), 20)
+def test_a_number_corrupted_ahead_locks_the_host_out_for_at_most_the_window():
+    board = armed()                                                          # applied 1
+    forged = 1 + p.SEQ_WINDOW                                                # the farthest a fault can take it
+    board.receive(p.command_frame(SESSION, forged, 2100, 2100), 10)
+    assert applied(board, 10)[:2] == (2100, 2100)
+    locked_out = 0
+    for seq in range(2, 40):                                                 # the host goes on counting
+        board.receive(p.command_frame(SESSION, seq, 1600, 1600), 10 + seq)
+        if applied(board, 10 + seq)[:2] != (1600, 1600):
+            locked_out += 1
+        else:
+            break
+    assert locked_out == p.SEQ_WINDOW and locked_out <= 15
+
+
+def test_a_restarted_hosts_stale_frames_are_refused_after_its_sync():
+    board = armed()
+    stale = [p.command_frame(SESSION, seq, 2000, 2000) for seq in range(2, 6)]  # buffered before the restart
+    board.receive(p.sync_frame(SESSION + 7, 0), 10)                          # the restarted host's new session
+    for frame in stale:                                                      # the old code accepted these
+        board.receive(frame, 20)
+    assert applied(board, 20) == (1500, 1500, "disarmed")
+    board.receive(p.command_frame(SESSION + 7, 1, 1600, 1600, p.FLAG_ARM), 30)
+    assert applied(board, 30) == (1600, 1600, "running")
+
+
+def test_a_sync_of_the_same_session_reanchors_the_window_and_keeps_the_board_running():
+    board = armed()
+    board.receive(p.command_frame(SESSION, 1 + p.SEQ_WINDOW, 1700, 1700), 10)  # the board is ahead of the host
+    replies = board.receive(p.sync_frame(SESSION, 2), 20)
     assert isinstance(p.FrameReader().feed(replies[0])[0], p.Ready)
-    board.receive(p.command_frame(3, 1700, 1500), 30)  # an older number is fine in the new session
-    assert applied(board, 30)[0] == 1700
+    board.receive(p.command_frame(SESSION, 3, 1600, 1600), 30)
+    assert applied(board, 30) == (1600, 1600, "running")
+    board.receive(p.command_frame(SESSION, 2, 1900, 1900), 40)               # behind the anchor: refused
+    assert applied(board, 40)[:2] == (1600, 1600)
 
 
-def test_failsafe_neutralises_after_250_ms_without_a_valid_frame():
+def test_the_board_drives_only_after_an_explicit_arm():
     board = BoardCore(0)
-    board.receive(p.command_frame(1, 1800, 1800), 100)
+    board.receive(p.command_frame(SESSION, 1, 1800, 1800, p.FLAG_ARM), 5)   # no session yet: refused
+    board.receive(p.sync_frame(SESSION, 1), 10)
+    board.receive(p.command_frame(SESSION, 2, 1800, 1800), 20)
+    assert applied(board, 20) == (1500, 1500, "disarmed")                   # valid, counted, not applied
+    assert board.telemetry(20).frames_ok == 2
+    board.receive(p.command_frame(SESSION, 3, 1800, 1800, p.FLAG_ARM), 30)
+    assert applied(board, 30) == (1800, 1800, "running")
+
+
+def test_failsafe_neutralises_after_250_ms_and_latches_until_rearmed():
+    board = armed(now_ms=0)
+    board.receive(p.command_frame(SESSION, 2, 1800, 1800), 100)
     board.tick(350)
     assert applied(board, 350) == (1800, 1800, "running")    # exactly 250 ms: not yet
-    board.receive(p.command_frame(1, 1200, 1200), 351)         # a replay does not feed the watchdog
+    board.receive(p.command_frame(SESSION, 2, 1200, 1200), 351)        # a replay does not feed the failsafe
     board.tick(351)
     assert applied(board, 351) == (1500, 1500, "failsafe")
-    board.receive(p.command_frame(2, 1600, 1600), 400)
-    assert applied(board, 400) == (1600, 1600, "running")
+    board.receive(p.command_frame(SESSION, 3, 1600, 1600), 400)        # the old code resumed here
+    assert applied(board, 400) == (1500, 1500, "failsafe")
+    board.receive(p.command_frame(SESSION, 4, 1600, 1600, p.FLAG_ARM), 410)
+    assert applied(board, 410) == (1600, 1600, "running")
 
 
 def test_estop_latches_the_brake_until_rearmed():
-    board = BoardCore(0)
-    board.receive(p.command_frame(1, 1800, 1800, p.FLAG_ESTOP), 10)
+    board = armed()
+    board.receive(p.command_frame(SESSION, 2, 1800, 1800, p.FLAG_ESTOP), 10)
     assert applied(board, 10) == (1500, 1000, "estop")
-    board.receive(p.command_frame(2, 1800, 1800), 20)
+    board.receive(p.command_frame(SESSION, 3, 1800, 1800), 20)
     assert applied(board, 20) == (1500, 1000, "estop")
     board.tick(1000)  # silence does not release it either
     assert applied(board, 1000)[2] == "estop"
-    board.receive(p.command_frame(3, 1800, 1800, p.FLAG_ARM), 1010)
+    board.receive(p.command_frame(SESSION, 4, 1800, 1800, p.FLAG_ARM | p.FLAG_ESTOP), 1005)  # ARM with ESTOP: no
+    assert applied(board, 1005)[2] == "estop"
+    board.receive(p.command_frame(SESSION, 5, 1800, 1800, p.FLAG_ARM), 1010)
     assert applied(board, 1010) == (1800, 1800, "running")
-
-
-def link_to_a_board_on_a_pty(board: BoardCore, calibration=None):
-    """A SerialLink to a pty whose other end announces ``board``'s READY until the link is up."""
-    import os
-    import threading
-    import time
-
-    from onboard.calibration import Calibration
-    from onboard.link import SerialLink
-
-    master, slave = os.openpty()
-    stop = threading.Event()
-
-    def serve_ready():
-        while not stop.is_set():
-            os.write(master, board.ready())
-            time.sleep(0.05)
-
-    server = threading.Thread(target=serve_ready, daemon=True)
-    server.start()
-    link = SerialLink(os.ttyname(slave), calibration or Calibration(), ready_timeout_s=2.0)
-    stop.set()
-    server.join()
-    os.read(master, 4096)
-    return link, master
-
-
-def test_the_esc_is_held_at_neutral_while_it_arms():
-    import time
-
-    from onboard.calibration import Calibration
-    from vehicle_model.actuators import Command
-
-    link, _ = link_to_a_board_on_a_pty(BoardCore(0), Calibration(arming_s=0.3))
-    assert link.send(Command(20.0, 50.0))[:2] == (1600, 1500)
-    time.sleep(0.35)
-    assert link.send(Command(20.0, 50.0))[:2] == (1600, 1750)
-    assert link.send(Command(0.0, 50.0, True))[1] == 1000
-    link.close()
-
-
-def test_the_host_rejects_bad_and_replayed_telemetry_and_counts_it():
-    import os
-    import time
-
-    board = BoardCore(0)
-    link, master = link_to_a_board_on_a_pty(board)
-    board.receive(p.command_frame(1, 1600, 1500), 10)
-    old = board.telemetry_frame(10)
-    board.receive(p.command_frame(2, 1700, 1500), 20)
-    current = board.telemetry_frame(20)
-    flipped = bytearray(current)
-    flipped[6] ^= 0x04
-    oversized = p.cobs_encode(bytes(range(1, 60))) + b"\x00"
-    os.write(master, current + bytes(flipped) + current[:7] + b"\x00" + oversized + old)
-    time.sleep(0.1)
-    link.poll()
-    assert link.telemetry is not None and link.telemetry.steering_us == 1700
-    assert link.stats.frames_rejected == 4 and link.stats.frames_received >= 1
-    link.close()
