@@ -14,7 +14,7 @@ import itertools
 from benchmarks.results import write_section
 from onboard.calibration import Calibration
 from onboard.link import SerialLink
-from onboard.runtime import Onboard, OnboardSettings, percentile_ms
+from onboard.runtime import Onboard, OnboardSettings
 from onboard.simcar import SimCar
 from onboard.sources import SimCameraSource
 
@@ -27,7 +27,7 @@ def drive(followers: tuple[str, ...], duration_s: float, swaps: int) -> dict:
     cycle = itertools.cycle(followers[1:] + followers[:1])
     plan = [(every * (i + 1), next(cycle)) for i in range(swaps)]
     with SimCar("random-walk", 0) as car:
-        link = SerialLink(car.serial_port, Calibration())
+        link = SerialLink(car.serial_port, Calibration(), auto_arm=True)
         source = SimCameraSource(car.socket_path)
         onboard = Onboard(source, link, followers[0], settings=OnboardSettings(), meta={"scenario": "random-walk"})
         stats = onboard.run(duration_s, plan)
@@ -37,8 +37,8 @@ def drive(followers: tuple[str, ...], duration_s: float, swaps: int) -> dict:
     handover = [s["warmup_s"] for s in stats.swaps]
     return {"steps": stats.steps, "misses": rate.deadline_misses, "swaps": len(stats.swaps),
             "refused": len(stats.refused), "trips": len(stats.trips),
-            "jitter_p50": percentile_ms(rate.jitter_s, 50), "jitter_p99": percentile_ms(rate.jitter_s, 99),
-            "latency": {f: (percentile_ms(v, 50), percentile_ms(v, 99)) for f, v in stats.frame_to_link_s.items()},
+            "jitter_p50": rate.jitter_s.percentile_ms(50), "jitter_p99": rate.jitter_s.percentile_ms(99),
+            "latency": {f: (v.percentile_ms(50), v.percentile_ms(99)) for f, v in stats.frame_to_link_s.items()},
             "warmup_s_max": max(handover) if handover else float("nan")}
 
 

@@ -63,6 +63,18 @@ def cmd_onboard(args: argparse.Namespace, out: Output) -> int:
     log = None
     if args.log is not None and Path(args.log).exists():
         raise ConfigError(f"{args.log}: exists; choose another --log (a run log is never overwritten)")
+    if args.auto_arm and args.vehicle != "sim":
+        raise ConfigError("--auto-arm is for --vehicle sim only: on a car the operator arms it (ftl estop --release)")
+    auto_arm = args.vehicle == "sim" and not args.no_auto_arm
+    if args.vehicle == "serial" and args.no_control:
+        out.note("--no-control: nobody can arm this car over zenoh, so it will never drive (mode disarmed)")
+    stopping = {"now": False}
+
+    def stop(signum: int, frame: Any) -> None:
+        stopping["now"] = True
+
+    # SIGTERM and SIGINT end the loop and nothing else: the summary, the log and the car are finished first
+    previous = signal.signal(signal.SIGTERM, stop), signal.signal(signal.SIGINT, stop)
     closers: list[Any] = []
     try:
         if args.vehicle == "sim":
@@ -71,7 +83,7 @@ def cmd_onboard(args: argparse.Namespace, out: Output) -> int:
 
             car = SimCar(args.scenario, args.seed, frame_size=args.frame_size, calibration=args.calibration)
             closers.append(car)
-            link = SerialLink(car.serial_port, calibration)
+            link = SerialLink(car.serial_port, calibration, auto_arm=auto_arm)
             closers.append(link)
             source: Any = SimCameraSource(car.socket_path)
             meta = {"scenario": args.scenario}
@@ -104,7 +116,8 @@ def cmd_onboard(args: argparse.Namespace, out: Output) -> int:
             safe = make(args.safe_follower)
             safe.reset(args.seed)
         onboard = Onboard(source, link, args.follower, calibration=calibration, settings=settings, log=log,
-                          safe_follower=safe, meta=meta, frame_size=tuple(args.frame_size))
+                          safe_follower=safe, meta=meta, frame_size=tuple(args.frame_size),
+                          keep_records=args.vehicle == "sim")
         if not args.no_control:
             from onboard.control import CarControl
 
@@ -116,18 +129,10 @@ def cmd_onboard(args: argparse.Namespace, out: Output) -> int:
             onboard.add_sink(view)
             closers.append(view)
             out.note(f"foxglove: ws://{args.foxglove[0]}:{view.port}")
-        stopping = {"now": False}
-
-        def stop(signum: int, frame: Any) -> None:
-            stopping["now"] = True
-
-        previous = signal.signal(signal.SIGTERM, stop), signal.signal(signal.SIGINT, stop)
-        try:
-            stats = onboard.run(args.duration, args.swap_at, should_stop=lambda: stopping["now"])
-        finally:
-            signal.signal(signal.SIGTERM, previous[0])
-            signal.signal(signal.SIGINT, previous[1])
-        result = summary(stats, onboard.memory, onboard.rate.deadline_misses, onboard.rate.jitter_s)
+        if args.vehicle == "serial":
+            out.note("the car starts disarmed: it drives once the operator arms it (ftl estop --release)")
+        onboard.run(args.duration, args.swap_at, should_stop=lambda: stopping["now"])
+        result = summary(onboard)
     finally:
         if log is not None:
             log.close()
@@ -136,6 +141,8 @@ def cmd_onboard(args: argparse.Namespace, out: Output) -> int:
                 item.close()
             except Exception:  # noqa: BLE001 - closing what is left must not hide the run's own error
                 pass
+        signal.signal(signal.SIGTERM, previous[0])
+        signal.signal(signal.SIGINT, previous[1])
     if args.json:
         out.json(result)
     else:
@@ -229,6 +236,11 @@ def add_parsers(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--car", default="sim", help="the car's name in zenoh key expressions (default sim)")
     p.add_argument("--control", default=DEFAULT_ENDPOINT, help=f"zenoh endpoint to listen on ({DEFAULT_ENDPOINT})")
     p.add_argument("--no-control", action="store_true", help="no zenoh session")
+    arm = p.add_mutually_exclusive_group()
+    arm.add_argument("--auto-arm", action="store_true",
+                     help="--vehicle sim: arm the board at start and after every failsafe (the default there)")
+    arm.add_argument("--no-auto-arm", action="store_true",
+                     help="--vehicle sim: start disarmed and wait for the operator, as a real car does")
     p.add_argument("--foxglove", type=_host_port, nargs="?", const=("127.0.0.1", 8765), metavar="HOST:PORT",
                    help="serve the run live to Foxglove (default 127.0.0.1:8765)")
     p.add_argument("--json", action="store_true", help="print the summary as JSON")

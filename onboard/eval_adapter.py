@@ -26,6 +26,7 @@ import numpy as np
 from eval.episode.metrics import compute_metrics
 from eval.episode.scenarios import get_scenario
 from eval.episode.trajectory import COLUMNS, Trajectory
+from onboard.aggregates import Series
 from onboard.records import (
     CommandRecord,
     FollowerCommandRecord,
@@ -36,7 +37,7 @@ from onboard.records import (
     Record,
     TruthRecord,
 )
-from onboard.runtime import MODES, Stats, percentile_ms
+from onboard.runtime import MODES, Onboard
 from onboard.sensor_stream import SensorMessage
 from vehicle_model.errors import DataFileError, LinkError
 from vehicle_model.pedestrian import PedestrianState
@@ -71,6 +72,9 @@ def trajectory_from_run(topics: dict[str, list[Record]]) -> Trajectory:
         raise DataFileError("the run log has no ground truth (/truth): only runs on the simulated car convert "
                             "to a trajectory")
     meta = cast(MetaRecord, topics[MetaRecord.TOPIC][0])
+    if not meta.scenario:
+        raise DataFileError("the run log names no scenario (a real car's run, or a camera of another process): "
+                            "only runs on the simulated car convert to a trajectory")
     truth = _by_tick(cast(list[TruthRecord], topics[TruthRecord.TOPIC]))
     obs = _by_tick(cast(list[ObservationRecord], topics[ObservationRecord.TOPIC]))
     sent = _by_tick(cast(list[CommandRecord], topics[CommandRecord.TOPIC]))
@@ -104,33 +108,41 @@ def trajectory_from_run(topics: dict[str, list[Record]]) -> Trajectory:
                       tuple(scenario.clutter))
 
 
-def summary(stats: Stats, topics: dict[str, list[Record]], deadline_misses: int,
-            jitter_s: list[float]) -> dict[str, Any]:
-    """The run's JSON summary: loop, swaps, safety, link and (on the simulated car) the scenario's metrics."""
-    sent = np.array(stats.sent) if stats.sent else np.zeros((1, 2))
-    steps = np.abs(np.diff(sent, axis=0)) if len(sent) > 1 else np.zeros((1, 2))
-    link = topics[LinkRecord.TOPIC][-1].to_json() if topics.get(LinkRecord.TOPIC) else {}
+def summary(onboard: Onboard) -> dict[str, Any]:
+    """The run's JSON summary: loop, swaps, safety, link and (on the simulated car) the scenario's metrics.
+
+    The scenario's metrics need the run's records (``keep_records``) and a scenario (a real car has none).
+    """
+    stats, rate = onboard.stats, onboard.rate
+    latest = onboard.latest.get(LinkRecord.TOPIC)
+    link = latest.to_json() if latest is not None else {}
+
+    def quantiles(series: Series) -> dict[str, float]:
+        return {"p50": round(series.percentile_ms(50), 3), "p99": round(series.percentile_ms(99), 3)}
+
     out: dict[str, Any] = {
         "steps": stats.steps,
-        "deadline_misses": deadline_misses,
-        "loop_jitter_ms_p50": round(percentile_ms(jitter_s, 50), 3),
-        "loop_jitter_ms_p99": round(percentile_ms(jitter_s, 99), 3),
-        "stage_ms": {name: {"p50": round(percentile_ms(v, 50), 3), "p99": round(percentile_ms(v, 99), 3)}
-                     for name, v in stats.stage_s.items()},
-        "frame_to_link_ms": {f: {"p50": round(percentile_ms(v, 50), 3), "p99": round(percentile_ms(v, 99), 3)}
-                             for f, v in stats.frame_to_link_s.items()},
-        "swaps": stats.swaps,
-        "swaps_refused": stats.refused,
-        "max_command_step_rc": {"steering": round(float(steps[:, 0].max()), 3),
-                                "throttle": round(float(steps[:, 1].max()), 3)},
-        "watchdog_trips": stats.trips,
+        "deadline_misses": rate.deadline_misses,
+        "loop_jitter_ms_p50": round(rate.jitter_s.percentile_ms(50), 3),
+        "loop_jitter_ms_p99": round(rate.jitter_s.percentile_ms(99), 3),
+        "stage_ms": {name: quantiles(series) for name, series in stats.stage_s.items()},
+        "frame_to_link_ms": {f: quantiles(series) for f, series in stats.frame_to_link_s.items()},
+        "swaps": list(stats.swaps),
+        "swaps_refused": list(stats.refused),
+        "swaps_abandoned": list(stats.abandoned),
+        "max_command_step_rc": {"steering": round(stats.max_step[0], 3), "throttle": round(stats.max_step[1], 3)},
+        "watchdog_trips": list(stats.trips),
+        "event_counts": dict(stats.counts),
         "link_frames_sent": link.get("frames_sent", 0),
         "link_frames_rejected": {"by_host": link.get("frames_rejected", 0),
                                  "by_board": link.get("board_frames_rejected", 0)},
+        "link_resyncs": link.get("resyncs", 0),
+        "board_resets": link.get("board_resets", 0),
+        "arm_failures": link.get("arm_failures", 0),
         "board_state": link.get("board_state", "unknown"),
     }
-    if topics.get(TruthRecord.TOPIC):
-        metrics = compute_metrics(trajectory_from_run(topics))
+    if onboard.scenario and onboard.memory.get(TruthRecord.TOPIC):
+        metrics = compute_metrics(trajectory_from_run(onboard.memory))
         out.update({key: metrics[key] for key in ("success", "collisions", "distance_error_rms_m")})
     return out
 

@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import math
 
+from onboard.aggregates import Series
 from onboard.clock import MONOTONIC, Clock
 
 
@@ -30,7 +31,7 @@ class Ratekeeper:
     deadline_misses
         Deadlines skipped because a tick ran over.
     jitter_s
-        Lateness of every wake-up after its deadline, s.
+        Lateness of the wake-ups after their deadlines, s (streaming quantiles, bounded memory).
     """
 
     def __init__(self, rate_hz: float, clock: Clock = MONOTONIC) -> None:
@@ -39,7 +40,7 @@ class Ratekeeper:
         self.start = clock.now()
         self.k = 0
         self.deadline_misses = 0
-        self.jitter_s: list[float] = []
+        self.jitter_s = Series()
 
     def deadline(self, k: int) -> float:
         """Monotonic time tick ``k`` is due, s."""
@@ -57,6 +58,6 @@ class Ratekeeper:
         delay = self.deadline(target) - self.clock.now()
         if delay > 0:
             self.clock.sleep(delay)
-        self.jitter_s.append(max(self.clock.now() - self.deadline(target), 0.0))
+        self.jitter_s.add(max(self.clock.now() - self.deadline(target), 0.0))
         self.k = target
         return target

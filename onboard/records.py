@@ -7,8 +7,10 @@ required), its zenoh key (for those a laptop watches), the Foxglove channel
 of the live view, and the reader of ``ftl import-onboard``
 (:meth:`Record.from_json` refuses a message with a missing, unknown or
 mistyped field).  A log's ``/meta`` record carries :data:`SCHEMA_VERSION`;
-logs written before it existed (version 1: the same fields, no version) are
-read as they are, and a log of any other version is refused, naming it.
+logs written before it existed (version 1: the same fields, no version) and
+version-2 logs (``/link`` without the board's applied pulses, its sequence
+number and the link's resync, reset and arm counts, which read as -1 or 0)
+are read, and a log of any other version is refused, naming it.
 """
 
 from __future__ import annotations
@@ -24,9 +26,9 @@ from vehicle_model.pedestrian import PedestrianState
 from vehicle_model.sensors import VehicleTruth
 
 #: Version of the records' layout, written into every log's ``/meta`` record.
-SCHEMA_VERSION = 2
+SCHEMA_VERSION = 3
 #: Versions :func:`check_version` reads (1: logs written before the version was recorded).
-READABLE_VERSIONS = (1, 2)
+READABLE_VERSIONS = (1, 2, 3)
 RecordT = TypeVar("RecordT", bound="Record")
 
 
@@ -217,10 +219,22 @@ class TimingRecord(Record):
 
 @dataclass(frozen=True)
 class LinkRecord(Record):
-    """The serial link's counters and the board's last reported state."""
+    """The serial link's counters and what the board last reported it applies.
+
+    ``seq_sent`` is the sequence number of this tick's command and ``board_seq``
+    the last one the board applied (-1: no telemetry yet), with the pulses it
+    puts out (us), so a log shows whether what the board applied is what was
+    sent; ``resyncs``, ``board_resets`` and ``arm_failures`` count SYNCs after
+    the first, READYs the board sent unasked and arm requests telemetry did not
+    confirm.
+    """
 
     TOPIC: ClassVar[str] = "/link"
     TITLE: ClassVar[str] = "link statistics"
+    #: Fields version-2 logs lack, with the value they read as.
+    ADDED_IN_3: ClassVar[dict[str, int]] = {"board_seq": -1, "seq_sent": -1, "applied_steering_us": -1,
+                                            "applied_throttle_us": -1, "resyncs": 0, "board_resets": 0,
+                                            "arm_failures": 0}
     frames_sent: int
     frames_received: int
     frames_rejected: int
@@ -228,6 +242,13 @@ class LinkRecord(Record):
     board_frames_rejected: int
     board_ms_since_valid: int
     board_state: str
+    board_seq: int
+    seq_sent: int
+    applied_steering_us: int
+    applied_throttle_us: int
+    resyncs: int
+    board_resets: int
+    arm_failures: int
 
 
 @dataclass(frozen=True)
@@ -303,10 +324,12 @@ def check_version(meta: dict[str, Any], where: str) -> int:
 
 
 def parse(topic: str, message: dict[str, Any], version: int, where: str) -> Record:
-    """The record of one logged ``message`` on ``topic`` (a version-1 ``/meta`` gains its version)."""
+    """The record of one logged ``message`` on ``topic`` (older versions gain what they lack, as documented)."""
     if topic not in RECORDS:
         raise DataFileError(f"{where}: unknown topic {topic!r}")
     if version == 1 and topic == MetaRecord.TOPIC:
         message = {"scenario": "", **message, "schema_version": 1}
+    if version < 3 and topic == LinkRecord.TOPIC and isinstance(message, dict):
+        message = {**LinkRecord.ADDED_IN_3, **message}
     return RECORDS[topic].from_json(message)
 

@@ -12,10 +12,21 @@ One tick (all stages timed):
    non-finite commands or misses ``watchdog_misses`` deadlines in a row;
 4. *send*: one framed command to the board, its telemetry read back.
 
+The host trusts the board's telemetry, not its own intent: while the board
+is not driving (``disarmed``: power-on, reset, a latched failsafe or
+e-stop, an arm not yet confirmed) or its telemetry is stale (``link-lost``)
+the runtime says so in its mode, and the slew limiter starts from what the
+board applies, never from what the runtime last meant to send.  With a link
+that auto-arms (the simulated car) the runtime arms the board at start; on a
+real car the operator arms it (:meth:`Onboard.release`).
+
 A swap builds the new follower in its own process off the loop, primes it
 with the recent observations, runs it in shadow for ``shadow_ticks`` and hands
 over at a tick boundary; a follower that fails to build, raises or returns
 non-finite commands in shadow is refused and the running one keeps driving.
+Swaps asked for during a swap wait in a queue (``max_queued_swaps``) and
+start in turn; one still building or shadowing when the run ends is reported
+``abandoned``.
 
 Who owns what in :class:`Onboard`: the loop's thread (the caller of
 :meth:`Onboard.run`) owns every field and is the only one to read or write
@@ -38,12 +49,11 @@ import threading
 from dataclasses import dataclass, field
 from typing import Any, Callable
 
-import numpy as np
-
+from onboard.aggregates import Series
 from onboard.calibration import Calibration
 from onboard.clock import MONOTONIC, Clock
 from onboard.link import SerialLink
-from onboard.mux import CommandMux, SlewLimiter
+from onboard.mux import NEUTRAL, CommandMux, SlewLimiter
 from onboard.rate import Ratekeeper
 from onboard.records import (
     CommandRecord,
@@ -66,7 +76,9 @@ from vehicle_model.actuators import Command
 from vehicle_model.errors import ConfigError, FtlError
 from vehicle_model.sensors import Observation
 
-MODES = ("follow", "teleop", "estop", "fallback", "idle")
+#: The runtime's modes: who drives, or why nobody does (``disarmed``: the board waits for an ARM; ``link-lost``:
+#: its telemetry is stale).
+MODES = ("follow", "teleop", "estop", "fallback", "idle", "disarmed", "link-lost")
 
 
 @dataclass(frozen=True)
@@ -95,6 +107,8 @@ class OnboardSettings:
         Seeds the followers.
     worker_threads
         Threads per follower worker (numba, torch, BLAS, onnxruntime).
+    max_queued_swaps
+        Swap requests that may wait while a swap is under way (more are refused).
     """
 
     car: str = "sim"
@@ -107,9 +121,10 @@ class OnboardSettings:
     deadman_s: float = 0.5
     seed: int = 0
     worker_threads: int = 1
+    max_queued_swaps: int = 8
 
     def __post_init__(self) -> None:
-        for name in ("rate_hz", "shadow_ticks", "prime_ticks", "watchdog_misses", "deadman_s"):
+        for name in ("rate_hz", "shadow_ticks", "prime_ticks", "watchdog_misses", "deadman_s", "max_queued_swaps"):
             if not getattr(self, name) > 0:
                 raise ConfigError(f"onboard: {name} must be positive, got {getattr(self, name)!r}")
         if not 0.0 < self.act_budget < 1.0:
@@ -140,23 +155,53 @@ class Swap:
     shadow_done: int = 0
 
 
+#: Events kept per kind in :class:`Stats` (the newest; the counts keep counting).
+MAX_EVENTS = 1000
+
+
 @dataclass
 class Stats:
-    """What the run measured."""
+    """What the run measured, in memory that does not grow with the run's length.
+
+    Attributes
+    ----------
+    steps
+        Ticks run.
+    stage_s
+        Each stage's durations, s (streaming quantiles).
+    frame_to_link_s
+        Per follower, the time from a tick's start to its command on the link, s.
+    max_step
+        The largest tick-to-tick change of the command sent: steering and throttle, RC.
+    swaps, refused, trips, abandoned
+        The newest ``MAX_EVENTS`` handovers, refused swaps, watchdog trips and swaps the run's end cut
+        short; ``counts`` counts every one.
+    """
 
     steps: int = 0
-    stage_s: dict[str, list[float]] = field(default_factory=lambda: {s: [] for s in
-                                                                      ("sense", "act", "mux", "send", "tick")})
-    frame_to_link_s: dict[str, list[float]] = field(default_factory=dict)
-    sent: list[tuple[float, float]] = field(default_factory=list)
-    swaps: list[dict[str, Any]] = field(default_factory=list)
-    refused: list[dict[str, Any]] = field(default_factory=list)
-    trips: list[dict[str, Any]] = field(default_factory=list)
+    stage_s: dict[str, Series] = field(default_factory=lambda: {s: Series() for s in
+                                                                 ("sense", "act", "mux", "send", "tick")})
+    frame_to_link_s: dict[str, Series] = field(default_factory=dict)
+    max_step: list[float] = field(default_factory=lambda: [0.0, 0.0])
+    last_sent: tuple[float, float] | None = None
+    swaps: collections.deque[dict[str, Any]] = field(default_factory=lambda: collections.deque(maxlen=MAX_EVENTS))
+    refused: collections.deque[dict[str, Any]] = field(default_factory=lambda: collections.deque(maxlen=MAX_EVENTS))
+    trips: collections.deque[dict[str, Any]] = field(default_factory=lambda: collections.deque(maxlen=MAX_EVENTS))
+    abandoned: collections.deque[dict[str, Any]] = field(
+        default_factory=lambda: collections.deque(maxlen=MAX_EVENTS))
+    counts: collections.Counter[str] = field(default_factory=collections.Counter)
 
+    def event(self, kind: str, record: dict[str, Any]) -> None:
+        """Keep one event of ``kind`` (``swaps``, ``refused``, ``trips``, ``abandoned``) and count it."""
+        getattr(self, kind).append(record)
+        self.counts[kind] += 1
 
-def percentile_ms(values: list[float], q: float) -> float:
-    """The ``q``-th percentile of durations in s, as ms (NaN if none)."""
-    return float(np.percentile(values, q) * 1e3) if values else math.nan
+    def sent(self, steering: float, throttle: float) -> None:
+        """The command sent this tick (RC): keeps the largest step."""
+        if self.last_sent is not None:
+            self.max_step[0] = max(self.max_step[0], abs(steering - self.last_sent[0]))
+            self.max_step[1] = max(self.max_step[1], abs(throttle - self.last_sent[1]))
+        self.last_sent = (steering, throttle)
 
 
 class Onboard:
@@ -191,6 +236,9 @@ class Onboard:
     worker_factory
         How a follower's worker is built (default :class:`FollowerProcess`;
         :class:`~onboard.worker.InProcessWorker` on a fake clock).
+    keep_records
+        Keep every record in :attr:`memory` (the simulated car's run summary converts them into a
+        trajectory; tests read them).  It grows with the run: a real car keeps only :attr:`latest`.
     """
 
     def __init__(self, source: ObservationSource, link: SerialLink, follower_id: str, *,
@@ -198,7 +246,7 @@ class Onboard:
                  settings: OnboardSettings | None = None, log: RunLog | None = None,
                  safe_follower: Any = None, meta: dict[str, Any] | None = None,
                  frame_size: tuple[int, int] | None = None, clock: Clock = MONOTONIC,
-                 worker_factory: WorkerFactory = FollowerProcess) -> None:
+                 worker_factory: WorkerFactory = FollowerProcess, keep_records: bool = False) -> None:
         self.source, self.link, self.log = source, link, log
         self.clock, self.worker_factory = clock, worker_factory
         unknown = sorted(set(meta or {}) - {"scenario"})
@@ -215,14 +263,20 @@ class Onboard:
         self.history: collections.deque[Observation] = collections.deque(maxlen=self.settings.prime_ticks)
         self.stats = Stats()
         self.swap: Swap | None = None
+        self.queued_swaps: collections.deque[tuple[str, dict[str, Any]]] = collections.deque()
         self.tick_mode = "idle"
         self.requests: collections.deque[tuple[str, dict[str, Any], Callable[[dict[str, Any]], None]]] = \
             collections.deque()
         #: Every record goes to each sink ``sink(record)``: the MCAP log, zenoh, the run's memory (add with
         #: :meth:`add_sink`).
         self.sinks: list[Callable[[Record], None]] = [] if log is None else [log.write]
+        #: The newest record of each topic.
+        self.latest: dict[str, Record] = {}
+        self.sinks.append(lambda record: self.latest.__setitem__(record.TOPIC, record))
+        #: Every record by topic, if ``keep_records``.
         self.memory: dict[str, list[Record]] = collections.defaultdict(list)
-        self.sinks.append(lambda record: self.memory[record.TOPIC].append(record))
+        if keep_records:
+            self.sinks.append(lambda record: self.memory[record.TOPIC].append(record))
         self.heartbeat_at: float | None = None
         self._misses = 0
         #: The active follower's worker; None after a watchdog trip (the safe follower drives: ``fallback``).
@@ -256,30 +310,45 @@ class Onboard:
             raise ConfigError(f"{info.id} reads {info.frame_size[0]}x{info.frame_size[1]} frames, the camera gives "
                               f"{self.frame_size[0]}x{self.frame_size[1]}")
 
-    def request_swap(self, to: str, params: dict[str, Any] | None = None) -> None:
-        """Start a swap to follower ``to``.
+    def request_swap(self, to: str, params: dict[str, Any] | None = None) -> str:
+        """Start a swap to follower ``to``, or queue it behind the one under way; ``started`` or ``queued``.
 
         Raises
         ------
         ConfigError
-            For an unknown follower, or while another swap is under way.
+            For an unknown follower, or when ``max_queued_swaps`` swaps already wait.
         """
         from followers.registry import spec
 
-        if self.swap is not None:
-            raise ConfigError(f"a swap to {self.swap.to} is in progress ({self.swap.phase}); try again when it ends")
         spec(to)  # an unknown id raises here, naming the known ones
-        worker = self.worker_factory(to, params or {}, self.settings.seed, self.settings.worker_threads, self.clock)
+        if self.swap is not None:
+            if len(self.queued_swaps) >= self.settings.max_queued_swaps:
+                raise ConfigError(f"a swap to {self.swap.to} is in progress ({self.swap.phase}) and "
+                                  f"{len(self.queued_swaps)} more wait; try again when they end")
+            self.queued_swaps.append((to, dict(params or {})))
+            self._emit(SwapEvent, event="queued", to=to, reason=f"behind {self.swap.to}")
+            return "queued"
+        self._start_swap(to, params or {})
+        return "started"
+
+    def _start_swap(self, to: str, params: dict[str, Any]) -> None:
+        worker = self.worker_factory(to, params, self.settings.seed, self.settings.worker_threads, self.clock)
         self.swap = Swap(to, worker, self.k, self.clock.now())
         self._emit(SwapEvent, event="requested", to=to, reason="")
+
+    def _next_swap(self) -> None:
+        """The swap under way ended: start the next queued one."""
+        self.swap = None
+        if self.queued_swaps:
+            self._start_swap(*self.queued_swaps.popleft())
 
     def _refuse(self, reason: str) -> None:
         swap = self.swap
         assert swap is not None
-        self.stats.refused.append({"t_s": self._t(), "to": swap.to, "reason": reason})
+        self.stats.event("refused", {"t_s": round(self._t(), 3), "to": swap.to, "reason": reason})
         self._emit(SwapEvent, event="refused", to=swap.to, reason=reason)
         self._stop_later(swap.worker)
-        self.swap = None
+        self._next_swap()
 
     def _advance_swap(self, k: int, obs: Observation | None) -> None:
         swap = self.swap
@@ -325,9 +394,9 @@ class Onboard:
         record = {"t_s": round(self._t(), 3), "from": old_id, "to": swap.to,
                   "shadow_ticks": swap.shadow_done, "handover_tick": k + 1,
                   "warmup_s": round(self.clock.now() - swap.requested_at, 3)}
-        self.stats.swaps.append(record)
+        self.stats.event("swaps", record)
         self._emit(SwapEvent, event="handover", to=swap.to, reason="")
-        self.swap = None
+        self._next_swap()
 
     @staticmethod
     def _stop_later(worker: FollowerWorker) -> None:
@@ -335,7 +404,7 @@ class Onboard:
 
     def _trip(self, cause: str) -> None:
         follower = self.active_id
-        self.stats.trips.append({"t_s": round(self._t(), 3), "tick": self.k, "follower": follower, "cause": cause})
+        self.stats.event("trips", {"t_s": round(self._t(), 3), "tick": self.k, "follower": follower, "cause": cause})
         self._emit(WatchdogEvent, follower=follower, cause=cause, fallback=self.safe.id)
         if self.active is not None:
             self._stop_later(self.active)
@@ -348,7 +417,7 @@ class Onboard:
         self.mux.estop(cause)
 
     def release(self) -> None:
-        """Release the e-stop and re-arm the board."""
+        """Release the e-stop and arm the board (retried until its telemetry confirms it; the mode says)."""
         self.mux.release()
         self.link.arm()
 
@@ -376,7 +445,8 @@ class Onboard:
         s = self.link.stats
         return {"car": self.settings.car, "tick": self.k, "mode": self.tick_mode, "follower": self.active_id,
                 "swap": None if self.swap is None else {"to": self.swap.to, "phase": self.swap.phase},
-                "estop": self.mux.estop_cause, "board_state": s.board_state,
+                "queued_swaps": [to for to, _ in self.queued_swaps],
+                "estop": self.mux.estop_cause, "board_state": s.board_state, "arm_pending": self.link.arm_pending,
                 "deadline_misses": self.rate.deadline_misses if hasattr(self, "rate") else 0}
 
     def _serve_requests(self) -> None:
@@ -384,14 +454,14 @@ class Onboard:
             kind, body, answer = self.requests.popleft()
             try:
                 if kind == "swap":
-                    self.request_swap(str(body.get("to")), body.get("params") or {})
-                    answer({"ok": True, "swap": {"to": body.get("to"), "requested_tick": self.k}})
+                    state = self.request_swap(str(body.get("to")), body.get("params") or {})
+                    answer({"ok": True, "swap": {"to": body.get("to"), "requested_tick": self.k, "state": state}})
                 elif kind == "estop":
                     if body.get("action", "stop") == "release":
                         self.release()
                     else:
                         self.estop(str(body.get("cause", "operator")))
-                    answer({"ok": True, "estop": self.mux.estop_cause})
+                    answer({"ok": True, "estop": self.mux.estop_cause, "arm_pending": self.link.arm_pending})
                 else:
                     answer({"ok": True, **self.status()})
             except FtlError as err:
@@ -451,9 +521,24 @@ class Onboard:
         if self.heartbeat_at is not None and t_act - self.heartbeat_at > self.settings.deadman_s:
             self.mux.estop("deadman: operator heartbeat lost")
         command, source = self.mux.output(t_act)
+        board = self.link.board_state
+        if board != "running":
+            self.slew.last = NEUTRAL  # the board puts out neutral (or brakes): a command starts from rest
+        elif not self.link.in_step:
+            applied = self.link.applied()  # frames were lost: start from what the board applies
+            if applied is not None and not applied.emergency_stop:
+                self.slew.last = applied
+        if self.link.arming and not command.emergency_stop:
+            command = Command(command.steering, 0.0)  # the link holds the ESC at neutral: slew from there
         shaped = self.slew(command)
-        if source in ("estop", "teleop"):
-            mode = source
+        if source == "estop":
+            mode = "estop"
+        elif board == "stale":
+            mode = "link-lost"
+        elif board != "running":
+            mode = "disarmed"
+        elif source == "teleop":
+            mode = "teleop"
         elif self.active is None:
             mode = "fallback"
         else:
@@ -477,10 +562,10 @@ class Onboard:
         st.steps += 1
         for name, a, b in (("sense", start, t_sense), ("act", t_sense, t_act), ("mux", t_act, t_mux),
                            ("send", t_mux, t_send), ("tick", start, t_send)):
-            st.stage_s[name].append(b - a)
+            st.stage_s[name].add(b - a)
         if message is not None and source == "follower":
-            st.frame_to_link_s.setdefault(self.active_id, []).append(t_send - start)
-        st.sent.append((shaped.steering, shaped.throttle))
+            st.frame_to_link_s.setdefault(self.active_id, Series()).add(t_send - start)
+        st.sent(shaped.steering, shaped.throttle)
         obs = message.observation if message is not None else None
         self._emit(ModeRecord, mode=mode, follower=self.active_id, follower_mode=follower_mode)
         if result is not None:
@@ -491,13 +576,16 @@ class Onboard:
                     emergency_stop=shaped.emergency_stop, steering_us=pulses[0], throttle_us=pulses[1],
                     flags=pulses[2])
         self._emit(TimingRecord, sense_s=t_sense - start, act_s=t_act - t_sense, mux_s=t_mux - t_act,
-                    send_s=t_send - t_mux, jitter_s=self.rate.jitter_s[-1] if self.rate.jitter_s else 0.0,
+                    send_s=t_send - t_mux, jitter_s=self.rate.jitter_s.last if self.rate.jitter_s.count else 0.0,
                     frame_to_link_s=t_send - start)
         ls = self.link.stats
         self._emit(LinkRecord, frames_sent=ls.frames_sent, frames_received=ls.frames_received,
                     frames_rejected=ls.frames_rejected, board_frames_ok=ls.board_frames_ok,
                     board_frames_rejected=ls.board_frames_rejected,
-                    board_ms_since_valid=ls.board_ms_since_valid, board_state=ls.board_state)
+                    board_ms_since_valid=ls.board_ms_since_valid, board_state=ls.board_state, board_seq=ls.board_seq,
+                    seq_sent=self.link.seq, applied_steering_us=ls.applied_steering_us,
+                    applied_throttle_us=ls.applied_throttle_us, resyncs=ls.resyncs, board_resets=ls.board_resets,
+                    arm_failures=ls.arm_failures)
         if obs is not None:
             det = obs.detection
             self._emit(ObservationRecord, car_step=message.k, sim_t_s=obs.t_s, speed_mps=obs.odometry.speed_mps,
@@ -518,7 +606,8 @@ class Onboard:
         pending = sorted(swaps_at or [])
         self.rate = Ratekeeper(self.settings.rate_hz, self.clock)
         self.t0 = self.rate.start
-        self.link.arm()
+        if self.link.auto_arm:
+            self.link.arm()
         info = self.active.info if self.active is not None else None
         self._emit(MetaRecord, car=self.settings.car, rate_hz=self.settings.rate_hz, seed=self.settings.seed,
                    target_gap_m=info.target_gap_m if info else float("nan"), scenario=self.scenario)
@@ -540,15 +629,21 @@ class Onboard:
     def _scheduled_answer(self, to: str) -> Callable[[dict[str, Any]], None]:
         def answer(reply: dict[str, Any]) -> None:
             if not reply["ok"]:
-                self.stats.refused.append({"t_s": round(self._t(), 3), "to": to, "reason": reply["error"]})
+                self.stats.event("refused", {"t_s": round(self._t(), 3), "to": to, "reason": reply["error"]})
         return answer
 
     def shutdown(self) -> None:
-        """Brake, stop the followers' workers."""
+        """Brake, report the swaps the end cut short, stop the followers' workers."""
         try:
             self.link.send(Command(0.0, 0.0))
         except FtlError:
             pass
+        cut = ([(self.swap.to, self.swap.phase)] if self.swap is not None else []) + \
+            [(to, "queued") for to, _ in self.queued_swaps]
+        for to, phase in cut:
+            self.stats.event("abandoned", {"t_s": round(self._t(), 3), "to": to, "phase": phase})
+            self._emit(SwapEvent, event="abandoned", to=to, reason=f"the run ended while it was {phase}")
+        self.queued_swaps.clear()
         for worker in (self.active, self.swap.worker if self.swap else None):
             if worker is not None:
                 worker.stop()

@@ -7,7 +7,9 @@ pulses the board applies drive the world's servo and ESC through the
 calibration; every control period the car publishes what its camera sees on
 a Unix socket (:mod:`onboard.sensor_stream`).  Run it as
 ``python -m onboard.simcar`` (it prints one JSON line with the pty and
-socket paths) or through :class:`SimCar`.
+socket paths) or through :class:`SimCar`, whose car ends with the process
+that started it (``--parent``): a ``kill -9`` of ``ftl onboard`` leaves no car
+running.
 """
 
 from __future__ import annotations
@@ -45,12 +47,29 @@ def _write_all(fd: int, data: bytes) -> bool:
         return False
 
 
+def _end_with(parent_pid: int) -> None:
+    """Have the kernel kill this process when ``parent_pid`` (its parent) dies (Linux; elsewhere the loop checks)."""
+    try:
+        import ctypes
+
+        libc = ctypes.CDLL(None, use_errno=True)
+        libc.prctl(1, signal.SIGKILL)  # PR_SET_PDEATHSIG
+    except (OSError, AttributeError):
+        pass
+    if os.getppid() != parent_pid:  # the parent died before the request took effect
+        os._exit(0)
+
+
 def run_car(scenario_name: str, seed: int, height_px: int, width_px: int, calibration: Calibration,
-            socket_path: Path, announce: bool = True, duration_s: float | None = None) -> None:
-    """Run the simulated car until killed (or for ``duration_s``)."""
+            socket_path: Path, announce: bool = True, duration_s: float | None = None,
+            parent_pid: int | None = None) -> None:
+    """Run the simulated car until killed, for ``duration_s``, or until process ``parent_pid`` ends."""
+    if parent_pid is not None:
+        _end_with(parent_pid)
     from onboard.eval_adapter import scenario_world
 
     world = scenario_world(scenario_name, height_px, width_px)
+    obs = world.reset(seed, SENSORS)  # before the car announces itself: the first render compiles (numba)
     master, slave = os.openpty()
     tty.setraw(slave)
     os.set_blocking(master, False)
@@ -68,11 +87,12 @@ def run_car(scenario_name: str, seed: int, height_px: int, width_px: int, calibr
         return int((time.monotonic() - start) * 1000.0)
 
     client: socket.socket | None = None
-    obs = world.reset(seed, SENSORS)
     k, applied = 0, (calibration.steering_center_us, calibration.throttle_neutral_us, 0, 0xFFFF)
     last_telemetry = 0.0
     _write_all(master, board.ready())
     while duration_s is None or k * period < duration_s:
+        if parent_pid is not None and os.getppid() != parent_pid:
+            return  # whoever started the car is gone
         if client is None:
             try:
                 client, _ = server.accept()
@@ -127,7 +147,8 @@ class SimCar:
         self._dir = tempfile.TemporaryDirectory(prefix="ftl-simcar-")
         self.socket_path = Path(self._dir.name) / "camera.sock"
         command = [sys.executable, "-m", "onboard.simcar", "--scenario", scenario, "--seed", str(seed),
-                   "--frame-size", f"{frame_size[0]}x{frame_size[1]}", "--socket", str(self.socket_path)]
+                   "--frame-size", f"{frame_size[0]}x{frame_size[1]}", "--socket", str(self.socket_path),
+                   "--parent", str(os.getpid())]
         if calibration is not None:
             command += ["--calibration", str(calibration)]
         self.process = subprocess.Popen(command, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
@@ -168,12 +189,13 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--socket", required=True, help="Unix socket the camera stream is served on")
     parser.add_argument("--calibration", default=None)
     parser.add_argument("--duration", type=float, default=None)
+    parser.add_argument("--parent", type=int, default=None, help="end when this process (the car's parent) ends")
     args = parser.parse_args(argv)
     height, width = (int(v) for v in args.frame_size.lower().split("x"))
     from vehicle_model.threads import limit_threads
     limit_threads(1)
     run_car(args.scenario, args.seed, height, width, load_calibration(args.calibration), Path(args.socket),
-            duration_s=args.duration)
+            duration_s=args.duration, parent_pid=args.parent)
     return 0
 
 

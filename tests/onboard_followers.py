@@ -32,3 +32,10 @@ class HangsAfterWarmup(BaseFollower):
         if self.calls >= 30:
             time.sleep(3600)
         return Command(0.0, 30.0)
+
+
+class HoldStill(BaseFollower):
+    """Holds still at once: the cheapest follower, for runs of many ticks."""
+
+    def _act(self, obs):
+        return Command(0.0, 0.0)

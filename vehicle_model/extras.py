@@ -5,7 +5,7 @@ through onnxruntime); the extras add roles: ``data`` (h5py: drive logs,
 ``ftl record``, the replay camera), ``train`` (torch and onnx: training,
 export, the torch backend; includes ``data``), ``dask`` (sweeps on a Dask
 cluster) and ``onboard`` (the car's runtime: serial link, zenoh, MCAP,
-Foxglove, the ZED over OpenCV).  Code that imports such a library does so
+Foxglove, the ZED over OpenCV, the run's streaming statistics).  Code that imports such a library does so
 inside :func:`optional_imports`, so a missing one raises
 :class:`~vehicle_model.errors.MissingExtraError` naming the extra.
 """
@@ -30,6 +30,7 @@ EXTRA_OF = {
     "mcap": ("mcap", "onboard"),
     "foxglove": ("foxglove-sdk", "onboard"),
     "cv2": ("opencv-python-headless", "onboard"),
+    "ddsketch": ("ddsketch", "onboard"),
 }
 
 

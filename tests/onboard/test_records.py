@@ -21,6 +21,8 @@ from vehicle_model.sensors import VehicleTruth
 DATA = Path(__file__).resolve().parents[1] / "data"
 #: A 2-second run of pursuit-kf-v1 on the simulated car, logged by the runtime before records had a version.
 V1_LOG = DATA / "onboard-run-v1.mcap"
+#: The same with version 2 (before /link carried the board's applied pulses and sequence number).
+V2_LOG = DATA / "onboard-run-v2.mcap"
 
 
 def test_every_schema_is_closed_and_requires_every_field():
@@ -42,11 +44,11 @@ def test_every_record_of_a_real_run_is_valid_against_its_schema(tmp_path):
 
     path = tmp_path / "run.mcap"
     with SimCar("lap-ccw-12", 0) as car:
-        link = SerialLink(car.serial_port, Calibration())
+        link = SerialLink(car.serial_port, Calibration(), auto_arm=True)
         source = SimCameraSource(car.socket_path)
         log = RunLog(path)
         onboard = Onboard(source, link, "pursuit-kf-v1", settings=OnboardSettings(), log=log,
-                          meta={"scenario": "lap-ccw-12"})
+                          meta={"scenario": "lap-ccw-12"}, keep_records=True)
         onboard.run(2.0, [(0.5, "l-psi-v1")])
         log.close()
         link.close()
@@ -74,6 +76,16 @@ def test_a_log_made_before_the_schema_version_still_reads_and_converts():
     trajectory = trajectory_from_run(records)
     assert len(trajectory.columns["t_s"]) >= 20 and trajectory.follower_id == "pursuit-kf-v1"
     assert compute_metrics(trajectory)["collisions"] == 0
+
+
+def test_a_version_2_log_reads_with_the_link_fields_it_lacks_as_unknown():
+    messages = read_messages(V2_LOG)
+    assert messages["/meta"][0]["schema_version"] == 2 and "board_seq" not in messages["/link"][0]
+    records = read_run(V2_LOG)
+    link = records["/link"][-1]
+    assert (link.board_seq, link.applied_throttle_us, link.resyncs) == (-1, -1, 0)
+    assert link.frames_sent == messages["/link"][-1]["frames_sent"] > 20
+    assert compute_metrics(trajectory_from_run(records))["collisions"] == 0
 
 
 def test_a_log_of_an_unknown_version_is_refused_naming_it(tmp_path):

@@ -41,10 +41,10 @@ def ftl(*args: str, timeout: float = 120) -> subprocess.CompletedProcess:
 
 def run_onboard(follower: str, duration: float, swaps=(), **settings):
     with SimCar("random-walk", 0) as car:
-        link = SerialLink(car.serial_port, Calibration())
+        link = SerialLink(car.serial_port, Calibration(), auto_arm=True)
         source = SimCameraSource(car.socket_path)
         onboard = Onboard(source, link, follower, settings=OnboardSettings(**settings),
-                          meta={"scenario": "random-walk"})
+                          meta={"scenario": "random-walk"}, keep_records=True)
         stats = onboard.run(duration, list(swaps))
         link.close()
         source.close()
@@ -76,25 +76,27 @@ def test_a_swap_mid_drive_is_bumpless_and_logged_from_the_handover_tick(tmp_path
 
 def test_a_follower_that_raises_in_shadow_is_refused_and_the_running_one_keeps_driving():
     onboard, stats = run_onboard("pursuit-kf-v1", 4.0, [(0.5, "tests.onboard_followers:CreepsThenRaises")])
-    assert stats.swaps == [] and stats.trips == []
+    assert not stats.swaps and not stats.trips
     (refused,) = stats.refused
     assert "deliberate failure" in refused["reason"]
     assert {m.follower for m in onboard.memory["/mode"]} == {"pursuit-kf-v1"}
 
 
-def test_swaps_to_an_unknown_follower_or_during_a_swap_are_refused():
+def test_swaps_to_an_unknown_follower_are_refused_and_during_a_swap_they_queue_up_to_the_limit():
     with SimCar("random-walk", 0) as car:
-        onboard = Onboard(SimCameraSource(car.socket_path), SerialLink(car.serial_port, Calibration()),
-                          "pursuit-kf-v1")
+        onboard = Onboard(SimCameraSource(car.socket_path), SerialLink(car.serial_port, Calibration(), auto_arm=True),
+                          "pursuit-kf-v1", settings=OnboardSettings(max_queued_swaps=1))
         with pytest.raises(ConfigError, match="unknown follower 'mpc-v9'"):
             onboard.request_swap("mpc-v9")
-        onboard.request_swap("mpc-v1")
-        with pytest.raises(ConfigError, match="a swap to mpc-v1 is in progress"):
-            onboard.request_swap("l-psi-v1")
+        assert onboard.request_swap("mpc-v1") == "started"
+        assert onboard.request_swap("l-psi-v1") == "queued"
+        with pytest.raises(ConfigError, match="a swap to mpc-v1 is in progress .* and 1 more wait"):
+            onboard.request_swap("pid-gap-v1")
         onboard.shutdown()
+        assert [(a["to"], a["phase"]) for a in onboard.stats.abandoned] == [("mpc-v1", "building"),
+                                                                           ("l-psi-v1", "queued")]
 
 
-@pytest.mark.slow  # real time and a real hung process; the logic is tested on a fake clock (test_loop_logic.py)
 def test_a_hung_follower_trips_the_watchdog_within_k_ticks_and_the_car_stops():
     onboard, stats = run_onboard("tests.onboard_followers:HangsAfterWarmup", 6.0, watchdog_misses=3)
     (trip,) = stats.trips
@@ -108,14 +110,36 @@ def test_a_hung_follower_trips_the_watchdog_within_k_ticks_and_the_car_stops():
     assert max(speed) > 0.3 and speed[-1] < 0.02
 
 
-def test_the_board_brakes_within_250_ms_when_the_runtime_is_killed():
+def wait_for_control(endpoint: str, process: subprocess.Popen):
+    from onboard.control import ControlClient
+
+    for _ in range(150):
+        try:
+            return ControlClient("sim", endpoint, timeout_s=0.3)
+        except LinkError:
+            assert process.poll() is None, process.stderr.read()
+            time.sleep(0.2)
+    raise AssertionError("the runtime's control endpoint never came up")
+
+
+def test_a_real_board_starts_disarmed_drives_once_the_operator_arms_and_brakes_when_the_runtime_is_killed():
+    endpoint = f"tcp/127.0.0.1:{free_port()}"
     with SimCar("random-walk", 0) as car:
         runtime = subprocess.Popen([*FTL, "onboard", "--vehicle", "serial", "--port", car.serial_port,
                                     "--camera", f"sim:{car.socket_path}", "--follower", "pursuit-kf-v1",
-                                    "--no-control", "--duration", "30"], stdout=subprocess.PIPE,
-                                   stderr=subprocess.PIPE)
-        time.sleep(4.0)
-        assert runtime.poll() is None, runtime.stderr.read().decode()
+                                    "--control", endpoint, "--duration", "60"], stdout=subprocess.PIPE,
+                                   stderr=subprocess.PIPE, text=True)
+        client = wait_for_control(endpoint, runtime)
+        time.sleep(1.0)
+        status = client.call("status")
+        assert status["mode"] == "disarmed" and status["board_state"] == "disarmed"  # no drive before an ARM
+        assert client.call("estop", {"action": "release"})["ok"]   # the operator arms it (ftl estop --release)
+        deadline = time.monotonic() + 5
+        while client.call("status")["mode"] != "follow":
+            assert time.monotonic() < deadline, client.call("status")
+            time.sleep(0.1)
+        time.sleep(2.0)
+        client.close()
         runtime.send_signal(signal.SIGKILL)
         runtime.wait()
         sock = socket.socket(socket.AF_UNIX, socket.SOCK_STREAM)
@@ -132,6 +156,82 @@ def test_the_board_brakes_within_250_ms_when_the_runtime_is_killed():
         if since_ms > 250 + 10:                                      # the board's loop wakes every 5 ms
             assert (steering_us, throttle_us, state) == (1500, 1500, 0)
     assert any(state == 1 for _, _, state, _ in applied) or applied[0][3] > 250  # it was driving until the kill
+
+
+def test_a_real_board_without_control_says_it_can_never_drive_and_still_summarises(tmp_path):
+    log = tmp_path / "car.mcap"
+    with SimCar("random-walk", 0) as car:
+        done = ftl("onboard", "--vehicle", "serial", "--port", car.serial_port, "--camera",
+                   f"sim:{car.socket_path}", "--follower", "pursuit-kf-v1", "--no-control", "--duration", "2",
+                   "--log", str(log), "--json")
+    assert done.returncode == 0, done.stderr            # the old runtime exited 2: "unknown scenario ''"
+    assert "will never drive" in done.stderr
+    summary = json.loads(done.stdout)
+    assert summary["steps"] > 20 and summary["board_state"] == "disarmed" and "success" not in summary
+    imported = ftl("import-onboard", str(log))
+    assert imported.returncode == 2 and imported.stderr.count("\n") == 1 and "names no scenario" in imported.stderr
+    bad = ftl("onboard", "--vehicle", "serial", "--port", "/dev/null", "--auto-arm", "--follower", "pursuit-kf-v1",
+              "--no-control")
+    assert bad.returncode == 2 and "--auto-arm is for --vehicle sim only" in bad.stderr
+
+
+def children_of(pid: int) -> list[int]:
+    found = []
+    for entry in os.listdir("/proc"):
+        if entry.isdigit():
+            try:
+                status = open(f"/proc/{entry}/status").read()
+            except OSError:
+                continue
+            if f"\nPPid:\t{pid}\n" in status:
+                found.append(int(entry))
+    return found
+
+
+def alive(pid: int) -> bool:
+    try:
+        return "\nState:\tZ" not in open(f"/proc/{pid}/status").read()
+    except OSError:
+        return False
+
+
+@pytest.mark.skipif(not os.path.isdir("/proc"), reason="reads the process table from /proc (Linux)")
+def test_kill_9_of_the_runtime_takes_its_simulated_car_with_it():
+    runtime = subprocess.Popen([*FTL, "onboard", "--vehicle", "sim", "--follower", "pursuit-kf-v1",
+                                "--no-control", "--duration", "60"], stdout=subprocess.PIPE, stderr=subprocess.PIPE)
+    deadline = time.monotonic() + 30
+    cars: list[int] = []
+    while not cars:
+        assert time.monotonic() < deadline and runtime.poll() is None
+        cars = [c for c in children_of(runtime.pid) if "onboard.simcar" in open(f"/proc/{c}/cmdline").read()]
+        time.sleep(0.2)
+    time.sleep(1.0)
+    runtime.send_signal(signal.SIGKILL)
+    runtime.wait()
+    deadline = time.monotonic() + 3
+    while alive(cars[0]):                                # the old car drove on forever
+        assert time.monotonic() < deadline, "the simulated car outlived the runtime"
+        time.sleep(0.05)
+
+
+def test_sigterm_twice_still_gives_the_summary_and_a_complete_log(tmp_path):
+    log = tmp_path / "run.mcap"
+    runtime = subprocess.Popen([*FTL, "onboard", "--vehicle", "sim", "--follower", "pursuit-kf-v1",
+                                "--no-control", "--duration", "60", "--log", str(log), "--json"],
+                               stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    deadline = time.monotonic() + 40
+    while not log.exists():
+        assert time.monotonic() < deadline and runtime.poll() is None, runtime.stderr.read()
+        time.sleep(0.1)
+    time.sleep(6.0)  # the log opens before the follower is built; then the loop drives
+    runtime.send_signal(signal.SIGTERM)
+    time.sleep(0.05)
+    runtime.send_signal(signal.SIGTERM)                  # while it computes the summary: the old ftl died here
+    out, err = runtime.communicate(timeout=60)
+    assert runtime.returncode == 0, err
+    assert json.loads(out)["steps"] > 10
+    records = read_run(log)
+    assert records["/meta"] and records["/mode"]
 
 
 def test_a_port_that_answers_garbage_or_does_not_exist_is_refused():
@@ -190,8 +290,8 @@ def test_swap_estop_status_and_the_deadman_over_zenoh(tmp_path):
         bad = ftl("swap", "--to", "nope-v1", "--connect", endpoint)
         assert bad.returncode == 2 and "unknown follower 'nope-v1'" in bad.stderr
         assert ftl("swap", "--to", "mpc-v1", "--connect", endpoint).returncode == 0
-        busy = ftl("swap", "--to", "l-psi-v1", "--connect", endpoint)
-        assert busy.returncode == 2 and "in progress" in busy.stderr
+        busy = ftl("swap", "--to", "l-psi-v1", "--connect", endpoint)  # during a swap: it waits its turn
+        assert busy.returncode == 0 and json.loads(busy.stdout)["swap"]["state"] == "queued"
         deadline = time.monotonic() + 20
         while client.call("status")["follower"] != "mpc-v1":
             assert time.monotonic() < deadline
@@ -217,7 +317,7 @@ def test_swap_estop_status_and_the_deadman_over_zenoh(tmp_path):
         out, err = car.communicate(timeout=30)
     assert car.returncode == 0, err
     summary = json.loads(out)
-    assert [s["to"] for s in summary["swaps"]] == ["mpc-v1"]
+    assert [s["to"] for s in summary["swaps"]] == ["mpc-v1", "l-psi-v1"]
 
 
 def test_the_live_view_serves_the_run_records_on_a_websocket_port():
