@@ -93,6 +93,9 @@ constants:
   0.15 m: how close to the minimum depth a misjudged frame was counted as at a boundary (the analysis's bound)
   0.8 m: how close to the maximum depth a misjudged frame was counted as at a boundary (the analysis's bound)
   10 m: the simulated detector's maximum range (vehicle_model/sensors.py)
+  8 frames: the board's sequence window (FTL_SEQ_WINDOW, firmware/ftl_car/ftl_protocol.h)
+  0.3 s: telemetry older than this is a lost link (onboard/link.py STALE_S)
+  120 ms: the AVR watchdog's timeout (WDTO_120MS, firmware/avr/main.c)
 checked:
   docs/benchmarks.md:
     5.97x: benchmarks/RESULTS.md
