@@ -32,7 +32,7 @@ from benchmarks.results import write_section
 from onboard import protocol
 from onboard.calibration import Calibration
 from onboard.clock import FakeClock
-from onboard.faults import FaultSettings, FaultyStream
+from onboard.faults import AppliedCheck, FaultSettings, FaultyStream, SentLog
 from onboard.firmware_core import BoardStream
 from onboard.link import SerialLink
 from onboard.runtime import Onboard, OnboardSettings
@@ -77,66 +77,15 @@ class WalkingPedestrian:
         """Nothing to release."""
 
 
-class Checked:
-    """Between the faults and the board: checks after every frame the board takes that it applies what the host sent."""
-
-    def __init__(self, board: BoardStream, sent: dict[tuple[int, int], tuple[int, int]]) -> None:
-        self.board, self.sent = board, sent
-        self.frames = self.foreign = 0
-        self.running_before = False
-
-    def write(self, data: bytes) -> int:
-        """Feed the board frame by frame, checking what it applies after each."""
-        for frame in bytes(data).split(b"\x00")[:-1]:
-            self.board.write(frame + b"\x00")
-            t = self.board.core.telemetry(0)
-            self.frames += 1
-            if t.state == protocol.STATE_RUNNING and self.sent.get((t.session, t.seq)) != (t.steering_us,
-                                                                                            t.throttle_us):
-                self.foreign += 1
-        return len(data)
-
-    def read(self, size: int) -> bytes:
-        """What the board sent."""
-        return self.board.read(size)
-
-    def close(self) -> None:
-        """Nothing to release."""
-
-
-class HostLog:
-    """In front of the faults: what the host sent, by session and sequence number."""
-
-    def __init__(self, inner: FaultyStream, sent: dict[tuple[int, int], tuple[int, int]]) -> None:
-        self.inner, self.sent = inner, sent
-
-    def write(self, data: bytes) -> int:
-        """Remember the host's frame, then pass it on to the faults."""
-        body = protocol.unframe(bytes(data)[:-1])
-        message = protocol.decode(body) if body else None
-        if isinstance(message, protocol.Command):
-            braking = message.flags & protocol.FLAG_ESTOP
-            self.sent[(message.session, message.seq)] = (1500, 1000) if braking else (message.steering_us,
-                                                                                      message.throttle_us)
-        return self.inner.write(data)
-
-    def read(self, size: int) -> bytes:
-        """What crossed the faults from the board."""
-        return self.inner.read(size)
-
-    def close(self) -> None:
-        """Nothing to release."""
-
-
 def link_case(name: str, faults: FaultSettings, seconds: float, outages: tuple[tuple[float, float], ...] = (),
               seed: int = 0) -> dict:
     """Drive ``seconds`` on the fake clock through the faults; what got through and how the board failed safe."""
     clock = MillisecondClock()
     board = BoardStream(clock)
     sent: dict[tuple[int, int], tuple[int, int]] = {}
-    checked = Checked(board, sent)
+    checked = AppliedCheck(board, sent)
     faulty = FaultyStream(checked, faults, seed)
-    link = SerialLink("core", Calibration(), clock=clock, stream=HostLog(faulty, sent), auto_arm=True)
+    link = SerialLink("core", Calibration(), clock=clock, stream=SentLog(faulty, sent), auto_arm=True)
     onboard = Onboard(WalkingPedestrian(clock), link, "pursuit-kf-v1", clock=clock,
                       worker_factory=partial(InProcessWorker, compute_s=lambda n: 0.002))
     state = {"last": None, "since_running": None, "failsafe_ms": [], "max_step": 0, "lockout": 0, "worst": 0}

@@ -6,6 +6,9 @@ wrapper) and, as asked, flips bits at a bit-error rate in either direction,
 drops everything for an outage, duplicates, re-orders or replays the host's
 frames, and inserts SYNC frames of other sessions.  Every random choice
 comes from one seeded generator, so a fault run repeats exactly.
+:class:`SentLog` (in front of the faults) and :class:`AppliedCheck` (right in
+front of the board) check that every command the board applies is one the
+host sent in its session.
 """
 
 from __future__ import annotations
@@ -16,6 +19,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from onboard import protocol
+from onboard.firmware_core import BoardStream
 from onboard.link import ByteStream
 
 
@@ -115,3 +119,72 @@ class FaultyStream:
     def close(self) -> None:
         """Close the board's stream."""
         self.inner.close()
+
+
+#: Pulses a board applies for a command that carries the e-stop flag: neutral steering, the ESC's brake.
+BRAKE_PULSES = (1500, 1000)
+
+
+def host_command(frame: bytes) -> tuple[tuple[int, int], tuple[int, int]] | None:
+    """``((session, seq), pulses applied)`` of one of the host's CMD frames (delimiter included), else None."""
+    body = protocol.unframe(bytes(frame)[:-1])
+    message = protocol.decode(body) if body else None
+    if not isinstance(message, protocol.Command):
+        return None
+    pulses = BRAKE_PULSES if message.flags & protocol.FLAG_ESTOP else (message.steering_us, message.throttle_us)
+    return (message.session, message.seq), pulses
+
+
+class SentLog:
+    """In front of the faults: remembers every command the host sent, by session and sequence number."""
+
+    def __init__(self, inner: ByteStream, sent: dict[tuple[int, int], tuple[int, int]]) -> None:
+        self.inner, self.sent = inner, sent
+
+    def write(self, data: bytes) -> int:
+        """Remember the host's frame, then pass it on."""
+        command = host_command(data)
+        if command is not None:
+            self.sent[command[0]] = command[1]
+        return int(self.inner.write(data) or len(data))
+
+    def read(self, size: int) -> bytes:
+        """What crossed from the board."""
+        return self.inner.read(size)
+
+    def close(self) -> None:
+        """Close what it wraps."""
+        self.inner.close()
+
+
+class AppliedCheck:
+    """Right in front of the board: after every frame it takes, checks that what it applies is what the host sent.
+
+    ``foreign`` counts frames after which the board applied pulses no command of the host's session carried
+    with that sequence number (a CRC collision, or a forged frame).
+    """
+
+    def __init__(self, board: BoardStream, sent: dict[tuple[int, int], tuple[int, int]]) -> None:
+        self.board, self.sent = board, sent
+        self.frames = self.foreign = 0
+
+    def write(self, data: bytes) -> int:
+        """Feed the board frame by frame, checking what it applies after each (a partial frame waits, as on a wire)."""
+        *frames, partial = bytes(data).split(b"\x00")
+        for frame in frames:
+            self.board.write(frame + b"\x00")
+            self.frames += 1
+            t = self.board.core.telemetry(0)
+            if t.state == protocol.STATE_RUNNING and self.sent.get((t.session, t.seq)) != (t.steering_us,
+                                                                                            t.throttle_us):
+                self.foreign += 1
+        if partial:
+            self.board.write(partial)
+        return len(data)
+
+    def read(self, size: int) -> bytes:
+        """What the board sent."""
+        return self.board.read(size)
+
+    def close(self) -> None:
+        """Nothing to release."""

@@ -564,7 +564,9 @@ class Onboard:
                            ("send", t_mux, t_send), ("tick", start, t_send)):
             st.stage_s[name].add(b - a)
         if message is not None and source == "follower":
-            st.frame_to_link_s.setdefault(self.active_id, Series()).add(t_send - start)
+            if self.active_id not in st.frame_to_link_s:
+                st.frame_to_link_s[self.active_id] = Series()
+            st.frame_to_link_s[self.active_id].add(t_send - start)
         st.sent(shaped.steering, shaped.throttle)
         obs = message.observation if message is not None else None
         self._emit(ModeRecord, mode=mode, follower=self.active_id, follower_mode=follower_mode)

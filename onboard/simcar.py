@@ -69,7 +69,10 @@ def run_car(scenario_name: str, seed: int, height_px: int, width_px: int, calibr
     from onboard.eval_adapter import scenario_world
 
     world = scenario_world(scenario_name, height_px, width_px)
-    obs = world.reset(seed, SENSORS)  # before the car announces itself: the first render compiles (numba)
+    # before the car announces itself: its first render and step compile (numba), which would stall the board
+    world.reset(seed, SENSORS)
+    world.step(calibration.command(calibration.steering_center_us, calibration.throttle_neutral_us, 0), SENSORS)
+    obs = world.reset(seed, SENSORS)
     master, slave = os.openpty()
     tty.setraw(slave)
     os.set_blocking(master, False)
@@ -87,6 +90,7 @@ def run_car(scenario_name: str, seed: int, height_px: int, width_px: int, calibr
         return int((time.monotonic() - start) * 1000.0)
 
     client: socket.socket | None = None
+    unsent = b""  # the part of the newest frame the camera's reader has not taken yet
     k, applied = 0, (calibration.steering_center_us, calibration.throttle_neutral_us, 0, 0xFFFF)
     last_telemetry = 0.0
     _write_all(master, board.ready())
@@ -96,21 +100,27 @@ def run_car(scenario_name: str, seed: int, height_px: int, width_px: int, calibr
         if client is None:
             try:
                 client, _ = server.accept()
-                client.setblocking(True)
+                client.setblocking(False)
             except BlockingIOError:
                 pass
-        if client is not None:
-            try:
-                client.sendall(encode(SensorMessage(k, obs, applied)))
-            except OSError:
-                client = None
+        if client is not None and not unsent:  # a reader still busy with the last frame misses this one
+            unsent = encode(SensorMessage(k, obs, applied))
         deadline = start + (k + 1) * period
         while True:
             left = deadline - time.monotonic()
             if left <= 0:
                 break
-            # wake at least every BOARD_TICK_S so the failsafe fires on time, as the firmware's loop does
-            ready, _, _ = select.select([master], [], [], min(left, BOARD_TICK_S))
+            # wake at least every BOARD_TICK_S so the failsafe fires on time, as the firmware's loop does; the
+            # camera's reader never holds the board up
+            ready, writable, _ = select.select([master], [client] if client is not None and unsent else [], [],
+                                               min(left, BOARD_TICK_S))
+            if writable and client is not None:
+                try:
+                    unsent = unsent[client.send(unsent):]
+                except BlockingIOError:
+                    pass
+                except OSError:
+                    client, unsent = None, b""
             if ready:
                 try:
                     data = os.read(master, 4096)

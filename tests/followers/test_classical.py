@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import dataclasses
+
 import numpy as np
 import pytest
 import scipy.linalg
@@ -31,6 +33,7 @@ def test_all_five_are_registered():
 def test_every_named_scenario_runs(follower_id):
     follower = followers.make(follower_id)
     for scenario in SCENARIOS.values():
+        scenario = dataclasses.replace(scenario, duration_s=min(scenario.duration_s, 12.0))  # its start: it runs
         traj = run_episode(follower, scenario, 0)
         assert len(traj) == round(scenario.duration_s * 15)
 

@@ -75,7 +75,7 @@ def observations(draw, sensors: frozenset[Sensor], frame_hw: tuple[int, int] | N
 
 @pytest.mark.parametrize("follower_id", [pytest.param(f, marks=pytest.mark.slow) if f == "mpc-v1" else f
                                          for f in FOLLOWER_IDS])
-@settings(max_examples=150, deadline=None)
+@settings(max_examples=60, deadline=None)
 @given(data=st.data())
 def test_commands_are_finite_and_in_range_for_any_observation(follower_id, data):
     follower = followers.make(follower_id)

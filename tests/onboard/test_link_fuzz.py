@@ -22,6 +22,7 @@ from hypothesis import strategies as st
 from onboard import protocol
 from onboard.calibration import Calibration
 from onboard.clock import FakeClock
+from onboard.faults import AppliedCheck, host_command
 from onboard.firmware_core import BoardStream
 from onboard.link import SerialLink
 from vehicle_model.actuators import Command
@@ -47,30 +48,14 @@ class MutatingStream:
 
     def __init__(self, board: BoardStream, plan: dict[int, list], sent: dict[tuple[int, int], tuple[int, int]]):
         self.board, self.plan, self.sent = board, plan, sent
+        self.check = AppliedCheck(board, sent)
         self.writes, self.history, self.held = 0, [], None
-        self.foreign_applied = 0
-
-    def _feed(self, data: bytes) -> None:
-        """Feed the board frame by frame, checking what it applies after each."""
-        for frame in data.split(b"\x00"):
-            self.board.write(frame + b"\x00")
-            t = self.board.core.telemetry(0)
-            if t.state == protocol.STATE_RUNNING and self.sent.get((t.session, t.seq)) != (t.steering_us,
-                                                                                            t.throttle_us):
-                self.foreign_applied += 1
-
-    def _remember(self, data: bytes) -> None:
-        """The host's own frame, before any damage: what it sent in its session."""
-        body = protocol.unframe(data[:-1])
-        message = protocol.decode(body) if body else None
-        if isinstance(message, protocol.Command):
-            braking = message.flags & protocol.FLAG_ESTOP
-            self.sent[(message.session, message.seq)] = (1500, 1000) if braking else (message.steering_us,
-                                                                                      message.throttle_us)
 
     def write(self, data: bytes) -> int:
         data, out = bytes(data), []
-        self._remember(data)
+        command = host_command(data)  # the host's own frame, before any damage
+        if command is not None:
+            self.sent[command[0]] = command[1]
         for kind, arg in self.plan.get(self.writes, []):
             if kind == "flip" and data:
                 damaged = bytearray(data)
@@ -90,9 +75,9 @@ class MutatingStream:
             elif kind == "bytes":
                 out.append(arg)
         self.history.append(bytes(data))
-        self._feed(data + b"".join(out))
+        self.check.write(data + b"".join(out))
         if self.held is not None and self.writes not in self.plan:
-            self._feed(self.held)
+            self.check.write(self.held)
             self.held = None
         self.writes += 1
         return len(data)
@@ -125,7 +110,7 @@ def run_fuzzed(plan: dict[int, list]) -> tuple[int, int]:
                 lockout = stream.writes - first_clean - 1
                 break
     assert lockout is not None, "the host never drove the board again"
-    return stream.foreign_applied, lockout
+    return stream.check.foreign, lockout
 
 
 plans = st.dictionaries(st.integers(0, FUZZED_FRAMES - 1), st.lists(mutation, min_size=1, max_size=3), max_size=20)

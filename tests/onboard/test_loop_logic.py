@@ -284,7 +284,7 @@ def per_tick_sizes(onboard: Onboard) -> dict[str, int]:
     return sizes
 
 
-@pytest.mark.parametrize("hours", [pytest.param(0.5), pytest.param(8.0, marks=pytest.mark.slow)])
+@pytest.mark.parametrize("hours", [pytest.param(0.5), pytest.param(8.0, marks=[pytest.mark.slow, pytest.mark.soak])])
 def test_a_day_long_run_holds_every_per_tick_container_bounded(hours):
     onboard, _, clock = car("tests.onboard_followers:HoldStill", keep_records=False)
     ticks = int(hours * 3600 * 15)

@@ -63,6 +63,15 @@ def test_every_record_of_a_real_run_is_valid_against_its_schema(tmp_path):
     assert messages["/meta"][0]["schema_version"] == SCHEMA_VERSION
     records = read_run(path)
     assert [r.tick for r in records["/mode"]] == sorted(r.tick for r in records["/mode"])
+    # the log shows that what the board applied is what was sent: /link pairs each tick's sequence number with
+    # the pulses on /command, and the board's telemetry names the number and pulses it applies
+    command_at = {command.tick: command for command in records["/command"]}
+    sent = {link.seq_sent: (command_at[link.tick].steering_us, command_at[link.tick].throttle_us)
+            for link in records["/link"]}
+    applied = [(link.board_seq, (link.applied_steering_us, link.applied_throttle_us)) for link in records["/link"]
+               if link.board_state == "running"]
+    assert len(applied) > 20 and all(sent[seq] == pulses for seq, pulses in applied)
+
     def dump(by_topic):  # as JSON: NaN (no detection) equals itself there
         return json.dumps({topic: [r.to_json() for r in by_topic[topic]] for topic in records})
     assert dump(records) == dump(onboard.memory)
