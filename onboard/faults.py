@@ -146,7 +146,8 @@ class SentLog:
         command = host_command(data)
         if command is not None:
             self.sent[command[0]] = command[1]
-        return int(self.inner.write(data) or len(data))
+        self.inner.write(data)
+        return len(data)
 
     def read(self, size: int) -> bytes:
         """What crossed from the board."""

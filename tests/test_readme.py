@@ -15,7 +15,8 @@ def readme_commands() -> list[str]:
 def test_readme_starts_with_the_main_job_and_the_test_command():
     install_and_run, install_and_test = readme_commands()[:2]
     assert "pip install -e ." in install_and_run and " ftl " in install_and_run
-    assert "pip install torch==2.13.0" in install_and_test and "python -m pytest" in install_and_test.rsplit("&&", 1)[-1]
+    last = install_and_test.rsplit("&&", 1)[-1]
+    assert "pip install torch==2.13.0" in install_and_test and last.strip().startswith("python -m pytest")
     assert "ruff check ." in install_and_test and "&& mypy &&" in install_and_test
 
 
