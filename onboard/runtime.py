@@ -16,7 +16,8 @@ The host trusts the board's telemetry, not its own intent: while the board
 is not driving (``disarmed``: power-on, reset, a latched failsafe or
 e-stop, an arm not yet confirmed) or its telemetry is stale (``link-lost``)
 the runtime says so in its mode, and the slew limiter starts from what the
-board applies, never from what the runtime last meant to send.  With a link
+board applies (neutral once it reports it does not drive), never from what
+the runtime last meant to send; while telemetry is stale it holds its course.  With a link
 that auto-arms (the simulated car) the runtime arms the board at start; on a
 real car the operator arms it (:meth:`Onboard.release`).
 
@@ -522,9 +523,9 @@ class Onboard:
             self.mux.estop("deadman: operator heartbeat lost")
         command, source = self.mux.output(t_act)
         board = self.link.board_state
-        if board != "running":
+        if board in ("disarmed", "failsafe", "estop", "unknown"):
             self.slew.last = NEUTRAL  # the board puts out neutral (or brakes): a command starts from rest
-        elif not self.link.in_step:
+        elif board == "running" and not self.link.in_step:
             applied = self.link.applied()  # frames were lost: start from what the board applies
             if applied is not None and not applied.emergency_stop:
                 self.slew.last = applied

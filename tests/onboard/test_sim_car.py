@@ -216,22 +216,24 @@ def test_kill_9_of_the_runtime_takes_its_simulated_car_with_it():
 
 def test_sigterm_twice_still_gives_the_summary_and_a_complete_log(tmp_path):
     log = tmp_path / "run.mcap"
+    endpoint = f"tcp/127.0.0.1:{free_port()}"
     runtime = subprocess.Popen([*FTL, "onboard", "--vehicle", "sim", "--follower", "pursuit-kf-v1",
-                                "--no-control", "--duration", "60", "--log", str(log), "--json"],
+                                "--control", endpoint, "--duration", "60", "--log", str(log), "--json"],
                                stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
-    deadline = time.monotonic() + 40
-    while not log.exists():
-        assert time.monotonic() < deadline and runtime.poll() is None, runtime.stderr.read()
+    client = wait_for_control(endpoint, runtime)
+    deadline = time.monotonic() + 30
+    while client.call("status")["tick"] < 20:  # the loop drives
+        assert time.monotonic() < deadline
         time.sleep(0.1)
-    time.sleep(6.0)  # the log opens before the follower is built; then the loop drives
+    client.close()
     runtime.send_signal(signal.SIGTERM)
     time.sleep(0.05)
     runtime.send_signal(signal.SIGTERM)                  # while it computes the summary: the old ftl died here
     out, err = runtime.communicate(timeout=60)
     assert runtime.returncode == 0, err
-    assert json.loads(out)["steps"] > 10
+    assert json.loads(out)["steps"] >= 20
     records = read_run(log)
-    assert records["/meta"] and records["/mode"]
+    assert records["/meta"] and len(records["/mode"]) >= 20
 
 
 def test_a_port_that_answers_garbage_or_does_not_exist_is_refused():
