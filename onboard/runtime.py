@@ -15,9 +15,12 @@ One tick (all stages timed):
 The host trusts the board's telemetry, not its own intent: while the board
 is not driving (``disarmed``: power-on, reset, a latched failsafe or
 e-stop, an arm not yet confirmed) or its telemetry is stale (``link-lost``)
-the runtime says so in its mode, and the slew limiter starts from what the
-board applies (neutral once it reports it does not drive), never from what
-the runtime last meant to send; while telemetry is stale it holds its course.  With a link
+the runtime says so in its mode, and the slew limiter starts from rest once
+the board reports it does not drive, never from what the runtime last meant
+to send; while telemetry is stale it holds its course.  (Frames lost for
+less than the board's failsafe time still let the next applied one move
+that many ticks' slew: the telemetry's lag on a loaded link cannot be told
+from a loss, so the runtime does not re-base on it.)  With a link
 that auto-arms (the simulated car) the runtime arms the board at start; on a
 real car the operator arms it (:meth:`Onboard.release`).
 
@@ -525,10 +528,6 @@ class Onboard:
         board = self.link.board_state
         if board in ("disarmed", "failsafe", "estop", "unknown"):
             self.slew.last = NEUTRAL  # the board puts out neutral (or brakes): a command starts from rest
-        elif board == "running" and not self.link.in_step:
-            applied = self.link.applied()  # frames were lost: start from what the board applies
-            if applied is not None and not applied.emergency_stop:
-                self.slew.last = applied
         if self.link.arming and not command.emergency_stop:
             command = Command(command.steering, 0.0)  # the link holds the ESC at neutral: slew from there
         shaped = self.slew(command)
