@@ -22,7 +22,6 @@ benchmarks); without it (a real car) the operator does.
 
 from __future__ import annotations
 
-import collections
 import secrets
 from dataclasses import dataclass
 from typing import Protocol
@@ -168,8 +167,6 @@ class SerialLink:
         self.last_ready: protocol.Ready | None = None
         self.seq = 0
         self._replayed = 0
-        #: (seq, steering_us, throttle_us) of the last frames sent.
-        self.sent: collections.deque[tuple[int, int, int]] = collections.deque(maxlen=protocol.SEQ_WINDOW)
         self._arm_since: float | None = None
         self._frames_since_sync = RESYNC_SPACING
         try:
@@ -253,18 +250,6 @@ class SerialLink:
         assert t is not None
         return self.calibration.command(t.steering_us, t.throttle_us, t.state)
 
-    @property
-    def in_step(self) -> bool:
-        """The board runs and applies the last frame sent or the one before.
-
-        Its answer to the last may still be on the wire; otherwise frames were lost and the next command
-        should start from what it applies.
-        """
-        t = self.telemetry
-        if self.board_state != "running" or t is None:
-            return False
-        return t.seq in [seq for seq, _, _ in list(self.sent)[-2:]]
-
     def send(self, command: Command) -> tuple[int, int, int]:
         """Send one command; the pulses and flags sent."""
         steering_us, throttle_us, flags = self.calibration.pulses(command)
@@ -274,7 +259,6 @@ class SerialLink:
             flags |= protocol.FLAG_ARM
         self.seq = (self.seq + 1) & 0xFFFF
         self._write(protocol.command_frame(self.session, self.seq, steering_us, throttle_us, flags))
-        self.sent.append((self.seq, steering_us, throttle_us))
         self.stats.frames_sent += 1
         self._frames_since_sync += 1
         return steering_us, throttle_us, flags
