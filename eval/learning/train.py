@@ -266,7 +266,7 @@ class Trainer:
         if self.csv_path.exists():
             with self.csv_path.open(newline="") as f:
                 rows = list(csv.reader(f))
-        kept = [rows[0]] + [r for r in rows[1:] if r and int(r[0]) <= epochs]
+        kept = [rows[0]] + [r for r in rows[1:] if len(r) == len(CSV_FIELDS) and int(r[0]) <= epochs]
         with self.csv_path.open("w", newline="") as f:
             csv.writer(f).writerows(kept)
 
@@ -311,9 +311,12 @@ class Trainer:
         if not math.isfinite(row["loss"]):
             raise TrainingError(f"the loss diverged to {row['loss']} in epoch {epoch}: lower the learning rate")
         self.epoch = epoch
-        self._save_checkpoint()
+        # The checkpoint is written last: it commits the epoch, so a run killed at any moment resumes from a
+        # checkpoint whose network file and CSV row are on disk (a later epoch's are overwritten or truncated).
+        self._save_network()
         with self.csv_path.open("a", newline="") as f:
             csv.writer(f).writerow([row[k] for k in CSV_FIELDS])
+        self._save_checkpoint()
         return row
 
     def fit(self, resume: bool = False, *, on_start: Callable[["Trainer"], None] | None = None,
@@ -351,6 +354,8 @@ class Trainer:
                  "settings": dataclasses.asdict(self.settings)}
         with atomic_path(self.checkpoint_path) as tmp:
             torch.save(state, tmp)
+
+    def _save_network(self) -> None:
         meta = {"data": list(self.settings.data), "init": self.settings.init, "epochs": self.epoch,
                 "seed": self.settings.seed,
                 "batch_size": self.settings.resolved_batch_size, "learning_rate": self.settings.resolved_learning_rate,
