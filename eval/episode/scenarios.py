@@ -71,6 +71,10 @@ class Scenario:
         Static objects the camera sees (the detector and the physics ignore them).
     source
         ``"built-in"`` or the YAML file it came from.
+    suite
+        The id of the benchmark suite the walk belongs to (``test-v1``), or ``""``.
+    walk_info
+        A procedural walk's family, generation seed, split and difficulty features.
     """
 
     name: str
@@ -86,6 +90,8 @@ class Scenario:
     speed_scale: float = 1.0
     clutter: tuple[Clutter, ...] = ()
     source: str = "built-in"
+    suite: str = ""
+    walk_info: Mapping[str, Any] = field(default_factory=dict)
 
     def __post_init__(self) -> None:
         require_positive(self, "duration_s", "speed_scale")
@@ -231,7 +237,7 @@ def load_scenario(path: Path) -> Scenario:
     where = str(path)
     doc = schema.mapping(schema.read_yaml(path, "scenario file"), where, required={"name", "duration_s", "walk"},
                          optional={"version", "description", "start", "pedestrian", "success", "sensors",
-                                   "vehicle", "conditions", "clutter"})
+                                   "vehicle", "conditions", "clutter", "suite", "walk_info"})
     name = schema.name(doc["name"], f"{where}: name")
     version = schema.integer(doc.get("version", 1), f"{where}: version", minimum=1)
     walk = schema.mapping(doc["walk"], f"{where}: walk", required={"start", "legs"},
@@ -260,6 +266,9 @@ def load_scenario(path: Path) -> Scenario:
                                   start_delay_s=delay, vanish_at_s=vanish, pedestrian_id=pedestrian_id)
 
     duration = schema.number(doc["duration_s"], f"{where}: duration_s", positive=True)
+    suite = schema.name(doc["suite"], f"{where}: suite") if "suite" in doc else ""
+    info = schema.mapping(doc.get("walk_info", {}), f"{where}: walk_info",
+                          optional={"family", "generation_seed", "split", "features"})
     return Scenario(name, version, str(doc.get("description", "")), duration, build, pose,
                     str(doc.get("pedestrian", "A")), str(doc.get("success", "follow")),
-                    sensors, vehicle, speed_scale, clutter, where)
+                    sensors, vehicle, speed_scale, clutter, where, suite, info)

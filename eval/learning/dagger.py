@@ -40,6 +40,7 @@ import followers
 from eval.episode.batch import run_batch
 from eval.episode.metrics import compute_metrics
 from eval.episode.scenarios import Scenario, get_scenario
+from eval.episode.suites import refuse_held_out
 from eval.figures import save_figure, subplots
 from eval.learning import BOTH
 from eval.learning.drive_log import DriveLogMeta, DriveLogWriter
@@ -161,6 +162,13 @@ def check_settings(settings: DaggerSettings) -> tuple[list[Scenario], list[LogPl
         not read the camera, the labeller that is not privileged, or the
         unknown scenario.
     """
+    scenarios = []
+    for name in settings.validation:
+        try:
+            scenarios.append(get_scenario(name))
+        except ConfigError as err:
+            raise ConfigError(f"validation scenario: {err}") from None
+    refuse_held_out("ftl dagger's validation (it selects the best round)", scenarios, settings.validation_seeds)
     for folder in settings.data:
         manifest_logs(folder, "regression", "train")
     for path in (settings.mcn_init, settings.rn_init):
@@ -174,14 +182,9 @@ def check_settings(settings: DaggerSettings) -> tuple[list[Scenario], list[LogPl
     if Sensor.PRIVILEGED_TRUTH not in frozenset(getattr(expert, "sensors", ())):
         raise ConfigError(f"expert {settings.expert} does not read the true state, so it cannot label the "
                           f"states the learner visits")
-    scenarios = []
-    for name in settings.validation:
-        try:
-            scenarios.append(get_scenario(name))
-        except ConfigError as err:
-            raise ConfigError(f"validation scenario: {err}") from None
     walks = [p for p in protocol_logs(settings.rollout_protocol, settings.rollout_scale, "train")
              if p.dataset in (BOTH, "regression")]
+    refuse_held_out("ftl dagger's rollouts", seeds=[p.seed for p in walks] + [settings.seed])
     return scenarios, walks
 
 

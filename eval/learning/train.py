@@ -33,6 +33,7 @@ from typing import Callable, Iterator
 
 import numpy as np
 
+from eval.episode.suites import refuse_held_out
 from eval.learning.samples import DEFAULT_MEMORY_LIMIT_BYTES, DETECTOR, StreamedWindows, gather, load_samples
 from followers.dnn.config import preset
 from followers.dnn.labels import THROTTLE_LABELS
@@ -209,6 +210,8 @@ class Trainer:
         self.samples = load_samples(settings.data, DATASETS[settings.network], "train", config.input_hw,
                                     memory_limit_bytes=settings.memory_limit_bytes,
                                     throttle_label=settings.throttle_label)
+        refuse_held_out(f"training on {', '.join(settings.data)}",
+                        seeds=[int(e["seed"]) for e in self.samples.entries if e.get("seed") is not None])
         self.ends = self.samples.window_ends(self.sequence)
         if len(self.ends) == 0:
             raise ConfigError(f"{settings.data}: the logs are too short for {self.sequence}-frame windows")

@@ -182,7 +182,8 @@ def _cell_row(cell: dict[str, Any]) -> dict[str, Any]:
         "cell_id": cell["cell_id"], "sweep": cell.get("sweep", ""), "follower": cell["follower"],
         "follower_version": int(cell["follower"].rsplit("-v", 1)[1]), "label": cell["label"],
         "params": json.dumps(cell["params"], sort_keys=True), "scenario": cell["scenario"],
-        "scenario_source": "file" if cell["scenario_text"] is not None else "built-in", "seed": cell["seed"],
+        "scenario_source": cell.get("scenario_source", "file" if cell["scenario_text"] is not None else "built-in"),
+        "seed": cell["seed"],
         "config_hash": cell["cell_id"], "status": "ok", "error": "", "host": socket.gethostname(),
         **{f"cond_{k}": float(v) for k, v in cell["conditions"].items()},
     }

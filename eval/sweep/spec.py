@@ -11,6 +11,8 @@ the file and the key)::
       - {id: pid-gap-v1, label: pid-1.2m, params: {target_gap_m: 1.2}}
     scenarios: [lap-ccw-12, random-walk, my-walk.yaml]   # ids or files (relative to the spec)
     seeds: [0, 1, 2]                  # or {start: 0, count: 3}
+    # or, in place of scenarios and seeds, a benchmark suite (its walks and its seeds):
+    # suite: tune-v1/val              # see `ftl suite list`
     conditions:                       # optional grid: every combination is a cell
       pedestrian_speed_scale: [0.8, 1.0]
       detector_noise_scale: [1.0, 2.0]
@@ -45,7 +47,7 @@ CONDITIONS: dict[str, tuple[str, float, float]] = {
     "haze_per_m": ("haze extinction for the detector and the renderer, 1/m", 0.0, 5.0),
     "target_gap_m": ("the follower's target camera-to-pedestrian distance, m", 0.3, 10.0),
 }
-SPEC_KEYS = {"name", "description", "followers", "scenarios", "seeds", "conditions"}
+SPEC_KEYS = {"name", "description", "followers", "scenarios", "seeds", "conditions", "suite"}
 
 
 @dataclass(frozen=True)
@@ -80,6 +82,10 @@ class SweepSpec:
         Grid: condition name -> its values.
     source
         The spec file.
+    suite
+        The benchmark suite reference the scenarios and seeds come from (``tune-v1/val``), or ``""``.
+    walk_texts
+        Scenario reference -> YAML text of the suite's walks.
     """
 
     name: str
@@ -89,16 +95,21 @@ class SweepSpec:
     seeds: tuple[int, ...]
     conditions: dict[str, tuple[float, ...]]
     source: str
+    suite: str = ""
+    walk_texts: dict[str, str] = field(default_factory=dict)
 
     def cells(self) -> list[dict[str, Any]]:
         """Every cell, in a fixed order, each with its ``cell_id`` (a hash of what it runs)."""
         names = sorted(self.conditions)
         grid = list(itertools.product(*(self.conditions[n] for n in names))) if names else [()]
-        texts = {s: Path(s).read_text() if s.endswith((".yaml", ".yml")) else None for s in self.scenarios}
+        texts = {s: self.walk_texts.get(s) or (Path(s).read_text() if s.endswith((".yaml", ".yml")) else None)
+                 for s in self.scenarios}
         cells = []
         for entry, scenario, seed, values in itertools.product(self.followers, self.scenarios, self.seeds, grid):
             cell = {"follower": entry.id, "label": entry.name, "params": dict(entry.params),
                     "scenario": scenario, "scenario_text": texts[scenario], "seed": seed,
+                    "scenario_source": ("suite" if scenario in self.walk_texts
+                                        else "file" if texts[scenario] is not None else "built-in"),
                     "conditions": dict(zip(names, values))}
             cell["cell_id"] = cell_id(cell)
             cells.append(cell)
@@ -153,8 +164,15 @@ def _conditions(value: Any, where: str) -> dict[str, tuple[float, ...]]:
 
 def parse_spec(doc: Any, source: str, base: Path | None = None) -> SweepSpec:
     """Validate a spec document (the YAML's content); scenario files resolve against ``base``."""
-    doc = schema.mapping(doc, source, required={"name", "followers", "scenarios", "seeds"},
-                         optional=SPEC_KEYS)
+    doc = schema.mapping(doc, source, required={"name", "followers"}, optional=SPEC_KEYS)
+    if "suite" in doc:
+        for key in ("scenarios", "seeds"):
+            if key in doc:
+                raise ConfigError(f"{source}: give either suite or {key}: a suite brings its walks and seeds")
+    else:
+        for key in ("scenarios", "seeds"):
+            if key not in doc:
+                raise ConfigError(f"{source}: missing key {key!r} (or give a suite)")
     name = schema.name(doc["name"], f"{source}: name")
     if doc["followers"] == "all":
         doc = dict(doc, followers=[entry.id for entry in followers.registered()])
@@ -163,6 +181,16 @@ def parse_spec(doc: Any, source: str, base: Path | None = None) -> SweepSpec:
     labels = [e.name for e in entries]
     if len(set(labels)) != len(labels):
         raise ConfigError(f"{source}: followers: two entries share the label {labels[0]!r}; give each a label")
+    conditions = _conditions(doc.get("conditions"), f"{source}: conditions")
+    if "suite" in doc:
+        from eval.episode.suites import suite_scenarios
+
+        try:
+            texts, seeds = suite_scenarios(str(doc["suite"]))
+        except ConfigError as err:
+            raise ConfigError(f"{source}: suite: {err}") from None
+        return SweepSpec(name, str(doc.get("description", "")), entries, tuple(texts), seeds, conditions, source,
+                         str(doc["suite"]), texts)
     scenarios = []
     for i, ref in enumerate(schema.non_empty_list(doc["scenarios"], f"{source}: scenarios", "scenarios")):
         ref = str(ref)
@@ -174,8 +202,7 @@ def parse_spec(doc: Any, source: str, base: Path | None = None) -> SweepSpec:
             raise ConfigError(f"{source}: scenarios[{i}]: {err}") from None
         scenarios.append(ref)
     return SweepSpec(name, str(doc.get("description", "")), entries, tuple(scenarios),
-                     _seeds(doc["seeds"], f"{source}: seeds"), _conditions(doc.get("conditions"),
-                                                                           f"{source}: conditions"), source)
+                     _seeds(doc["seeds"], f"{source}: seeds"), conditions, source)
 
 
 def load_spec(path: str | Path) -> SweepSpec:
