@@ -4,8 +4,9 @@ Everything is read from the sweep's results table and saved trajectories:
 
 - ``report.md``: per follower x scenario the mean and 95% confidence
   interval (Student's t over the episodes) of the key metrics and the
-  success rate; a ranking of the followers; a table per varied condition;
-  the failed cells.
+  success rate with its Wilson interval; a ranking of the followers; their
+  paired comparisons (:mod:`eval.sweep.stats`); a table per varied
+  condition; the failed cells.
 - the plots of :mod:`eval.sweep.plots` and one animated episode.
 """
 
@@ -31,6 +32,7 @@ from eval.sweep.plots import (
     plot_success_heatmap,
     scenario_name,
 )
+from eval.sweep.stats import format_rate, pairwise_table
 from eval.tables import markdown_table
 from vehicle_model.errors import ConfigError
 
@@ -75,7 +77,7 @@ def summary_tables(rows: list[dict[str, Any]]) -> dict[str, list[list[str]]]:
     per_cell = [header]
     for (label, scenario), rs in sorted(groups.items()):
         success = [r["success"] for r in rs]
-        per_cell.append([label, scenario_name(scenario), str(len(rs)), f"{100 * np.mean(success):.0f}%"]
+        per_cell.append([label, scenario_name(scenario), str(len(rs)), format_rate(success)]
                         + [_fmt(*mean_ci([r[m] for r in rs])) for m in KEY_METRICS])
     by_follower: dict[str, list[dict]] = defaultdict(list)
     for r in ok:
@@ -85,11 +87,15 @@ def summary_tables(rows: list[dict[str, Any]]) -> dict[str, list[list[str]]]:
     ranking = [["rank", "follower", "episodes", "success", "gap error RMS [m]", "collisions / episode",
                 "compute p50 [ms]"]]
     for rank, (label, rs) in enumerate(ranked, 1):
-        ranking.append([str(rank), label, str(len(rs)), _fmt(*mean_ci([100 * r["success"] for r in rs]), 0) + "%",
+        ranking.append([str(rank), label, str(len(rs)), format_rate([r["success"] for r in rs]),
                         _fmt(*mean_ci([r["distance_error_rms_m"] for r in rs])),
                         _fmt(*mean_ci([r["collisions"] for r in rs])),
                         _fmt(*mean_ci([r["compute_ms_p50"] for r in rs]), 3)])
-    tables = {"ranking (success rate, then gap error)": ranking, "per follower x scenario": per_cell}
+    tables = {"ranking (success rate, then gap error)": ranking}
+    if len(ranked) > 1:
+        tables["paired comparisons (same walks and seeds; Holm-corrected)"] = pairwise_table(
+            ok, [label for label, _ in ranked])
+    tables["per follower x scenario"] = per_cell
     perception = perception_table(ok)
     if perception:
         tables["perception: simulated detector vs camera (success rate)"] = perception
@@ -102,7 +108,7 @@ def summary_tables(rows: list[dict[str, Any]]) -> dict[str, list[list[str]]]:
         for label in sorted(by_follower):
             for v in values:
                 rs = [r for r in by_follower[label] if r[f"cond_{name}"] == v]
-                table.append([label, f"{v:g}", str(len(rs)), f"{100 * np.mean([r['success'] for r in rs]):.0f}%",
+                table.append([label, f"{v:g}", str(len(rs)), format_rate([r["success"] for r in rs]),
                               _fmt(*mean_ci([r["distance_error_rms_m"] for r in rs])),
                               _fmt(*mean_ci([r["in_view_fraction"] for r in rs]))])
         tables[f"by {name}"] = table
@@ -183,8 +189,10 @@ def write_report(out: str | Path, report_dir: str | Path | None = None,
     lines = [f"# Sweep report: {rows[0]['sweep']}", "",
              f"{len(rows)} episodes ({n_ok} ok, {len(rows) - n_ok} failed), "
              f"{len({r['label'] for r in rows})} followers, {len({r['scenario'] for r in rows})} scenarios, "
-             f"seeds {sorted({r['seed'] for r in rows})}. Mean ± half-width of the 95% confidence interval "
-             "(Student's t over the episodes of a group).", ""]
+             f"seeds {sorted({r['seed'] for r in rows})}. Success: rate [95% Wilson interval]; other metrics: "
+             "mean ± half-width of the 95% confidence interval (Student's t over the episodes of a group). "
+             "Paired comparisons: mean difference on the episodes both followers ran, 95% bootstrap interval "
+             "over walks, Holm-corrected p; a pair whose p is 0.05 or more is a tie.", ""]
     for title, table in tables.items():
         lines += [f"## {title[0].upper() + title[1:]}", "", markdown_table(table), ""]
     lines += ["## Plots", ""]

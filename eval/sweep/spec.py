@@ -172,7 +172,7 @@ def parse_spec(doc: Any, source: str, base: Path | None = None) -> SweepSpec:
     else:
         for key in ("scenarios", "seeds"):
             if key not in doc:
-                raise ConfigError(f"{source}: missing key {key!r} (or give a suite)")
+                raise ConfigError(f"{source}: missing required key {key!r} (or give a suite)")
     name = schema.name(doc["name"], f"{source}: name")
     if doc["followers"] == "all":
         doc = dict(doc, followers=[entry.id for entry in followers.registered()])
