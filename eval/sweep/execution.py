@@ -15,8 +15,10 @@ compute-time metrics measure the machine and differ run to run; see
 DNN hierarchy) run ``batch_cells`` at a time in one process, stepped
 together (:func:`run_cells`); their networks' batched arithmetic rounds
 differently from a lone episode's (~1e-6 RC), which a closed loop can
-amplify, so such a cell's metrics are those of its batch (grouping is
-deterministic: same spec, same batches).  Every worker process gets its
+amplify, so such a cell's metrics are those of its batch (batches are
+formed from the whole spec: same spec, same batches, whether a sweep runs
+uninterrupted, resumes or runs on another number of workers; a resumed
+batch re-runs its finished cells and keeps their stored rows).  Every worker process gets its
 share of the cores for numba, torch and BLAS (:mod:`vehicle_model.threads`).
 """
 
@@ -276,11 +278,14 @@ def run_sweep(spec: SweepSpec, out: str | Path, *, workers: int = 1, scheduler: 
     finished = store.finished()
     cells = [dict(c, sweep=spec.name) for c in spec.cells()]
     todo = [c for c in cells if finished.get(c["cell_id"]) != "ok"]
+    waiting = {c["cell_id"] for c in todo}
     progress = SweepProgress(total=len(todo), skipped=len(cells) - len(todo))
     if on_start:
         on_start(progress)
 
     def record(row: dict[str, Any], blob: bytes | None) -> None:
+        if row["cell_id"] not in waiting:  # a finished neighbour of a resumed batch keeps its stored row
+            return
         store.write(row, blob)
         progress.done += 1
         progress.failed += row["status"] != "ok"
@@ -289,7 +294,9 @@ def run_sweep(spec: SweepSpec, out: str | Path, *, workers: int = 1, scheduler: 
 
     if not todo:
         return progress
-    tasks = batch_tasks(todo, batch_cells)
+    # batches are formed from the whole spec, never from what is left to run, so a resumed sweep (or
+    # another worker count) steps every cell beside the same neighbours as an uninterrupted one
+    tasks = [task for task in batch_tasks(cells, batch_cells) if any(c["cell_id"] in waiting for c in task)]
     if scheduler:
         _run_on_dask(tasks, scheduler, record, connect_timeout_s)
     elif workers == 1:

@@ -208,3 +208,26 @@ def test_the_model_cards_sweeps_parse_and_their_reports_cover_every_cell():
         report = (spec_file.parent / "report.md").read_text()
         assert report.startswith(f"# Sweep report: {spec.name}\n"), spec_file
         assert f"{len(spec.cells())} episodes ({len(spec.cells())} ok, 0 failed)" in report, spec_file
+
+
+def test_a_resumed_dnn_sweep_on_other_workers_gives_the_uninterrupted_rows(tmp_path):
+    """Batches come from the spec alone: cells re-run after a loss meet the same neighbours as before."""
+    import shutil
+
+    assert main(["suite", "export", "tune-v1/val", str(tmp_path / "walks")]) == 0
+    spec = load_spec(write_spec(tmp_path, """
+        name: dnn-resume
+        followers: [dnn-hierarchy-v2]
+        scenarios: [walks/val/curve-2000.yaml]
+        seeds: [0, 1, 2, 3]
+        """))
+    whole = tmp_path / "whole"
+    run_sweep(spec, whole, workers=1, batch_cells=2)
+    cells = [c["cell_id"] for c in spec.cells()]
+    resumed = tmp_path / "resumed"
+    shutil.copytree(whole, resumed)
+    for lost in (cells[1], cells[2]):  # one cell of each batch, as a kill in flight would lose them
+        (resumed / "results" / f"{lost}.parquet").unlink()
+    counts = run_sweep(spec, resumed, workers=2, batch_cells=2)
+    assert counts.skipped == 2 and counts.done == 2
+    assert metrics_by_cell(resumed) == metrics_by_cell(whole)
