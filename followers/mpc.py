@@ -45,6 +45,8 @@ from vehicle_model.sensors import Observation
 from vehicle_model.validation import require_choice, require_non_negative, require_positive
 
 SOLVERS = ("sqp", "ipopt")
+#: What makes a solve usable (:attr:`MpcSettings.timing`).
+TIMINGS = ("deadline", "iterations")
 
 
 @dataclass(frozen=True)
@@ -79,7 +81,14 @@ class MpcSettings:
     max_sqp_iter
         Iteration cap of sqpmethod per control step.
     deadline_s
-        A solve slower than this counts as late and its result is not used, s.
+        A solve slower than this counts as late and its result is not used, s
+        (``timing = "deadline"``).
+    timing
+        What makes a solve usable: ``"deadline"`` (the released behaviour:
+        converged or capped, and no slower than ``deadline_s`` of wall time,
+        so results depend on the machine's load) or ``"iterations"`` (the
+        iteration cap alone: same inputs, same commands on any load; the
+        benchmark's mode).
     """
 
     horizon_steps: int = 20
@@ -99,6 +108,7 @@ class MpcSettings:
     solver: str = "sqp"
     max_sqp_iter: int = 8
     deadline_s: float = 0.05
+    timing: str = "deadline"
 
     def __post_init__(self) -> None:
         require_positive(self, "horizon_steps", "step_s", "max_speed_mps", "max_accel_mps2",
@@ -106,6 +116,7 @@ class MpcSettings:
         require_non_negative(self, "w_position", "w_speed", "w_view", "w_steer", "w_accel", "w_steer_rate",
                              "w_accel_rate", "w_slack")
         require_choice(self, "solver", SOLVERS)
+        require_choice(self, "timing", TIMINGS)
         if self.min_accel_mps2 >= 0:
             raise ConfigError(f"MpcSettings.min_accel_mps2 must be < 0, got {self.min_accel_mps2!r}")
 
@@ -445,6 +456,14 @@ class MpcFollower(ClassicalFollower):
         self._build_controller()
         self._reset_law()
 
+    #: Settings under which no solve is judged by wall time (the released-settings fingerprint uses them).
+    clock_free_overrides: ClassVar[dict[str, Any]] = {"problem": {"deadline_s": 1e9}}
+
+    @property
+    def deterministic(self) -> bool:  # type: ignore[override]
+        """True only when iterations, not wall time, decide a solve (``problem.timing = "iterations"``)."""
+        return self.settings.problem.timing == "iterations"
+
     def _build_controller(self) -> None:
         """Build the optimal-control problem (``self.problem``) and its solver (``self.mpc``)."""
         self.problem: Any = MpcProblem(self.settings.problem, self.vehicle, self.actuators,
@@ -495,7 +514,7 @@ class MpcFollower(ClassicalFollower):
         parameters = pack_parameters(x0, forecast, goal, self._u_prev, target.speed_mps)
         solution = self._solve(parameters, x0)
         self._last = solution
-        if solution.success and solution.solve_s <= s.deadline_s:
+        if solution.success and (s.timing == "iterations" or solution.solve_s <= s.deadline_s):
             self._plan, self._plan_age = solution, 0
             delta, accel = solution.controls[:, 0]
         else:

@@ -3,7 +3,9 @@
 ``python -m tools.snapshot_settings`` adds the ids that are not pinned yet to
 ``tests/data/released-settings.json`` (their resolved settings, flattened to
 dotted keys, and a fingerprint of their commands on the conformance check's
-random observations, :func:`followers.check.command_trace`); ``--repin ID``
+random observations, :func:`followers.check.command_trace`, taken with the
+follower's ``clock_free_overrides`` where it names them, so that a deadline
+cannot make the fingerprint depend on the machine's load); ``--repin ID``
 re-pins one id after a change that was meant (say why in the commit).
 ``tests/test_released_settings.py`` then fails when a pinned field's value or
 default changes or disappears, and lets a new field through only when the
@@ -56,8 +58,11 @@ def released(follower_id: str) -> dict[str, Any]:
     from followers.check import command_trace
 
     follower = followers.make(follower_id)
+    # a follower whose commands depend on wall time (an MPC's deadline) is fingerprinted with the overrides
+    # it names that take the clock out of its decisions; its released settings are still pinned as they are
+    steady = followers.make(follower_id, **getattr(follower, "clock_free_overrides", {}))
     return {"settings": flat_settings(follower.settings),
-            "trace_sha256": trace_fingerprint(command_trace(follower))}
+            "trace_sha256": trace_fingerprint(command_trace(steady))}
 
 
 def differences(pinned: dict[str, Any], current_settings: dict[str, Any]) -> tuple[list[str], list[str]]:

@@ -52,7 +52,7 @@ _FIXED = [("cell_id", pa.string()), ("sweep", pa.string()), ("follower", pa.stri
           ("follower_version", pa.int32()), ("label", pa.string()), ("params", pa.string()),
           ("scenario", pa.string()), ("scenario_source", pa.string()), ("seed", pa.int64()),
           ("config_hash", pa.string()), ("status", pa.string()), ("error", pa.string()),
-          ("wall_s", pa.float64()), ("host", pa.string())]
+          ("wall_s", pa.float64()), ("host", pa.string()), ("deterministic", pa.bool_())]
 
 
 def schema(condition_names: list[str]) -> pa.Schema:
@@ -96,6 +96,7 @@ def run_cell(cell: dict[str, Any]) -> tuple[dict[str, Any], bytes | None]:
     blob = None
     try:
         follower = _cell_follower(cell)
+        row["deterministic"] = claims_determinism(follower)
         scenario = cell_scenario(cell)
         row["scenario"] = scenario.id if cell["scenario_text"] is None else cell["scenario"]
         blob = _finish_row(row, run_episode(follower, scenario, cell["seed"]))
@@ -126,13 +127,23 @@ def run_cells(cells: list[dict[str, Any]], threads: int | None = None) -> list[t
     except Exception:  # noqa: BLE001 - let each cell fail (or pass) on its own
         return [run_cell(cell) for cell in cells]
     out: list[tuple[dict[str, Any], bytes | None]] = []
+    import followers
+
+    deterministic = claims_determinism(followers.spec(cells[0]["follower"]).load())
     for cell, scenario, trajectory in zip(cells, scenarios, trajectories):
         row = _cell_row(cell)
+        row["deterministic"] = deterministic
         row["scenario"] = scenario.id if cell["scenario_text"] is None else cell["scenario"]
         blob = _finish_row(row, trajectory)
         row["wall_s"] = (time.perf_counter() - started) / len(cells)
         out.append((row, blob))
     return out
+
+
+def claims_determinism(follower: Any) -> bool:
+    """Whether a follower (or its class) claims the same commands for the same inputs on any machine load."""
+    value = getattr(follower, "deterministic", True)
+    return value if isinstance(value, bool) else True
 
 
 def _cell_follower(cell: dict[str, Any]):

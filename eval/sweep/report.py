@@ -87,6 +87,8 @@ def summary_tables(rows: list[dict[str, Any]]) -> dict[str, list[list[str]]]:
     ranking = [["rank", "follower", "episodes", "success", "gap error RMS [m]", "collisions / episode",
                 "compute p50 [ms]"]]
     for rank, (label, rs) in enumerate(ranked, 1):
+        if any(r.get("deterministic") is False for r in rs):
+            label = f"{label} (load-dependent)"
         ranking.append([str(rank), label, str(len(rs)), format_rate([r["success"] for r in rs]),
                         _fmt(*mean_ci([r["distance_error_rms_m"] for r in rs])),
                         _fmt(*mean_ci([r["collisions"] for r in rs])),
@@ -192,7 +194,9 @@ def write_report(out: str | Path, report_dir: str | Path | None = None,
              f"seeds {sorted({r['seed'] for r in rows})}. Success: rate [95% Wilson interval]; other metrics: "
              "mean ± half-width of the 95% confidence interval (Student's t over the episodes of a group). "
              "Paired comparisons: mean difference on the episodes both followers ran, 95% bootstrap interval "
-             "over walks, Holm-corrected p; a pair whose p is 0.05 or more is a tie.", ""]
+             "over walks, Holm-corrected p; a pair whose p is 0.05 or more is a tie. A follower marked "
+             "(load-dependent) lets wall time decide (an MPC's deadline): its rows change with the machine's "
+             "load.", ""]
     for title, table in tables.items():
         lines += [f"## {title[0].upper() + title[1:]}", "", markdown_table(table), ""]
     lines += ["## Plots", ""]

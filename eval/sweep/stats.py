@@ -16,7 +16,7 @@ from __future__ import annotations
 import math
 from collections import defaultdict
 from dataclasses import dataclass
-from typing import Any, Hashable, Sequence
+from typing import Any, Hashable, Mapping, Sequence
 
 import numpy as np
 from scipy import stats
@@ -60,7 +60,7 @@ class PairedDifference:
     clusters: int
 
 
-def paired_difference(a: dict[Hashable, float], b: dict[Hashable, float], cluster_of: dict[Hashable, Hashable],
+def paired_difference(a: Mapping[Any, float], b: Mapping[Any, float], cluster_of: Mapping[Any, Hashable],
                       *, confidence: float = 0.95, resamples: int = BOOTSTRAP_RESAMPLES,
                       seed: int = 0) -> PairedDifference:
     """The difference ``a - b`` on the episodes both ran, bootstrapped by cluster (walk).

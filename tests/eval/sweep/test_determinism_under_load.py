@@ -1,0 +1,63 @@
+"""Same spec, same metrics on an idle and on a loaded machine, for every follower that claims determinism."""
+
+from __future__ import annotations
+
+import subprocess
+import sys
+
+import pytest
+
+import followers
+from eval.sweep.execution import TIMING_METRICS, claims_determinism, run_cell
+from eval.sweep.spec import parse_spec
+from ftl import main
+
+#: The MPC ids in the benchmark's mode (iteration cap, no wall-clock deadline).
+ITERATIONS = {"problem": {"timing": "iterations"}}
+
+
+def _params(follower_id: str) -> dict:
+    return ITERATIONS if follower_id.startswith("mpc") else {}
+
+
+@pytest.fixture(scope="module")
+def walk(tmp_path_factory):
+    folder = tmp_path_factory.mktemp("walks")
+    assert main(["suite", "export", "tune-v1/val", str(folder)]) == 0
+    return sorted((folder / "val").glob("lateral-exit-*.yaml"))[0]
+
+
+def _cell(follower_id: str, walk) -> dict:
+    spec = parse_spec({"name": "load", "followers": [{"id": follower_id, "params": _params(follower_id)}],
+                       "scenarios": [str(walk)], "seeds": [4]}, "load.yaml")
+    return spec.cells()[0]
+
+
+def _metrics(row: dict) -> dict:
+    assert row["status"] == "ok", row["error"]
+    return {k: v for k, v in row.items() if k not in TIMING_METRICS | {"wall_s", "host"}}
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("follower_id", [s.id for s in followers.registered()])
+def test_one_cell_gives_the_same_metrics_beside_a_cpu_hog(follower_id, walk):
+    cell = _cell(follower_id, walk)
+    if not claims_determinism(followers.make(follower_id, **_params(follower_id))):
+        pytest.skip(f"{follower_id} claims deterministic = False")
+    idle, _ = run_cell(cell)
+    hogs = [subprocess.Popen([sys.executable, "-c", "while True: pass"]) for _ in range(3)]
+    try:
+        loaded, _ = run_cell(cell)
+    finally:
+        for hog in hogs:
+            hog.kill()
+            hog.wait()
+    assert _metrics(loaded) == _metrics(idle)
+
+
+def test_every_mpc_id_claims_determinism_only_without_its_deadline():
+    mpcs = [s.id for s in followers.registered() if s.id.startswith("mpc")]
+    assert len(mpcs) == 4
+    for follower_id in mpcs:
+        assert followers.make(follower_id).deterministic is False
+        assert followers.make(follower_id, **ITERATIONS).deterministic is True
