@@ -34,13 +34,13 @@ def _run(spec: Any, folder: Path, workers: int, scheduler: str | None, out: Outp
     return {"cells": counts.total, "run": counts.done, "failed": counts.failed, "skipped": counts.skipped}
 
 
-def _report(folder: Path, report_dir: str | None, out: Output) -> dict:
+def _report(folder: Path, report_dir: str | None, out: Output, allow_mixed: bool = False) -> dict:
     from eval.sweep.report import write_report
 
     with out.progress("name") as progress:
         task = progress.add_task("report", total=None, name="")
         return write_report(folder, report_dir, lambda done, total, name: progress.update(
-            task, completed=done, total=total, name=name))
+            task, completed=done, total=total, name=name), allow_mixed=allow_mixed)
 
 
 def _print_report(result: dict, out: Output, as_json: bool, counts: dict | None = None) -> None:
@@ -65,7 +65,7 @@ def cmd_sweep(args: argparse.Namespace, out: Output) -> int:
 
 def cmd_report(args: argparse.Namespace, out: Output) -> int:
     """Write and print the report of a sweep folder."""
-    _print_report(_report(Path(args.dir), args.report_dir, out), out, args.json)
+    _print_report(_report(Path(args.dir), args.report_dir, out, args.allow_mixed), out, args.json)
     return 0
 
 
@@ -94,6 +94,8 @@ def add_parsers(sub: argparse._SubParsersAction) -> None:
     p.add_argument("dir", help="the sweep's --out folder")
     p.add_argument("--report-dir", default=None, help="where to write (default DIR/report)")
     p.add_argument("--json", action="store_true", help="print the tables and files as JSON")
+    p.add_argument("--allow-mixed", action="store_true",
+                   help="merge a follower's rows made by different package versions, sources or settings")
     p.set_defaults(handler=cmd_report)
 
     p = sub.add_parser("demo", help="every registered follower on the paper's laps and four harder walks, "

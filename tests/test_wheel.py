@@ -15,7 +15,7 @@ import pytest
 
 ROOT = Path(__file__).resolve().parents[1]
 pytestmark = pytest.mark.slow
-IGNORED = shutil.ignore_patterns(".venv", ".git", "runs", "build", "*.egg-info", "__pycache__", ".pytest_cache",
+IGNORED = shutil.ignore_patterns(".venv", "runs", "build", "*.egg-info", "__pycache__", ".pytest_cache",
                                  ".hypothesis", "docs")
 
 
@@ -28,7 +28,8 @@ def run(args: list, cwd: Path, **kwargs) -> subprocess.CompletedProcess:
 def venv(tmp_path_factory) -> Path:
     tmp = tmp_path_factory.mktemp("wheel")
     source = tmp / "source"
-    shutil.copytree(ROOT, source, ignore=IGNORED, symlinks=True)  # the build writes build/ beside its sources
+    # the build writes build/ beside its sources; .git comes along so the build can stamp its commit
+    shutil.copytree(ROOT, source, ignore=IGNORED, symlinks=True)
     built = run([sys.executable, "-m", "pip", "wheel", "-q", "--no-deps", "--no-build-isolation", "-w",
                  tmp / "dist", source], cwd=tmp)
     assert built.returncode == 0, built.stderr[-3000:]
@@ -79,6 +80,12 @@ def test_a_sweep_and_its_report_run_in_the_base_install(venv, tmp_path):
     assert report.returncode == 0, report.stderr[-3000:]
     written = tmp_path / "out" / "report"
     assert (written / "report.md").is_file() and (written / "episode.gif").is_file()
+    # no .git beside the installed package: the provenance is the commit stamped into the wheel at build time
+    run_record = json.loads((tmp_path / "out" / "provenance.json").read_text())["runs"][-1]
+    head = subprocess.run(["git", "-C", str(ROOT), "rev-parse", "HEAD"], capture_output=True, text=True).stdout
+    assert run_record["git_from"] == "build" and run_record["git_commit"] == head.strip()
+    assert run_record["followers"]["dnn-hierarchy-v2"]["weight_files_hashed"] > 0
+    assert "commit " + head.strip() in (written / "report.md").read_text()
 
 
 def test_with_the_onboard_extra_the_simulated_car_runs(venv, tmp_path):

@@ -39,6 +39,7 @@ import pyarrow as pa
 import pyarrow.parquet as pq
 
 from eval.episode.metrics import METRICS
+from eval.sweep.provenance import follower_provenance, record_run, run_provenance
 from eval.sweep.spec import SweepSpec
 from followers.contract import is_batched
 from vehicle_model.atomic import atomic_path, atomic_write_bytes, atomic_write_text
@@ -52,7 +53,8 @@ _FIXED = [("cell_id", pa.string()), ("sweep", pa.string()), ("follower", pa.stri
           ("follower_version", pa.int32()), ("label", pa.string()), ("params", pa.string()),
           ("scenario", pa.string()), ("scenario_source", pa.string()), ("seed", pa.int64()),
           ("config_hash", pa.string()), ("status", pa.string()), ("error", pa.string()),
-          ("wall_s", pa.float64()), ("host", pa.string()), ("deterministic", pa.bool_())]
+          ("wall_s", pa.float64()), ("host", pa.string()), ("deterministic", pa.bool_()),
+          ("package_version", pa.string()), ("follower_hash", pa.string())]
 
 
 def schema(condition_names: list[str]) -> pa.Schema:
@@ -146,13 +148,18 @@ def claims_determinism(follower: Any) -> bool:
     return value if isinstance(value, bool) else True
 
 
-def _cell_follower(cell: dict[str, Any]):
-    import followers
-
+def _effective_params(cell: dict[str, Any]) -> dict[str, Any]:
+    """The cell's parameter overrides with its conditions that are follower settings applied."""
     params = dict(cell["params"])
     if "target_gap_m" in cell["conditions"]:
         params["target_gap_m"] = cell["conditions"]["target_gap_m"]
-    return followers.make(cell["follower"], **params)
+    return params
+
+
+def _cell_follower(cell: dict[str, Any]):
+    import followers
+
+    return followers.make(cell["follower"], **_effective_params(cell))
 
 
 def _finish_row(row: dict[str, Any], trajectory) -> bytes:
@@ -191,7 +198,12 @@ def batch_tasks(cells: list[dict[str, Any]], batch_cells: int) -> list[list[dict
 
 def _cell_row(cell: dict[str, Any]) -> dict[str, Any]:
     """The columns of a result row that describe the cell (status ``ok`` until told otherwise)."""
+    try:
+        follower_hash = follower_provenance(cell["follower"], _effective_params(cell))["follower_hash"]
+    except Exception:  # noqa: BLE001 - a follower that cannot load is recorded as a failed cell
+        follower_hash = None
     return {
+        "package_version": run_provenance()["package_version"], "follower_hash": follower_hash,
         "cell_id": cell["cell_id"], "sweep": cell.get("sweep", ""), "follower": cell["follower"],
         "follower_version": int(cell["follower"].rsplit("-v", 1)[1]), "label": cell["label"],
         "params": json.dumps(cell["params"], sort_keys=True), "scenario": cell["scenario"],
@@ -286,6 +298,7 @@ def run_sweep(spec: SweepSpec, out: str | Path, *, workers: int = 1, scheduler: 
     if workers < 1:
         raise ConfigError(f"workers must be >= 1, got {workers}")
     store = ResultsStore(out, spec)
+    record_run(Path(out), spec)
     finished = store.finished()
     cells = [dict(c, sweep=spec.name) for c in spec.cells()]
     todo = [c for c in cells if finished.get(c["cell_id"]) != "ok"]

@@ -32,6 +32,7 @@ from eval.sweep.plots import (
     plot_success_heatmap,
     scenario_name,
 )
+from eval.sweep.provenance import check_mergeable, read_provenance
 from eval.sweep.stats import format_rate, pairwise_table
 from eval.tables import markdown_table
 from vehicle_model.errors import ConfigError
@@ -152,16 +153,51 @@ def plot_stem(scenario: str) -> str:
     return Path(scenario).stem if scenario.endswith((".yaml", ".yml")) else scenario.replace("/", "_")
 
 
+def provenance_lines(out: Path) -> list[str]:
+    """The report's provenance section: what made the rows (every run into the folder)."""
+    runs = read_provenance(out)
+    if not runs:
+        return ["## Provenance", "", "Not recorded (the folder was written before provenance was recorded).", ""]
+    lines = ["## Provenance", ""]
+    for k, run in enumerate(runs, 1):
+        libraries = ", ".join(f"{name} {v}" for name, v in run["libraries"].items() if v != "absent")
+        commit = run["git_commit"] + (" (dirty)" if run.get("git_dirty") else "")
+        lines.append(f"- run {k}: follow-the-leader {run['package_version']}, commit {commit} "
+                     f"(from {run['git_from']}), Python {run['python']}, {run['cpu_count']} CPUs, "
+                     f"{run['platform']}" + (f", suite {run['suite']}" if run.get("suite") else "")
+                     + f"; {libraries}")
+    table = [["follower", "id", "follower hash", "source sha256", "modules", "weight files"]]
+    for label, f in runs[-1]["followers"].items():
+        if "error" in f:
+            table.append([label, f["id"], "n/a", f["error"], "", ""])
+        else:
+            table.append([label, f["id"], f["follower_hash"], f["source_sha256"][:16], str(f["modules_hashed"]),
+                          str(f["weight_files_hashed"])])
+    lines += ["", markdown_table(table), "",
+              "Resolved settings of every follower: `provenance.json` in the sweep folder.", ""]
+    return lines
+
+
 def write_report(out: str | Path, report_dir: str | Path | None = None,
-                 on_progress: Callable[[int, int, str], None] | None = None) -> dict[str, Any]:
+                 on_progress: Callable[[int, int, str], None] | None = None, *,
+                 allow_mixed: bool = False) -> dict[str, Any]:
     """Write ``report.md``, the PNGs and the GIF; returns the tables and the files written.
 
     ``on_progress(done, total, name)`` is called after each plot (the CLI's progress bar).
+
+    Raises
+    ------
+    ConfigError
+        When one follower's rows were made by different package versions,
+        sources or settings (:func:`eval.sweep.provenance.check_mergeable`),
+        unless ``allow_mixed``.
     """
     out = Path(out)
+    rows = load_rows(out)
+    if not allow_mixed:
+        check_mergeable([r for r in rows if r["status"] == "ok"])
     target = Path(report_dir) if report_dir else out / "report"
     target.mkdir(parents=True, exist_ok=True)
-    rows = load_rows(out)
     tables = summary_tables(rows)
     ok = [r for r in rows if r["status"] == "ok"]
     files: list[Path] = []
@@ -199,6 +235,7 @@ def write_report(out: str | Path, report_dir: str | Path | None = None,
              "load.", ""]
     for title, table in tables.items():
         lines += [f"## {title[0].upper() + title[1:]}", "", markdown_table(table), ""]
+    lines += provenance_lines(out)
     lines += ["## Plots", ""]
     for f in files:
         rel = f.relative_to(target) if f.is_relative_to(target) else f
