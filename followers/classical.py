@@ -20,6 +20,7 @@ import numpy as np
 from followers.contract import BaseFollower, FollowerSettings
 from followers.lost_target import MODES, LostTargetParams, LostTargetPolicy
 from followers.tracking import PedestrianTracker, TargetView, TrackerParams
+from followers.tunables import Tunable
 from vehicle_model.actuators import Command, rc_from_steering_angle, saturate, throttle_for_speed
 from vehicle_model.sensors import Observation, Sensor, SensorParams
 from vehicle_model.validation import require_non_negative, require_positive
@@ -55,6 +56,14 @@ class ClassicalSettings(FollowerSettings):
     speed_gain_rc_per_mps
         Throttle correction per m/s of speed error for laws that output a speed, RC s/m.
     """
+
+    TUNABLES: ClassVar[dict[str, Tunable]] = {
+        "tracker.accel_noise_mps2": Tunable(0.2, 4.0, log=True),
+        "tracker.gate_chi2": Tunable(4.0, 25.0, log=True),
+        "tracker.lost_after_s": Tunable(0.3, 3.0),
+        "lost_target.forecast_s": Tunable(0.3, 2.5),
+        "speed_gain_rc_per_mps": Tunable(5.0, 40.0),
+    }
 
     tracker: TrackerParams = field(default_factory=TrackerParams)
     lost_target: LostTargetParams = field(default_factory=LostTargetParams)

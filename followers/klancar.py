@@ -33,6 +33,7 @@ import numpy as np
 from followers.classical import UnicycleLawFollower, UnicycleLawSettings
 from followers.contract import FollowerSettings
 from followers.tracking import TargetView
+from followers.tunables import Tunable
 from vehicle_model.geometry import wrap_angle
 from vehicle_model.sensors import Observation
 from vehicle_model.validation import require_positive
@@ -118,6 +119,14 @@ class KlancarSettings(UnicycleLawSettings):
     min_ref_speed_mps
         Floor of ``v_r`` in the yaw-rate law, m/s.
     """
+
+    TUNABLES: ClassVar[dict[str, Tunable]] = {
+        "k_x": Tunable(0.2, 5.0, log=True),
+        "k_y": Tunable(0.5, 15.0, log=True),
+        "k_theta": Tunable(0.5, 10.0, log=True),
+        "window_s": Tunable(1.0, 5.0),
+        "min_gap_m": Tunable(0.6, 1.2),
+    }
 
     window_s: float = 3.0
     degree: int = 2

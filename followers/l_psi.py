@@ -32,6 +32,7 @@ from typing import ClassVar
 from followers.classical import UnicycleLawFollower, UnicycleLawSettings
 from followers.contract import FollowerSettings
 from followers.tracking import TargetView
+from followers.tunables import Tunable
 from vehicle_model.geometry import wrap_angle
 from vehicle_model.sensors import Observation
 from vehicle_model.validation import require_positive
@@ -51,6 +52,13 @@ class LPsiSettings(UnicycleLawSettings):
         Below this walking speed the pedestrian's heading is taken from the
         line of sight, m/s.
     """
+
+    TUNABLES: ClassVar[dict[str, Tunable]] = {
+        "separation_gain_per_s": Tunable(0.2, 3.0, log=True),
+        "bearing_gain_per_s": Tunable(0.2, 3.0, log=True),
+        "heading_speed_mps": Tunable(0.05, 1.0),
+        "min_gap_m": Tunable(0.6, 1.2),
+    }
 
     separation_gain_per_s: float = 0.8
     bearing_gain_per_s: float = 0.8

@@ -36,6 +36,7 @@ from followers.classical import ClassicalFollower, ClassicalSettings
 from followers.contract import FollowerSettings
 from followers.lost_target import MODES
 from followers.tracking import TargetView
+from followers.tunables import Tunable
 from vehicle_model.actuators import Command, rc_from_steering_angle, throttle_for_acceleration
 from vehicle_model.dynamics import kinematic_bicycle
 from vehicle_model.errors import ConfigError
@@ -440,6 +441,15 @@ class MpcFollowerSettings(ClassicalSettings):
     problem
         Horizon, weights, limits and solver (:class:`MpcSettings`).
     """
+
+    TUNABLES: ClassVar[dict[str, Tunable]] = {
+        "problem.w_position": Tunable(0.2, 5.0, log=True),
+        "problem.w_speed": Tunable(0.05, 3.0, log=True),
+        "problem.w_view": Tunable(0.2, 10.0, log=True),
+        "problem.w_steer_rate": Tunable(0.5, 20.0, log=True),
+        "problem.w_accel_rate": Tunable(0.05, 5.0, log=True),
+        "problem.min_distance_m": Tunable(0.6, 1.3),
+    }
 
     problem: MpcSettings = field(default_factory=MpcSettings)
 

@@ -24,6 +24,7 @@ from typing import Any, ClassVar
 from followers.classical import ClassicalFollower, ClassicalSettings
 from followers.contract import FollowerSettings
 from followers.tracking import TargetView
+from followers.tunables import Tunable
 from vehicle_model.actuators import Command
 from vehicle_model.sensors import Observation
 from vehicle_model.validation import require_non_negative, require_positive
@@ -47,6 +48,15 @@ class PidGapSettings(ClassicalSettings):
         Time headway added to the gap at speed, s: the gap kept is
         ``target_gap_m + headway_s * v``.
     """
+
+    TUNABLES: ClassVar[dict[str, Tunable]] = {
+        "kp_rc_per_m": Tunable(5.0, 80.0, log=True),
+        "ki_rc_per_m_s": Tunable(0.0, 20.0),
+        "kd_rc_s_per_m": Tunable(0.0, 80.0),
+        "bearing_gain_rc_per_rad": Tunable(40.0, 400.0, log=True),
+        "headway_s": Tunable(0.0, 1.0),
+        "max_throttle_rc": Tunable(20.0, 70.0),
+    }
 
     kp_rc_per_m: float = 30.0
     ki_rc_per_m_s: float = 6.0

@@ -33,6 +33,7 @@ from followers.classical import ClassicalFollower, ClassicalSettings, steering_r
 from followers.contract import FollowerSettings
 from followers.pure_pursuit import path_aim_point
 from followers.tracking import TargetView
+from followers.tunables import Tunable
 from vehicle_model.actuators import Command, throttle_for_acceleration
 from vehicle_model.sensors import Observation
 from vehicle_model.validation import require_positive
@@ -74,6 +75,15 @@ class PursuitSettings(ClassicalSettings):
     max_integral_m_s
         Anti-windup bound on the integral of the gap error, m s.
     """
+
+    TUNABLES: ClassVar[dict[str, Tunable]] = {
+        "lookahead_min_m": Tunable(0.5, 2.5),
+        "lookahead_gain_s": Tunable(0.1, 1.5),
+        "integral_weight": Tunable(0.0, 1.0),
+        "gap_weight": Tunable(1.0, 30.0, log=True),
+        "rate_weight": Tunable(0.3, 10.0, log=True),
+        "accel_weight": Tunable(0.2, 5.0, log=True),
+    }
 
     lookahead_min_m: float = 1.0
     lookahead_gain_s: float = 0.6

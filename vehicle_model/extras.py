@@ -4,8 +4,9 @@ The base install runs and compares every registered follower (the DNN ones
 through onnxruntime); the extras add roles: ``data`` (h5py: drive logs,
 ``ftl record``, the replay camera), ``train`` (torch and onnx: training,
 export, the torch backend; includes ``data``), ``dask`` (sweeps on a Dask
-cluster) and ``onboard`` (the car's runtime: serial link, zenoh, MCAP,
-Foxglove, the ZED over OpenCV, the run's streaming statistics).  Code that imports such a library does so
+cluster), ``tune`` (Optuna: ``ftl tune``) and ``onboard`` (the car's runtime:
+serial link, zenoh, MCAP, Foxglove, the ZED over OpenCV, the run's streaming
+statistics).  Code that imports such a library does so
 inside :func:`optional_imports`, so a missing one raises
 :class:`~vehicle_model.errors.MissingExtraError` naming the extra.
 """
@@ -31,6 +32,7 @@ EXTRA_OF = {
     "foxglove": ("foxglove-sdk", "onboard"),
     "cv2": ("opencv-python-headless", "onboard"),
     "ddsketch": ("ddsketch", "onboard"),
+    "optuna": ("optuna", "tune"),
 }
 
 

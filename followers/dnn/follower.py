@@ -19,6 +19,7 @@ from followers.contract import BaseFollower, FollowerSettings
 from followers.dnn.backends import BACKENDS
 from followers.dnn.shipped import RELEASES
 from followers.dnn.supervisor import MODES, Supervisor, SupervisorParams
+from followers.tunables import Tunable
 from vehicle_model.actuators import Command, saturate
 from vehicle_model.errors import ConfigError, ObservationError
 from vehicle_model.extras import optional_imports
@@ -50,6 +51,13 @@ class DnnHierarchySettings(FollowerSettings):
     supervisor
         The supervisory loop (:class:`SupervisorParams`).
     """
+
+    TUNABLES: ClassVar[dict[str, Tunable]] = {
+        "supervisor.steering_threshold_rc": Tunable(10.0, 60.0),
+        "supervisor.throttle_window": Tunable(3, 20, integer=True),
+        "supervisor.rn_search_max_s": Tunable(0.3, 3.0),
+        "supervisor.sweep_timeout_s": Tunable(3.0, 20.0),
+    }
 
     backend: str = "onnx"
     release: str = "v1"

@@ -26,6 +26,7 @@ from followers.contract import FollowerSettings
 from followers.l_psi import LPsiFollower, LPsiSettings
 from followers.mpc import MpcFollower, MpcFollowerSettings
 from followers.pursuit import PursuitFollower, PursuitSettings
+from followers.tunables import Tunable
 from vehicle_model.actuators import Command
 from vehicle_model.errors import ConfigError
 from vehicle_model.sensors import Detection, Observation, Sensor
@@ -54,6 +55,12 @@ class CameraPerception:
         not trained on gives sigmas of 100%+ and 0.5 rad; a real detection
         a few percent and hundredths of a radian).
     """
+
+    TUNABLES: ClassVar[dict[str, Tunable]] = {
+        "in_view_threshold": Tunable(0.2, 0.9),
+        "max_relative_range_sigma": Tunable(0.1, 1.0, log=True),
+        "max_bearing_sigma_rad": Tunable(0.05, 0.5, log=True),
+    }
 
     detector: str = "shipped"
     in_view_threshold: float = 0.5
