@@ -220,15 +220,22 @@ def _committed(suite_id: str) -> Suite:
 
 
 def get_suite(ref: str) -> tuple[Suite, list[str]]:
-    """A committed suite and the splits a reference names (``tune-v1/train``: one; ``test-v1``: all).
+    """A suite and the splits a reference names (``tune-v1/train``: one; ``test-v1``: all).
+
+    A reference is a committed suite's id, or a suite file of one's own (``my-suite.yaml``,
+    ``my-suite.yaml/val``), checked the same way.
 
     Raises
     ------
     ConfigError
         For an unknown suite or split.
     """
-    suite_id, _, split = ref.partition("/")
-    suite = _committed(suite_id)
+    if ".yaml" in ref:  # a suite file of one's own: path.yaml or path.yaml/<split>
+        head, _, split = ref.partition(".yaml")
+        suite, split = load_suite(Path(head + ".yaml")), split.lstrip("/")
+    else:
+        suite_id, _, split = ref.partition("/")
+        suite = _committed(suite_id)
     if split:
         suite.split(split)
         return suite, [split]

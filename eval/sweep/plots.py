@@ -92,14 +92,16 @@ def plot_boxes(rows: list[dict], path: Path) -> Path:
     return save_figure(fig, path)
 
 
-def plot_success_heatmap(rows: list[dict], path: Path) -> Path:
-    """Success rate per follower (rows) and scenario (columns)."""
+def plot_success_heatmap(rows: list[dict], path: Path, column: Callable[[dict], str] = lambda r: r["scenario"],
+                         labels: list[str] | None = None) -> Path:
+    """Success rate per follower (rows, in ``labels``' order or sorted) and scenario (or ``column(row)``)."""
     ok = [r for r in rows if r["status"] == "ok"]
-    labels, scenarios = sorted({r["label"] for r in ok}), sorted({r["scenario"] for r in ok})
+    labels = labels or sorted({r["label"] for r in ok})
+    scenarios = sorted({column(r) for r in ok})
     rate = np.full((len(labels), len(scenarios)), np.nan)
     for i, label in enumerate(labels):
         for j, scenario in enumerate(scenarios):
-            s = [r["success"] for r in ok if r["label"] == label and r["scenario"] == scenario]
+            s = [r["success"] for r in ok if r["label"] == label and column(r) == scenario]
             if s:
                 rate[i, j] = np.mean(s)
     fig, ax = subplots(figsize=(1.0 + 0.75 * len(scenarios), 1.2 + 0.45 * len(labels)))
