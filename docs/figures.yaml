@@ -22,6 +22,7 @@ pages:
 - docs/paper-figures.md
 - docs/perception.md
 - docs/sweeps.md
+- docs/verdicts.md
 - followers/dnn/weights/MODEL_CARD.md
 - followers/dnn/weights/MODEL_CARD-v2.md
 - followers/vision/weights/MODEL_CARD.md
@@ -38,6 +39,8 @@ constants:
   0.15 rad: the assumed camera pitch
   0.25 rad: the wheel angle of the prediction-error benchmark (a condition)
   5x: a target of the batched-world benchmark
+  1.8 m/s: the fastest a procedural walk's leader walks (the suites' design)
+  16 episodes: the train episodes of each tuning trial (ftl tune's budget)
   18 logs: the paper's regression log count
   46 logs: the paper protocol's log count at scale 1 (by construction)
   32 frames: the drive log's flush interval (a setting)

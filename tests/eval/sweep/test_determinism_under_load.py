@@ -38,8 +38,14 @@ def _metrics(row: dict) -> dict:
     return {k: v for k, v in row.items() if k not in TIMING_METRICS | {"wall_s", "host"}}
 
 
-@pytest.mark.slow
-@pytest.mark.parametrize("follower_id", [s.id for s in followers.registered()])
+#: One of each kind runs in CI (a classical law, the Kalman pursuit, an MPC, the DNN, a camera follower);
+#: the rest of the registry with ``-m soak`` (by hand: about a minute more).
+IN_CI = {"pid-gap-v1", "pursuit-kf-v1", "mpc-v2", "dnn-hierarchy-v2", "pursuit-kf-vision-v1"}
+
+
+@pytest.mark.parametrize("follower_id", [
+    pytest.param(s.id, marks=[pytest.mark.slow] if s.id in IN_CI else [pytest.mark.slow, pytest.mark.soak])
+    for s in followers.registered()])
 def test_one_cell_gives_the_same_metrics_beside_a_cpu_hog(follower_id, walk):
     cell = _cell(follower_id, walk)
     if not claims_determinism(followers.make(follower_id, **_params(follower_id))):
