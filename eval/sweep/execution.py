@@ -271,7 +271,8 @@ class SweepProgress:
 def run_sweep(spec: SweepSpec, out: str | Path, *, workers: int = 1, scheduler: str | None = None,
               on_cell: Callable[[dict[str, Any], SweepProgress], None] | None = None,
               on_start: Callable[[SweepProgress], None] | None = None,
-              connect_timeout_s: float = 20.0, batch_cells: int = 12) -> SweepProgress:
+              connect_timeout_s: float = 20.0, batch_cells: int = 12,
+              pool: concurrent.futures.Executor | None = None) -> SweepProgress:
     """Run every cell of ``spec`` not yet finished in ``out``.
 
     Parameters
@@ -294,6 +295,10 @@ def run_sweep(spec: SweepSpec, out: str | Path, *, workers: int = 1, scheduler: 
     batch_cells
         Cells of a camera follower with batched inference (the DNN) run this
         many at a time in one process (:func:`run_cells`); 1: one at a time.
+    pool
+        A running pool of worker processes (:func:`worker_pool`) to use
+        instead of starting ``workers`` new ones (many small sweeps in a row,
+        such as tuning trials, then pay the workers' start-up once).
     """
     if workers < 1:
         raise ConfigError(f"workers must be >= 1, got {workers}")
@@ -323,19 +328,30 @@ def run_sweep(spec: SweepSpec, out: str | Path, *, workers: int = 1, scheduler: 
     tasks = [task for task in batch_tasks(cells, batch_cells) if any(c["cell_id"] in waiting for c in task)]
     if scheduler:
         _run_on_dask(tasks, scheduler, record, connect_timeout_s)
+    elif pool is not None:
+        _run_on_pool(pool, tasks, record)
     elif workers == 1:
         for task in tasks:
             for result in run_cells(task, share_of_cores(1)):
                 record(*result)
     else:
-        context = multiprocessing.get_context("spawn")
-        with concurrent.futures.ProcessPoolExecutor(workers, mp_context=context, initializer=limit_threads,
-                                                    initargs=(share_of_cores(workers),)) as pool:
-            futures = {pool.submit(run_cells, task): task for task in tasks}
-            for future in concurrent.futures.as_completed(futures):
-                for result in _results_or_failures(future, futures[future]):
-                    record(*result)
+        with worker_pool(workers) as own:
+            _run_on_pool(own, tasks, record)
     return progress
+
+
+def worker_pool(workers: int) -> concurrent.futures.ProcessPoolExecutor:
+    """``workers`` spawned processes, each limited to its share of the cores (use it as a context manager)."""
+    context = multiprocessing.get_context("spawn")
+    return concurrent.futures.ProcessPoolExecutor(workers, mp_context=context, initializer=limit_threads,
+                                                  initargs=(share_of_cores(workers),))
+
+
+def _run_on_pool(pool: concurrent.futures.Executor, tasks: list[list[dict[str, Any]]], record) -> None:
+    futures = {pool.submit(run_cells, task): task for task in tasks}
+    for future in concurrent.futures.as_completed(futures):
+        for result in _results_or_failures(future, futures[future]):
+            record(*result)
 
 
 def _results_or_failures(future, task: list[dict[str, Any]]) -> list[tuple[dict[str, Any], bytes | None]]:

@@ -28,6 +28,7 @@ deadline decides a score.
 
 from __future__ import annotations
 
+import concurrent.futures
 import csv
 import dataclasses
 import hashlib
@@ -41,7 +42,7 @@ import numpy as np
 import yaml
 
 from eval.episode.suites import HeldOutError, get_suite, refuse_held_out, suite_scenarios
-from eval.sweep.execution import read_results, run_sweep
+from eval.sweep.execution import read_results, run_sweep, worker_pool
 from eval.sweep.spec import FollowerEntry, SweepSpec
 from vehicle_model.atomic import atomic_write_text
 from vehicle_model.errors import ConfigError
@@ -154,6 +155,7 @@ class Tuner:
         names = list(self.train_texts)
         self.trial_walks = [names[i] for i in order[:budget.episodes // len(self.train_seeds)]]
         self.fixed = benchmark_params(follower_id)
+        self._pool: concurrent.futures.Executor | None = None
 
     def _refuse_held_out(self) -> None:
         if self.suite.kind != "tune":
@@ -217,7 +219,7 @@ class Tuner:
                          tuple(walks), seeds, {}, f"ftl tune {self.follower_id}", f"{self.suite.id}/{split}",
                          {w: texts[w] for w in walks})
         folder = self.setting_folder(params, split)
-        run_sweep(spec, folder, workers=self.workers, scheduler=self.scheduler, on_cell=on_cell)
+        run_sweep(spec, folder, workers=self.workers, scheduler=self.scheduler, on_cell=on_cell, pool=self._pool)
         wanted = {(w, s) for w in walks for s in seeds}
         return [r for r in read_results(folder).to_pylist() if (r["scenario"], r["seed"]) in wanted]
 
@@ -244,10 +246,19 @@ class Tuner:
     def run(self, on_trial: Callable[[int, int], None] | None = None,
             on_cell: Callable | None = None) -> dict[str, Any]:
         """Every trial not yet finished, then the re-scoring on val and the outputs; returns tuned.yaml's content."""
+        self.start()
+        if self.workers > 1 and not self.scheduler:
+            with worker_pool(self.workers) as self._pool:  # started once for every trial
+                try:
+                    return self._run(on_trial, on_cell)
+                finally:
+                    self._pool = None
+        return self._run(on_trial, on_cell)
+
+    def _run(self, on_trial: Callable[[int, int], None] | None, on_cell: Callable | None) -> dict[str, Any]:
         import optuna
         from optuna.trial import TrialState
 
-        self.start()
         study = self.study()
         for stale in study.get_trials(deepcopy=False, states=(TrialState.RUNNING,)):
             study.tell(stale.number, state=TrialState.FAIL)  # cut short by a kill: run its setting again
