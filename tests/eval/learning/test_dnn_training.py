@@ -129,3 +129,21 @@ def test_evaluation_reports_every_test_lap_and_writes_its_files(tiny_protocol, t
     everyone = walking_accuracy(mcn, tiny_protocol, edge_share=0.0)  # every visible frame is "at the edge"
     visible = load_samples(tiny_protocol, "regression", "test", (64, 128)).visible
     assert everyone["edge_frames"] == int(visible.sum()) >= walking["edge_frames"]
+
+
+def test_training_refuses_logs_recorded_with_a_held_out_seed(tiny_protocol, tmp_path):
+    """Training never reads what a held-out test suite's seeds produced (the manifest names each log's seed)."""
+    import json
+    import shutil
+
+    from eval.episode.suites import RESERVED_SEED_MIN, HeldOutError
+
+    data = tmp_path / "data"
+    shutil.copytree(tiny_protocol, data)
+    manifest = json.loads((data / "manifest.json").read_text())
+    for k, log in enumerate(manifest["logs"]):
+        log["seed"] = RESERVED_SEED_MIN + k
+    (data / "manifest.json").write_text(json.dumps(manifest))
+    with pytest.raises(HeldOutError, match=r"training on .* seed 10\d{5} lies in the range reserved"):
+        Trainer(TrainSettings("rn", str(data), batch_size=16, samples_per_epoch=64, seed=3), tmp_path / "run")
+    assert not (tmp_path / "run").exists()
