@@ -155,6 +155,7 @@ def pairwise_table(rows: list[dict[str, Any]], labels: Sequence[str], *, alpha: 
         else:
             verdict = "tie"
         table.append([first, second, str(succ.pairs),
-                      f"{100 * succ.mean:+.1f} [{100 * succ.low:+.1f}, {100 * succ.high:+.1f}]", f"{p:.3f}",
+                      f"{100 * succ.mean:+.1f} [{100 * succ.low:+.1f}, {100 * succ.high:+.1f}]",
+                      f"{p:.3f}" if p >= 1 / BOOTSTRAP_RESAMPLES else f"< {1 / BOOTSTRAP_RESAMPLES:g}",
                       f"{gap.mean:+.3f} [{gap.low:+.3f}, {gap.high:+.3f}]" if gap.pairs else "n/a", verdict])
     return table
