@@ -40,6 +40,7 @@ from eval.sweep.spec import FollowerEntry, SweepSpec, parse_spec
 from eval.sweep.stats import format_rate, pairwise_table
 from eval.sweep.tuning import benchmark_params
 from eval.tables import markdown_table
+from vehicle_model import schema
 from vehicle_model.errors import ConfigError
 
 
@@ -101,7 +102,7 @@ def suite_folder(out: str | Path, suite: str) -> Path:
 def walk_info(suite: str) -> dict[str, dict[str, Any]]:
     """Scenario reference -> its ``walk_info`` (family, features) for every walk of a suite reference."""
     texts, _ = suite_scenarios(suite)
-    return {ref: yaml.safe_load(text)["walk_info"] for ref, text in texts.items()}
+    return {ref: schema.parse_yaml(text)["walk_info"] for ref, text in texts.items()}
 
 
 def _ranked(rows: list[dict[str, Any]]) -> list[str]:
