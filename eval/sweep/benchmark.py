@@ -35,9 +35,9 @@ from eval.episode.suites import suite_scenarios
 from eval.sweep.execution import read_results, run_sweep
 from eval.sweep.plots import plot_success_heatmap
 from eval.sweep.provenance import check_mergeable
-from eval.sweep.report import mean_ci, provenance_lines
+from eval.sweep.report import format_mean_ci, mean_ci, provenance_lines
 from eval.sweep.spec import FollowerEntry, SweepSpec, parse_spec
-from eval.sweep.stats import format_rate, pairwise_table
+from eval.sweep.stats import format_rate, pairwise_table, succeeded
 from eval.sweep.tuning import benchmark_params
 from eval.tables import markdown_table
 from vehicle_model import schema
@@ -109,13 +109,13 @@ def _ranked(rows: list[dict[str, Any]]) -> list[str]:
     by: dict[str, list[dict]] = defaultdict(list)
     for r in rows:
         by[r["label"]].append(r)
-    return sorted(by, key=lambda k: (-np.mean([bool(r["success"]) and r["status"] == "ok" for r in by[k]]),
+    return sorted(by, key=lambda k: (-np.mean([succeeded(r) for r in by[k]]),
                                      np.nanmean([r["distance_error_rms_m"] for r in by[k]] or [math.nan])))
 
 
 def success_of(rows: list[dict[str, Any]], label: str) -> list[float]:
     """0/1 outcomes of a label's episodes (a failed cell counts as unsuccessful)."""
-    return [float(bool(r["success"]) and r["status"] == "ok") for r in rows if r["label"] == label]
+    return [float(succeeded(r)) for r in rows if r["label"] == label]
 
 
 def ranking_table(rows: list[dict[str, Any]], labels: list[str]) -> list[list[str]]:
@@ -125,12 +125,10 @@ def ranking_table(rows: list[dict[str, Any]], labels: list[str]) -> list[list[st
     for rank, label in enumerate(labels, 1):
         rs = [r for r in rows if r["label"] == label]
         ok = [r for r in rs if r["status"] == "ok"]
-        g, gh = mean_ci([r["distance_error_rms_m"] for r in ok])
-        c, ch = mean_ci([r["collisions"] for r in ok])
         same = "no" if any(r.get("deterministic") is False for r in rs) else "yes"
         table.append([str(rank), label, str(len(rs)), format_rate(success_of(rows, label)),
-                      f"{g:.2f} ± {gh:.2f}" if math.isfinite(gh) else f"{g:.2f}",
-                      f"{c:.2f} ± {ch:.2f}" if math.isfinite(ch) else f"{c:.2f}", same])
+                      format_mean_ci(*mean_ci([r["distance_error_rms_m"] for r in ok])),
+                      format_mean_ci(*mean_ci([r["collisions"] for r in ok])), same])
     return table
 
 
@@ -157,7 +155,7 @@ def family_table(rows: list[dict[str, Any]], labels: list[str], info: dict[str, 
     for label in labels:
         cells = []
         for family in families:
-            outcomes = [float(bool(r["success"]) and r["status"] == "ok") for r in rows
+            outcomes = [float(succeeded(r)) for r in rows
                         if r["label"] == label and info.get(r["scenario"], {}).get("family") == family]
             cells.append(format_rate(outcomes))
         table.append([label, *cells])
@@ -184,7 +182,7 @@ def plot_features(rows: list[dict[str, Any]], labels: list[str], info: dict[str,
                 rates = []
                 for low, high in zip(edges[:-1], edges[1:]):
                     inside = {ref for ref, w in walks.items() if low <= w["features"][feature] <= high}
-                    outcomes = [bool(r["success"]) and r["status"] == "ok" for r in rows
+                    outcomes = [succeeded(r) for r in rows
                                 if r["label"] == label and r["scenario"] in inside]
                     rates.append(100 * np.mean(outcomes) if outcomes else np.nan)
                 ax.plot(centres, rates, marker="o", label=label, **line_style(k))

@@ -48,7 +48,8 @@ def mean_ci(values: list[float]) -> tuple[float, float]:
     return float(x.mean()), float(stats.t.ppf(0.975, len(x) - 1) * x.std(ddof=1) / math.sqrt(len(x)))
 
 
-def _fmt(mean: float, half: float, digits: int = 2) -> str:
+def format_mean_ci(mean: float, half: float, digits: int = 2) -> str:
+    """``0.31 ± 0.02`` (the half-width left out when it is not finite; ``n/a`` for no mean)."""
     if not math.isfinite(mean):
         return "n/a"
     return f"{mean:.{digits}f}" + (f" ± {half:.{digits}f}" if math.isfinite(half) else "")
@@ -79,7 +80,7 @@ def summary_tables(rows: list[dict[str, Any]]) -> dict[str, list[list[str]]]:
     for (label, scenario), rs in sorted(groups.items()):
         success = [r["success"] for r in rs]
         per_cell.append([label, scenario_name(scenario), str(len(rs)), format_rate(success)]
-                        + [_fmt(*mean_ci([r[m] for r in rs])) for m in KEY_METRICS])
+                        + [format_mean_ci(*mean_ci([r[m] for r in rs])) for m in KEY_METRICS])
     by_follower: dict[str, list[dict]] = defaultdict(list)
     for r in ok:
         by_follower[r["label"]].append(r)
@@ -91,9 +92,9 @@ def summary_tables(rows: list[dict[str, Any]]) -> dict[str, list[list[str]]]:
         if any(r.get("deterministic") is False for r in rs):
             label = f"{label} (load-dependent)"
         ranking.append([str(rank), label, str(len(rs)), format_rate([r["success"] for r in rs]),
-                        _fmt(*mean_ci([r["distance_error_rms_m"] for r in rs])),
-                        _fmt(*mean_ci([r["collisions"] for r in rs])),
-                        _fmt(*mean_ci([r["compute_ms_p50"] for r in rs]), 3)])
+                        format_mean_ci(*mean_ci([r["distance_error_rms_m"] for r in rs])),
+                        format_mean_ci(*mean_ci([r["collisions"] for r in rs])),
+                        format_mean_ci(*mean_ci([r["compute_ms_p50"] for r in rs]), 3)])
     tables = {"ranking (success rate, then gap error)": ranking}
     if len(ranked) > 1:
         tables["paired comparisons (same walks and seeds; Holm-corrected)"] = pairwise_table(
@@ -112,8 +113,8 @@ def summary_tables(rows: list[dict[str, Any]]) -> dict[str, list[list[str]]]:
             for v in values:
                 rs = [r for r in by_follower[label] if r[f"cond_{name}"] == v]
                 table.append([label, f"{v:g}", str(len(rs)), format_rate([r["success"] for r in rs]),
-                              _fmt(*mean_ci([r["distance_error_rms_m"] for r in rs])),
-                              _fmt(*mean_ci([r["in_view_fraction"] for r in rs]))])
+                              format_mean_ci(*mean_ci([r["distance_error_rms_m"] for r in rs])),
+                              format_mean_ci(*mean_ci([r["in_view_fraction"] for r in rs]))])
         tables[f"by {name}"] = table
     failed = [r for r in rows if r["status"] != "ok"]
     if failed:

@@ -25,6 +25,11 @@ from scipy import stats
 BOOTSTRAP_RESAMPLES = 2000
 
 
+def succeeded(row: dict[str, Any]) -> bool:
+    """Whether a result row is a successful episode (a failed cell, where the follower raised, is not)."""
+    return row["status"] == "ok" and bool(row["success"])
+
+
 def wilson_interval(successes: int, n: int, confidence: float = 0.95) -> tuple[float, float]:
     """Wilson score interval of a success rate ``successes / n`` (fractions in [0, 1]; NaN for ``n = 0``)."""
     if n == 0:

@@ -44,6 +44,7 @@ import yaml
 from eval.episode.suites import HeldOutError, get_suite, refuse_held_out, suite_scenarios
 from eval.sweep.execution import read_results, run_sweep, worker_pool
 from eval.sweep.spec import FollowerEntry, SweepSpec
+from eval.sweep.stats import succeeded
 from vehicle_model.atomic import atomic_write_text
 from vehicle_model.errors import ConfigError
 from vehicle_model.extras import optional_imports
@@ -94,16 +95,9 @@ def score(rows: list[dict[str, Any]]) -> float:
     ok = [r["status"] == "ok" for r in rows]
     gaps = [r["distance_error_rms_m"] if good and math.isfinite(r["distance_error_rms_m"]) else MISSING_GAP_M
             for r, good in zip(rows, ok)]
-    return float(np.mean([bool(r["success"]) and good for r, good in zip(rows, ok)])
+    return float(np.mean([succeeded(r) for r in rows])
                  - GAP_PENALTY_PER_M * np.mean(gaps)
                  - COLLISION_PENALTY * np.mean([r["collisions"] if good else 0.0 for r, good in zip(rows, ok)]))
-
-
-def _merge(base: dict[str, Any], extra: dict[str, Any]) -> dict[str, Any]:
-    out = dict(base)
-    for key, value in extra.items():
-        out[key] = _merge(out[key], value) if isinstance(out.get(key), dict) and isinstance(value, dict) else value
-    return out
 
 
 class Tuner:
@@ -201,9 +195,10 @@ class Tuner:
     # -- scoring ---------------------------------------------------------
     def params_of(self, values: dict[str, Any]) -> dict[str, Any]:
         """Sweep parameters of a trial's values (dotted names), with the benchmark mode on top."""
+        from followers.registry import merged_params
         from followers.tunables import nested_params
 
-        return _merge(nested_params(values), self.fixed)
+        return merged_params(nested_params(values), self.fixed)
 
     def setting_folder(self, params: dict[str, Any], split: str) -> Path:
         """The sweep folder of one setting on one split (named by a hash of the parameters)."""
@@ -281,8 +276,7 @@ class Tuner:
             rows = self.run_setting(params, "val", val_walks, on_cell)
             rescored.append({"setting": name, "params": params, "train_score": trial.value if trial else None,
                              "val_score": score(rows), "val_episodes": len(rows),
-                             "val_success": float(np.mean([bool(r["success"]) and r["status"] == "ok"
-                                                           for r in rows])) if rows else math.nan})
+                             "val_success": float(np.mean([succeeded(r) for r in rows])) if rows else math.nan})
         best = max(rescored, key=lambda r: r["val_score"])
         result = {"follower": self.follower_id, "suite": self.suite.id, "budget": dataclasses.asdict(self.budget),
                   "chosen": best["setting"], "params": best["params"], "val_score": best["val_score"],
