@@ -70,10 +70,9 @@ def benchmark_entries(follower_ids: Sequence[str], tuned: Sequence[str | Path] =
 
 def benchmark_spec(suite: str, entries: tuple[FollowerEntry, ...]) -> SweepSpec:
     """The sweep of the entries on a suite reference."""
-    spec = parse_spec({"name": f"benchmark-{suite_folder('.', suite).name.replace('.', '-')}", "suite": suite,
+    return parse_spec({"name": f"benchmark-{suite_folder('.', suite).name.replace('.', '-')}", "suite": suite,
                        "followers": [{"id": e.id, "params": e.params, "label": e.name} for e in entries]},
                       f"ftl benchmark --suite {suite}")
-    return spec
 
 
 def run_benchmark(suites: Sequence[str], entries: tuple[FollowerEntry, ...], out: str | Path, *, workers: int = 1,

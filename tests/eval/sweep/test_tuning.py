@@ -26,10 +26,6 @@ from vehicle_model.sensors import Sensor
 REPO = Path(__file__).resolve().parents[3]
 
 
-def _settings_type(follower_id: str):
-    return followers.spec(follower_id).load().settings_type
-
-
 @pytest.mark.parametrize("follower_id", [s.id for s in followers.registered()])
 def test_every_follower_but_the_experts_declares_tunables_whose_ranges_hold_the_defaults(follower_id):
     cls = followers.spec(follower_id).load()
