@@ -29,6 +29,16 @@ from vehicle_model.validation import require_positive
 _H = np.array([[1.0, 0.0, 0.0, 0.0], [0.0, 1.0, 0.0, 0.0]])
 
 
+def _largest_std(cov: np.ndarray) -> float:
+    """Largest standard deviation of the position block ``cov[:2, :2]``, m (its largest eigenvalue's root).
+
+    The closed form of a symmetric 2 x 2 matrix's larger eigenvalue (a
+    twentieth of LAPACK's time on so small a matrix).
+    """
+    a, b, c = float(cov[0, 0]), float(cov[0, 1]), float(cov[1, 1])
+    return math.sqrt(max(0.5 * (a + c) + math.hypot(0.5 * (a - c), b), 0.0))
+
+
 @dataclass(frozen=True)
 class TrackerParams:
     """Tuning of the pedestrian tracker.
@@ -169,6 +179,7 @@ class PedestrianTracker:
         self.sensors = sensors or SensorParams()
         self.odometry = DeadReckoning()
         self._history: collections.deque[tuple[float, float, float]] = collections.deque()
+        self._transitions: dict[float, tuple[np.ndarray, np.ndarray]] = {}
         self.reset()
 
     @property
@@ -180,6 +191,8 @@ class PedestrianTracker:
         """Forget the pedestrian and the vehicle's pose."""
         self.odometry.reset()
         self.kf: Any = None  # a filterpy KalmanFilter once the first detection arrives
+        self._revision = 0  # counts changes of the filter, for the cached prediction
+        self._prediction: tuple[tuple[float, float, int], np.ndarray, np.ndarray, float | None] | None = None
         self.t_filter = 0.0
         self.t_last_accepted = -math.inf
         self.last_bearing_rad = 0.0
@@ -190,14 +203,18 @@ class PedestrianTracker:
 
     # -- filter ------------------------------------------------------------
     def _transition(self, dt: float) -> tuple[np.ndarray, np.ndarray]:
-        f = np.eye(4)
-        f[0, 2] = f[1, 3] = dt
-        q = self.params.accel_noise_mps2 ** 2
-        block = q * np.array([[dt ** 3 / 3, dt ** 2 / 2], [dt ** 2 / 2, dt]])
-        big = np.zeros((4, 4))
-        big[np.ix_([0, 2], [0, 2])] = block
-        big[np.ix_([1, 3], [1, 3])] = block
-        return f, big
+        """Transition matrix and process noise over ``dt`` s (read-only arrays, cached: few distinct ``dt``)."""
+        cached = self._transitions.get(dt)
+        if cached is None:
+            q = self.params.accel_noise_mps2 ** 2
+            a, b, c = q * (dt ** 3 / 3), q * (dt ** 2 / 2), q * dt
+            f = np.array([[1.0, 0.0, dt, 0.0], [0.0, 1.0, 0.0, dt], [0.0, 0.0, 1.0, 0.0], [0.0, 0.0, 0.0, 1.0]])
+            noise = np.array([[a, 0.0, b, 0.0], [0.0, a, 0.0, b], [b, 0.0, c, 0.0], [0.0, b, 0.0, c]])
+            f.flags.writeable = noise.flags.writeable = False
+            if len(self._transitions) > 64:
+                self._transitions.clear()
+            cached = self._transitions[dt] = (f, noise)
+        return cached
 
     def measurement(self, detection: Detection) -> tuple[np.ndarray, np.ndarray]:
         """A detection as a point in the odometry frame and its 2x2 covariance.
@@ -228,6 +245,7 @@ class PedestrianTracker:
         kf.P[2, 2] = kf.P[3, 3] = self.params.init_velocity_std_mps ** 2
         kf.H = _H
         self.kf, self.t_filter = kf, t_s
+        self._revision += 1
         self._history.clear()
         self.stats.initialisations += 1
 
@@ -247,6 +265,7 @@ class PedestrianTracker:
         dt = max(stamp - self.t_filter, 0.0)
         f, q = self._transition(dt)
         self.kf.predict(F=f, Q=q)
+        self._revision += 1
         self.t_filter = max(self.t_filter, stamp)
         innovation = z - _H @ self.kf.x
         s = _H @ self.kf.P @ _H.T + cov
@@ -257,6 +276,7 @@ class PedestrianTracker:
                 self._accept_initial(z, cov, stamp, det)
             return
         self.kf.update(z, R=cov)
+        self._revision += 1
         self._accepted(stamp, det)
 
     def _accept_initial(self, z: np.ndarray, cov: np.ndarray, stamp: float, det: Detection) -> None:
@@ -280,9 +300,28 @@ class PedestrianTracker:
         return self.kf is not None
 
     def predicted(self, t_s: float) -> tuple[np.ndarray, np.ndarray]:
-        """State (4,) and covariance (4, 4) predicted to ``t_s`` (the filter is not changed)."""
-        f, q = self._transition(max(t_s - self.t_filter, 0.0))
-        return f @ self.kf.x, f @ self.kf.P @ f.T + q
+        """State (4,) and covariance (4, 4) predicted to ``t_s`` (the filter is not changed).
+
+        The result is kept until the filter changes, so asking again at the
+        same time (``lost`` then ``view`` in one tick) costs nothing; the
+        arrays are read-only.
+        """
+        key = (t_s, self.t_filter, self._revision)
+        if self._prediction is None or self._prediction[0] != key:
+            f, q = self._transition(max(t_s - self.t_filter, 0.0))
+            state, cov = f @ self.kf.x, f @ self.kf.P @ f.T + q
+            state.flags.writeable = cov.flags.writeable = False
+            self._prediction = (key, state, cov, None)
+        return self._prediction[1], self._prediction[2]
+
+    def _predicted_std(self, t_s: float) -> float:
+        _, cov = self.predicted(t_s)
+        assert self._prediction is not None
+        key, state, _, std = self._prediction
+        if std is None:
+            std = _largest_std(cov)
+            self._prediction = (key, state, cov, std)
+        return std
 
     def lost(self, t_s: float) -> bool:
         """No track, no detection for ``lost_after_s``, or the position too uncertain."""
@@ -290,15 +329,14 @@ class PedestrianTracker:
             return True
         if t_s - self.t_last_accepted > self.params.lost_after_s:
             return True
-        _, cov = self.predicted(t_s)
-        return math.sqrt(max(np.linalg.eigvalsh(cov[:2, :2]))) > self.params.max_position_std_m
+        return self._predicted_std(t_s) > self.params.max_position_std_m
 
     def view(self, t_s: float) -> TargetView:
         """The pedestrian predicted to ``t_s``, relative to the vehicle now."""
-        state, cov = self.predicted(t_s)
+        state, _ = self.predicted(t_s)
+        std = self._predicted_std(t_s)
         fwd, left = self.camera.relative(self.odometry.x, self.odometry.y, self.odometry.yaw, state[0], state[1])
         rng, bearing = self.camera.range_bearing(fwd, left)
-        std = math.sqrt(max(np.linalg.eigvalsh(cov[:2, :2])))
         return TargetView(state[:2].copy(), state[2:].copy(), fwd, left, rng, bearing, std)
 
     def forecast(self, t_s: float, steps: int, dt: float) -> np.ndarray:

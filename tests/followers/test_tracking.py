@@ -132,3 +132,32 @@ def test_a_detection_carrying_its_own_sigmas_sets_the_measurement_noise():
     assert model[0, 0] == pytest.approx(sigma_r ** 2 + floor ** 2)
     tiny = tracker.measurement(Detection(2.0, 0.0, 0.0, range_sigma_m=1e-6, bearing_sigma_rad=1e-6))[1]
     assert math.sqrt(tiny[0, 0]) >= floor  # the floors hold for an over-confident detector
+
+
+def test_the_kept_prediction_is_the_constant_velocity_one_and_follows_every_update():
+    tracker = PedestrianTracker(TrackerParams(accel_noise_mps2=0.7), sensors=SENSORS)
+    rng = np.random.default_rng(5)
+    feed(tracker, 20, rng)
+    t = 19 * DT + 0.4
+    state, cov = tracker.predicted(t)
+    # the textbook constant-velocity prediction over dt, written out here
+    dt, q = t - tracker.t_filter, 0.7 ** 2
+    f = np.eye(4)
+    f[0, 2] = f[1, 3] = dt
+    noise = np.zeros((4, 4))
+    for i, j in ((0, 2), (1, 3)):
+        noise[i, i], noise[i, j], noise[j, i], noise[j, j] = q * dt ** 3 / 3, q * dt ** 2 / 2, q * dt ** 2 / 2, q * dt
+    np.testing.assert_allclose(state, f @ tracker.kf.x, rtol=0, atol=1e-12)
+    np.testing.assert_allclose(cov, f @ tracker.kf.P @ f.T + noise, rtol=0, atol=1e-12)
+    with pytest.raises(ValueError):
+        state[0] = 0.0  # what is kept for the next question cannot be changed by the one asking
+    again, _ = tracker.predicted(t)
+    assert again is state
+    assert tracker.view(t).position_std_m == pytest.approx(math.sqrt(max(np.linalg.eigvalsh(cov[:2, :2]))))
+    # a new detection changes the filter, so the same question gets a new answer
+    before = state.copy()
+    det = measure_detection(SENSORS, PARKED, walking(t), 0.7, t, rng)
+    tracker.update(Observation(t, Odometry(0.0, 0.0), det))
+    after, _ = tracker.predicted(t)
+    assert not np.array_equal(after, before)
+    np.testing.assert_allclose(after, tracker.kf.x, rtol=0, atol=1e-12)  # dt = 0 now
