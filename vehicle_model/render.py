@@ -199,6 +199,12 @@ class StereoRenderer:
         self._background_distance = np.where(dz < -1e-6, -self.camera.height_m / np.minimum(dz, -1e-6),
                                              SKY_DISTANCE_M)
         self._noise_bank = noise_bank(self.settings.height_px, self.settings.width_px)
+        # per-call constants, computed once: the haze transmittance of each extinction level seen, and the
+        # static shapes repeated for a batch size (a closed loop renders batches of one size, frame after frame)
+        self._transmit: dict[bytes, np.ndarray] = {}
+        self._static_batches: dict[int, tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]] = {}
+        self._sun = np.array(self.settings.sun)
+        self._haze_rgb = np.array(self.settings.haze_rgb, dtype=np.float64)
 
     @property
     def shape(self) -> tuple[int, int, int]:
@@ -208,7 +214,7 @@ class StereoRenderer:
     def render(self, frames: Sequence[FrameSpec]) -> np.ndarray:
         """Render a batch: ``(len(frames), 6, H, W)`` uint8, deterministic in the specs."""
         n, st = len(frames), self.settings
-        poles, pole_rgb, cones, cone_rgb, walls, wall_rgb = self._static
+        poles, pole_rgb = self._static[:2]
         n_ped = 9
         caps = np.zeros((n, n_ped + len(poles), 7))
         caps_rgb = np.zeros((n, n_ped + len(poles), 3))
@@ -222,7 +228,6 @@ class StereoRenderer:
                                 np.array([f.yaw for f in frames]))
         haze = np.array([f.haze_extinction_per_m for f in frames], dtype=np.float64)
         levels, haze_index = np.unique(haze, return_inverse=True)
-        background_transmit = np.exp(-levels[:, None, None] * self._background_distance[None])
         seeds = np.array([f.seed for f in frames], dtype=np.uint64)
         # per-frame exposure and colour gains: deterministic in the frame's seed
         draws = frame_normals(seeds, 4)
@@ -230,16 +235,34 @@ class StereoRenderer:
         gain = np.tile(gain, 2)
         out = np.empty((n, *self.shape), dtype=np.uint8)
         cx, cy = self.camera.principal_point
-
-        def per_frame(a: np.ndarray) -> np.ndarray:
-            return np.ascontiguousarray(np.broadcast_to(a, (n, *a.shape)))
-
+        cones, cone_rgb, walls, wall_rgb = self._static_batch(n)
         render_kernel(eyes, axes, self._rays, self.camera.fx_px, self.camera.fy_px, cx, cy, caps, caps_rgb,
-                      per_frame(cones), per_frame(cone_rgb), per_frame(walls), per_frame(wall_rgb),
-                      haze, background_transmit, haze_index.astype(np.int64),
-                      np.array(st.haze_rgb, dtype=np.float64), st.sun, st.ambient, gain, st.noise_std_dn,
+                      cones, cone_rgb, walls, wall_rgb, haze, self._background_transmit(levels),
+                      haze_index.astype(np.int64), self._haze_rgb, self._sun, st.ambient, gain, st.noise_std_dn,
                       self._noise_bank, seeds, out)
         return out
+
+    def _background_transmit(self, levels: np.ndarray) -> np.ndarray:
+        """``(K, H, W)`` haze transmittance of the ground or sky behind each pixel, per extinction level."""
+        key = levels.tobytes()
+        table = self._transmit.get(key)
+        if table is None:
+            if len(self._transmit) > 32:
+                self._transmit.clear()
+            table = self._transmit[key] = np.exp(-levels[:, None, None] * self._background_distance[None])
+        return table
+
+    def _static_batch(self, n: int) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+        """Cones, their colours, walls and theirs, repeated for ``n`` frames (the kernel's layout)."""
+        batch = self._static_batches.get(n)
+        if batch is None:
+            _, _, cones, cone_rgb, walls, wall_rgb = self._static
+            if len(self._static_batches) > 8:
+                self._static_batches.clear()
+            cones, cone_rgb, walls, wall_rgb = (np.ascontiguousarray(np.broadcast_to(a, (n, *a.shape)))
+                                                for a in (cones, cone_rgb, walls, wall_rgb))
+            batch = self._static_batches[n] = (cones, cone_rgb, walls, wall_rgb)
+        return batch
 
     def frame_of(self, world) -> FrameSpec:
         """The :class:`FrameSpec` of a :class:`~vehicle_model.world.World`'s current state."""

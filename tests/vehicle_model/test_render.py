@@ -72,9 +72,12 @@ def test_a_pedestrian_outside_the_field_of_view_leaves_no_pixels(x, y):
 
 
 def test_same_seed_same_image_bit_for_bit_and_batches_equal_singles():
-    renderer = StereoRenderer(settings=RenderSettings(colour_jitter_std=0.1),
+    def make() -> StereoRenderer:
+        return StereoRenderer(settings=RenderSettings(colour_jitter_std=0.1),
                               clutter=[Clutter("cone", 4.0, 1.0, 0.5, 0.2, rgb=(240, 120, 20)),
                                        Clutter("wall", 7.0, -3.0, 2.0, x1=7.0, y1=3.0)])
+
+    renderer = make()
     specs = [FrameSpec(0.1 * i, 0.0, 0.05 * i, PedestrianState(3.0, 0.2 * i, 0.0, 1.2, True, 0.4 * i), "AB"[i % 2],
                        0.02 * i, seed=i) for i in range(5)]
     batch = renderer.render(specs)
@@ -82,6 +85,8 @@ def test_same_seed_same_image_bit_for_bit_and_batches_equal_singles():
     np.testing.assert_array_equal(batch, renderer.render(specs))
     for i, spec in enumerate(specs):
         np.testing.assert_array_equal(batch[i], renderer.render([spec])[0])
+        # a renderer that has kept nothing from other batch sizes and haze levels draws the same frame
+        np.testing.assert_array_equal(batch[i], make().render([spec])[0])
     other = renderer.render([dataclasses.replace(specs[0], seed=99)])[0]
     assert np.any(other != batch[0])
 
