@@ -128,6 +128,30 @@ class BatchedFollower(Protocol):
         ...
 
 
+def batch_frames(followers: Sequence[Any], observations: Sequence[Observation]) -> np.ndarray:
+    """The stereo frames of a batch, ``(B, 6, H, W)``, after checking it is one configuration's.
+
+    Raises
+    ------
+    ConfigError
+        For unequal counts, or followers of different ids or settings.
+    ObservationError
+        For an observation without its frame.
+    """
+    if len(followers) != len(observations):
+        raise ConfigError(f"{len(followers)} followers but {len(observations)} observations")
+    first = followers[0]
+    for other in followers[1:]:
+        if other.id != first.id or other.settings != first.settings:
+            raise ConfigError(f"act_batch needs followers of one configuration, got {first.id} and {other.id}")
+    frames = []
+    for obs in observations:
+        if obs.stereo_frame is None:
+            raise ObservationError(f"{first.id} needs the stereo camera but an observation has no frame")
+        frames.append(obs.stereo_frame)
+    return np.stack(frames)
+
+
 def is_batched(follower: object) -> bool:
     """Whether ``follower`` (an instance or a class) implements :class:`BatchedFollower`."""
     cls = follower if isinstance(follower, type) else type(follower)

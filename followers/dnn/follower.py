@@ -15,13 +15,13 @@ from typing import Any, ClassVar, Sequence, cast
 
 import numpy as np
 
-from followers.contract import BaseFollower, FollowerSettings
+from followers.contract import BaseFollower, FollowerSettings, batch_frames
 from followers.dnn.backends import BACKENDS
 from followers.dnn.shipped import RELEASES
 from followers.dnn.supervisor import MODES, Supervisor, SupervisorParams
 from followers.tunables import Tunable
 from vehicle_model.actuators import Command, saturate
-from vehicle_model.errors import ConfigError, ObservationError
+from vehicle_model.errors import ConfigError
 from vehicle_model.extras import optional_imports
 from vehicle_model.render import RenderSettings
 from vehicle_model.sensors import Observation, Sensor
@@ -124,20 +124,10 @@ class DnnHierarchyFollower(BaseFollower):
         commands are those of ``[f.act(o) for f, o in zip(followers, observations)]``
         up to floating-point rounding of the batched network.
         """
-        if len(followers) != len(observations):
-            raise ConfigError(f"{len(followers)} followers but {len(observations)} observations")
-        if not followers:
+        if not followers and not observations:
             return []
-        first = followers[0]
-        for other in followers[1:]:
-            if other.id != first.id or other.settings != first.settings:
-                raise ConfigError(f"act_batch needs followers of one configuration, got {first.id} and {other.id}")
-        frames = []
-        for obs in observations:
-            if obs.stereo_frame is None:
-                raise ObservationError(f"{first.id} needs the stereo camera but an observation has no frame")
-            frames.append(obs.stereo_frame)
-        in_view, steering, throttle = first.net.infer_batch(np.stack(frames), [f.window for f in followers])
+        frames = batch_frames(followers, observations)
+        in_view, steering, throttle = followers[0].net.infer_batch(frames, [f.window for f in followers])
         commands = []
         for k, (follower, obs) in enumerate(zip(followers, observations)):
             follower._inferred = (bool(in_view[k]), float(steering[k]), float(throttle[k]))

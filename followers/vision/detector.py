@@ -125,11 +125,17 @@ class CameraDetector:
         predicted spread is wider than ``max_relative_range_sigma`` (range
         sigma over range) or ``max_bearing_sigma_rad``.
         """
-        out = self.detect(frame[None])[0]
-        if (out.p_in_view < threshold or out.range_sigma_m > max_relative_range_sigma * out.range_m
-                or out.bearing_sigma_rad > max_bearing_sigma_rad):
-            return None
-        return Detection(out.range_m, out.bearing_rad, stamp_s, out.range_sigma_m, out.bearing_sigma_rad)
+        return detection_of(self.detect(frame[None])[0], stamp_s, threshold, max_relative_range_sigma,
+                            max_bearing_sigma_rad)
+
+
+def detection_of(out: DetectorOutput, stamp_s: float, threshold: float, max_relative_range_sigma: float = math.inf,
+                 max_bearing_sigma_rad: float = math.inf) -> Detection | None:
+    """A verdict as the trackers read it (see :meth:`CameraDetector.detection`)."""
+    if (out.p_in_view < threshold or out.range_sigma_m > max_relative_range_sigma * out.range_m
+            or out.bearing_sigma_rad > max_bearing_sigma_rad):
+        return None
+    return Detection(out.range_m, out.bearing_rad, stamp_s, out.range_sigma_m, out.bearing_sigma_rad)
 
 
 def shipped_detector_dir() -> Path:

@@ -20,13 +20,14 @@ from __future__ import annotations
 
 import dataclasses
 from dataclasses import dataclass
-from typing import TYPE_CHECKING, Any, ClassVar
+from typing import TYPE_CHECKING, Any, ClassVar, Sequence
 
-from followers.contract import FollowerSettings
+from followers.contract import FollowerSettings, batch_frames
 from followers.l_psi import LPsiFollower, LPsiSettings
 from followers.mpc import MpcFollower, MpcFollowerSettings
 from followers.pursuit import PursuitFollower, PursuitSettings
 from followers.tunables import Tunable
+from followers.vision.detector import DetectorOutput, detection_of
 from vehicle_model.actuators import Command
 from vehicle_model.errors import ConfigError
 from vehicle_model.sensors import Detection, Observation, Sensor
@@ -100,18 +101,41 @@ class CameraPerceptionMixin:
         self.detector = load_detector(s.detector, s.detector_threads)
         #: The detection the latest ``act`` used (the runner records it as the episode's detection).
         self.detection: Detection | None = None
+        self._detected: DetectorOutput | None = None  # the verdict act_batch handed over for the next _act
         h, w = self.detector.input_hw
         self.render_settings: RenderSettings | None = RenderSettings(height_px=h, width_px=w)
 
     def _reset(self) -> None:
         super()._reset()  # type: ignore[misc]
         self.detection = None
+        self._detected = None
+
+    @staticmethod
+    def act_batch(followers: Sequence[Any], observations: Sequence[Observation]) -> list[Command]:
+        """``act`` of several followers on their observations, with one detector call for all their frames.
+
+        The followers must share one configuration (the first one's detector
+        runs the batch); each keeps its own tracker and law.  The detector
+        sees each frame alone (no layer mixes the batch), so the commands
+        are those of ``[f.act(o) for f, o in zip(followers, observations)]``.
+        """
+        if not followers and not observations:
+            return []
+        outputs = followers[0].detector.detect(batch_frames(followers, observations))
+        commands = []
+        for follower, obs, output in zip(followers, observations, outputs):
+            follower._detected = output
+            commands.append(follower.act(obs))
+        return commands
 
     def _act(self, obs: Observation) -> Command:
         assert obs.stereo_frame is not None  # act() checked the declared camera
         s = self.settings
-        self.detection = self.detector.detection(obs.stereo_frame, obs.t_s, s.in_view_threshold,
-                                                 s.max_relative_range_sigma, s.max_bearing_sigma_rad)
+        output, self._detected = self._detected, None
+        if output is None:
+            output = self.detector.detect(obs.stereo_frame[None])[0]
+        self.detection = detection_of(output, obs.t_s, s.in_view_threshold, s.max_relative_range_sigma,
+                                      s.max_bearing_sigma_rad)
         return super()._act(dataclasses.replace(obs, detection=self.detection))  # type: ignore[misc]
 
 

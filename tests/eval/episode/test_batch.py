@@ -51,6 +51,18 @@ def test_the_dnn_in_a_batch_of_one_equals_its_one_at_a_time_run_bit_for_bit():
         _same_metrics(single, traj)
 
 
+def test_a_camera_follower_batched_equals_its_one_at_a_time_runs_bit_for_bit():
+    """The detector sees every frame alone, so a batch of episodes drives as each would alone (this onnxruntime)."""
+    jobs = [(_short("lap-cw-3", 4.0), 0), (_short("stop-and-go", 3.0), 1), (_short("lateral-exit", 5.0), 2)]
+    batched = run_batch(lambda: followers.make("pursuit-kf-vision-v1"), jobs, batch_size=2)
+    for (scenario, seed), traj in zip(jobs, batched):
+        single = run_episode(followers.make("pursuit-kf-vision-v1"), scenario, seed)
+        for name, column in single.columns.items():
+            if name != "compute_s":
+                assert np.array_equal(column, traj.columns[name], equal_nan=column.dtype.kind == "f"), name
+        _same_metrics(single, traj)
+
+
 def test_the_batched_networks_give_each_episode_its_own_answer_to_float_rounding():
     """One network call for 6 episodes equals 6 single calls (up to the batched kernels' rounding)."""
     scenario = get_scenario("lap-ccw-3")
