@@ -12,11 +12,15 @@ def cmd_benchmark(args: argparse.Namespace, out: Output) -> int:
     """Run every follower (defaults and tuned settings) on the suites, then write the leaderboard."""
     import followers
     from eval.sweep.benchmark import benchmark_entries, run_benchmark, suite_folder, write_leaderboard
+    from followers.param_sets import parameter_set_file, parameter_sets
 
     ids = [s.id for s in followers.registered()] if args.followers in ([], ["all"]) else args.followers
     for follower_id in ids:
         followers.spec(follower_id)
-    entries = benchmark_entries(ids, args.tuned)
+    tuned = list(args.tuned)
+    for name in args.param_set:  # a shipped set is a tuned.yaml too
+        tuned += [parameter_set_file(f, name) for f in ids if name in parameter_sets(f)]
+    entries = benchmark_entries(ids, tuned)
     suites = args.suite or ["test-v1"]
     with out.progress("failed") as progress:
         task = progress.add_task("episodes", total=None, failed="0 failed")
@@ -49,6 +53,9 @@ def add_parsers(sub: argparse._SubParsersAction) -> None:
                         "(e.g. tune-v1/val) is compared with it by rank correlation")
     p.add_argument("--tuned", action="append", default=[], metavar="DIR",
                    help="an ftl tune folder (or its tuned.yaml): its follower also runs with the tuned settings")
+    p.add_argument("--param-set", action="append", default=[], metavar="NAME",
+                   help="a shipped parameter set (e.g. tuned-tune-v1): every follower that has it also runs "
+                        "with it, labelled '<id> (tuned)' as with --tuned")
     p.add_argument("--out", required=True, help="output folder; re-running resumes it")
     p.add_argument("--leaderboard-dir", default=None, help="where to write the leaderboard (default OUT)")
     p.add_argument("--leaderboard-only", action="store_true", help="only (re)write the leaderboard")

@@ -13,15 +13,18 @@ def cmd_list(args: argparse.Namespace, out: Output) -> int:
     """Print the registered followers (plugins included) and the built-in scenarios."""
     import followers
     from eval.episode.scenarios import SCENARIOS
+    from followers.param_sets import parameter_sets
 
     specs = followers.registered()
     if args.json:
-        out.json({"followers": [{"id": s.id, "description": s.description, "source": s.source} for s in specs],
+        out.json({"followers": [{"id": s.id, "description": s.description, "source": s.source,
+                                 "parameter_sets": parameter_sets(s.id)} for s in specs],
                   "scenarios": [{"id": s.id, "description": s.description, "success": s.success,
                                  "duration_s": s.duration_s} for s in SCENARIOS.values()]})
         return 0
-    out.table("followers", [["id", "description", "source"]] + [[s.id, s.description, s.source] for s in specs],
-              right_from=3)
+    out.table("followers", [["id", "description", "source", "parameter sets"]]
+              + [[s.id, s.description, s.source, ", ".join(parameter_sets(s.id)) or "-"] for s in specs],
+              right_from=4)
     out.table("scenarios", [["id", "duration [s]", "success", "description"]]
               + [[s.id, f"{s.duration_s:g}", s.success, s.description] for s in SCENARIOS.values()], right_from=1)
     return 0
@@ -33,11 +36,15 @@ def cmd_run(args: argparse.Namespace, out: Output) -> int:
     from eval.episode.artefacts import save_episode
     from eval.episode.runner import run_episode
     from eval.episode.scenarios import get_scenario
+    from followers.param_sets import parameter_set
 
     if args.seed < 0:
         raise FtlError(f"--seed must be >= 0, got {args.seed}")
     scenario = get_scenario(args.scenario)
-    follower = followers.make(args.follower, **({"backend": args.backend} if args.backend else {}))
+    params = parameter_set(args.follower, args.param_set) if args.param_set else {}
+    if args.backend:
+        params["backend"] = args.backend
+    follower = followers.make(args.follower, **params)
     files = save_episode(run_episode(follower, scenario, args.seed), args.out)
     if args.json:
         out.json(files.metrics)
@@ -62,4 +69,6 @@ def add_parsers(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--out", default="runs", help="folder for the trajectory, plot and metrics (default runs/)")
     p.add_argument("--backend", choices=BACKENDS, default=None,
                    help="inference backend of a DNN follower (default onnx; torch needs the train extra)")
+    p.add_argument("--param-set", default=None,
+                   help="a shipped parameter set of the follower (e.g. tuned-tune-v1; ftl list names them)")
     p.set_defaults(handler=cmd_run)

@@ -35,6 +35,12 @@ def main() -> int:
                     bad.append(f"{name}: {err}")
             except Exception as err:  # noqa: BLE001 - every other failure is reported
                 bad.append(f"{name}: {type(err).__name__}: {err}")
+    from followers.param_sets import parameter_set, parameter_sets
+
+    if "tuned-tune-v1" not in parameter_sets("klancar-v1"):  # package data: the shipped parameter sets
+        bad.append("followers/tuned/: the shipped parameter sets are not in the wheel")
+    else:
+        parameter_set("klancar-v1", "tuned-tune-v1")
     for line in bad:
         print(line)
     print(f"{ok} modules imported, {missing} named their missing extra, {len(bad)} failed otherwise")

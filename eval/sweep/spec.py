@@ -9,6 +9,7 @@ the file and the key)::
                                       # ids and mappings with parameter overrides
       - pursuit-kf-v1
       - {id: pid-gap-v1, label: pid-1.2m, params: {target_gap_m: 1.2}}
+      - {id: klancar-v1, param_set: tuned-tune-v1}   # a shipped parameter set (params go over it)
     scenarios: [lap-ccw-12, random-walk, my-walk.yaml]   # ids or files (relative to the spec)
     seeds: [0, 1, 2]                  # or {start: 0, count: 3}
     # or, in place of scenarios and seeds, a benchmark suite (its walks and its seeds):
@@ -36,6 +37,8 @@ from typing import Any
 
 import followers
 from eval.episode.scenarios import get_scenario
+from followers.param_sets import parameter_set
+from followers.registry import merged_params
 from vehicle_model import schema
 from vehicle_model.errors import ConfigError
 
@@ -127,13 +130,17 @@ def cell_id(cell: dict[str, Any]) -> str:
 def _follower(item: Any, where: str) -> FollowerEntry:
     if isinstance(item, str):
         item = {"id": item}
-    item = schema.mapping(item, where, required={"id"}, optional={"params", "label"})
-    entry = FollowerEntry(str(item["id"]), dict(item.get("params") or {}), str(item.get("label", "")))
+    item = schema.mapping(item, where, required={"id"}, optional={"params", "label", "param_set"})
+    follower_id, params, label = str(item["id"]), dict(item.get("params") or {}), str(item.get("label", ""))
     try:
-        followers.check_params(entry.id, entry.params)
+        if item.get("param_set") is not None:  # a shipped set, with the entry's own params over it
+            name = str(item["param_set"])
+            params = merged_params(parameter_set(follower_id, name), params)
+            label = label or f"{follower_id} [{name}]"
+        followers.check_params(follower_id, params)
     except ConfigError as err:
         raise ConfigError(f"{where}: {err}") from None
-    return entry
+    return FollowerEntry(follower_id, params, label)
 
 
 def _seeds(value: Any, where: str) -> tuple[int, ...]:
