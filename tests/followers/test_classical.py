@@ -12,6 +12,7 @@ import followers
 from eval.episode.metrics import compute_metrics
 from eval.episode.runner import run_episode
 from eval.episode.scenarios import SCENARIOS, get_scenario
+from eval.sweep.tuning import benchmark_params
 from followers.klancar import reference_on_path
 from followers.l_psi import LPsiFollower
 from followers.mpc import MpcFollower, MpcProblem, MpcSettings, MpcSolver, goal_points, pack_guess, pack_parameters
@@ -42,9 +43,11 @@ def test_every_named_scenario_runs(follower_id):
 @pytest.mark.parametrize("scenario", ["lap-ccw-12", "random-walk"])
 def test_keeps_the_pedestrian_in_view_without_collision(follower_id, scenario):
     # Measured on seeds 0-5 (benchmarks/RESULTS.md has 10): in view 0.89-1.00 for every
-    # follower, no collision; the bar below leaves 0.09 of margin.
+    # follower, no collision; the bar below leaves 0.09 of margin.  The MPC runs iteration-capped
+    # (the benchmark's mode): with its wall-clock deadline the outcome would depend on the machine's load.
     for seed in range(3):
-        m = compute_metrics(run_episode(followers.make(follower_id), get_scenario(scenario), seed))
+        follower = followers.make(follower_id, **benchmark_params(follower_id))
+        m = compute_metrics(run_episode(follower, get_scenario(scenario), seed))
         assert m["collisions"] == 0, (seed, m)
         assert m["in_view_fraction"] >= 0.8, (seed, m)
 
