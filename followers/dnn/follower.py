@@ -131,7 +131,10 @@ class DnnHierarchyFollower(BaseFollower):
         commands = []
         for k, (follower, obs) in enumerate(zip(followers, observations)):
             follower._inferred = (bool(in_view[k]), float(steering[k]), float(throttle[k]))
-            commands.append(follower.act(obs))
+            try:
+                commands.append(follower.act(obs))
+            finally:  # an inference act() never reached must not be read by the next tick
+                follower._inferred = None
         return commands
 
     def _act(self, obs: Observation) -> Command:

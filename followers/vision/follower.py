@@ -125,7 +125,10 @@ class CameraPerceptionMixin:
         commands = []
         for follower, obs, output in zip(followers, observations, outputs):
             follower._detected = output
-            commands.append(follower.act(obs))
+            try:
+                commands.append(follower.act(obs))
+            finally:  # a verdict act() never reached must not be read by the next tick
+                follower._detected = None
         return commands
 
     def _act(self, obs: Observation) -> Command:

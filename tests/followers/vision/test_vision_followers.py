@@ -37,3 +37,27 @@ def test_an_empty_scene_gives_no_detection_so_the_follower_never_tracks():
     assert not trajectory.detected.any()
     assert "track" not in set(trajectory.mode_names)
     assert np.all(trajectory.cmd_throttle <= 100)
+
+
+def test_a_batch_whose_act_refuses_an_observation_leaves_no_verdict_behind():
+    from types import SimpleNamespace
+
+    from vehicle_model.errors import ConfigError, ObservationError
+    from vehicle_model.sensors import Observation, Odometry
+
+    follower = followers.make("pursuit-kf-vision-v1")
+    follower.reset(0)
+    h, w = follower.detector.input_hw
+    frame = np.zeros((6, h, w), np.uint8)
+    impostor = SimpleNamespace(stereo_frame=frame, t_s=0.0)  # passes the batch's frame check, not act()'s
+    with pytest.raises(ObservationError, match="needs an Observation"):
+        type(follower).act_batch([follower], [impostor])
+    assert follower._detected is None
+    with pytest.raises(ConfigError, match="1 followers but 2 observations"):
+        type(follower).act_batch([follower], [impostor, impostor])
+    other = followers.make("pursuit-kf-vision-v1", in_view_threshold=0.7)
+    with pytest.raises(ConfigError, match="one configuration"):
+        type(follower).act_batch([follower, other], [impostor, impostor])
+    # the next tick detects on its own frame
+    command = follower.act(Observation(0.0, Odometry(0.0, 0.0), None, frame, None))
+    assert np.isfinite(command.steering)
