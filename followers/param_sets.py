@@ -18,9 +18,8 @@ import re
 from pathlib import Path
 from typing import Any
 
-import yaml
-
 from vehicle_model.errors import ConfigError
+from vehicle_model.schema import parse_yaml
 
 #: Where the shipped sets live.
 TUNED_DIR = Path(__file__).resolve().parent / "tuned"
@@ -31,6 +30,39 @@ def parameter_sets(follower_id: str, root: Path = TUNED_DIR) -> list[str]:
     """Names of the sets shipped for ``follower_id``, sorted (none: ``[]``)."""
     folder = root / follower_id
     return sorted(p.stem for p in folder.glob("*.yaml")) if folder.is_dir() else []
+
+
+def tuned_file(path: str | Path) -> Path:
+    """The ``tuned.yaml`` of an ``ftl tune`` folder (or the file itself).
+
+    Raises
+    ------
+    ConfigError
+        When there is none.
+    """
+    path = Path(path)
+    path = path / "tuned.yaml" if path.is_dir() else path
+    if not path.is_file():
+        raise ConfigError(f"{path}: no tuned.yaml (run ftl tune first)")
+    return path
+
+
+def read_tuned(path: str | Path) -> dict[str, Any]:
+    """A tuning result: an ``ftl tune`` folder, its ``tuned.yaml``, or a shipped set.
+
+    It holds at least ``follower`` (an id) and ``params`` (a mapping).
+
+    Raises
+    ------
+    ConfigError
+        For a missing file, or one without a ``follower`` name and a ``params`` mapping, naming it.
+    """
+    path = tuned_file(path)
+    doc = parse_yaml(path.read_text())
+    if not isinstance(doc, dict) or not isinstance(doc.get("follower"), str) or not isinstance(doc.get("params"),
+                                                                                              dict):
+        raise ConfigError(f"{path}: not a tuned.yaml of ftl tune (needs 'follower' and 'params')")
+    return doc
 
 
 def parameter_set_file(follower_id: str, name: str, root: Path = TUNED_DIR) -> Path:
@@ -58,10 +90,9 @@ def parameter_set_document(follower_id: str, name: str, root: Path = TUNED_DIR) 
         For a set that is not shipped (naming the follower's sets) or a file that is not a set.
     """
     path = parameter_set_file(follower_id, name, root)
-    doc = yaml.safe_load(path.read_text())
-    if not isinstance(doc, dict) or doc.get("follower") != follower_id or not isinstance(doc.get("params"), dict):
-        raise ConfigError(f"{path}: not a parameter set of {follower_id} (needs 'follower: {follower_id}' and a "
-                          "'params' mapping)")
+    doc = read_tuned(path)
+    if doc["follower"] != follower_id:
+        raise ConfigError(f"{path}: not a parameter set of {follower_id} (it names {doc['follower']!r})")
     return doc
 
 

@@ -15,10 +15,8 @@ import sys
 from pathlib import Path
 from types import SimpleNamespace
 
-import yaml
-
 from eval.episode.suites import held_out_reason
-from followers.param_sets import NAME_PATTERN, TUNED_DIR, parameter_set
+from followers.param_sets import NAME_PATTERN, TUNED_DIR, parameter_set, read_tuned, tuned_file
 from vehicle_model.errors import ConfigError
 
 
@@ -31,17 +29,11 @@ def ship(tuned: str | Path, name: str, root: Path = TUNED_DIR) -> Path:
         For a bad name, a file that is not a tuning result, settings tuned on a
         held-out suite, or a set of that name shipped with other content.
     """
-    path = Path(tuned)
-    path = path / "tuned.yaml" if path.is_dir() else path
     if not NAME_PATTERN.match(name):
         raise ConfigError(f"parameter set name {name!r}: use lower-case letters, digits, '.' and '-'")
-    if not path.is_file():
-        raise ConfigError(f"{path}: no tuned.yaml (run ftl tune first)")
+    path = tuned_file(tuned)
+    doc = read_tuned(path)
     text = path.read_text()
-    doc = yaml.safe_load(text)
-    if not isinstance(doc, dict) or not isinstance(doc.get("follower"), str) \
-            or not isinstance(doc.get("params"), dict):
-        raise ConfigError(f"{path}: not a tuned.yaml of ftl tune (needs 'follower' and 'params')")
     suite = str(doc.get("suite", ""))
     reason = held_out_reason(SimpleNamespace(suite=suite.split("/")[0], id=path.name)) if suite else None
     if reason:

@@ -28,7 +28,6 @@ from pathlib import Path
 from typing import Any, Callable, Sequence
 
 import numpy as np
-import yaml
 from scipy import stats
 
 from eval.episode.suites import suite_scenarios
@@ -40,6 +39,7 @@ from eval.sweep.spec import FollowerEntry, SweepSpec, parse_spec
 from eval.sweep.stats import format_rate, pairwise_table, succeeded
 from eval.sweep.tuning import benchmark_params
 from eval.tables import markdown_table
+from followers.param_sets import read_tuned
 from vehicle_model import schema
 from vehicle_model.errors import ConfigError
 
@@ -51,15 +51,8 @@ def benchmark_entries(follower_ids: Sequence[str], tuned: Sequence[str | Path] =
     """
     entries = [FollowerEntry(f, benchmark_params(f), f) for f in follower_ids]
     for path in tuned:
-        path = Path(path)
-        path = path / "tuned.yaml" if path.is_dir() else path
-        if not path.is_file():
-            raise ConfigError(f"{path}: no tuned.yaml (run ftl tune first)")
-        doc = yaml.safe_load(path.read_text())
-        try:
-            follower_id, params = str(doc["follower"]), dict(doc["params"])
-        except (TypeError, KeyError) as err:
-            raise ConfigError(f"{path}: not a tuned.yaml of ftl tune (missing {err})") from None
+        doc = read_tuned(path)
+        follower_id, params = doc["follower"], dict(doc["params"])
         same = [i for i, e in enumerate(entries) if e.id == follower_id and e.params == params]
         if same:  # tuning kept the defaults: one entry, named for both
             entries[same[0]] = FollowerEntry(follower_id, params, f"{follower_id} (= tuned)")
