@@ -192,7 +192,7 @@ class PedestrianTracker:
         self.odometry.reset()
         self.kf: Any = None  # a filterpy KalmanFilter once the first detection arrives
         self._revision = 0  # counts changes of the filter, for the cached prediction
-        self._prediction: tuple[tuple[float, float, int], np.ndarray, np.ndarray, float | None] | None = None
+        self._prediction: tuple[tuple[float, int], np.ndarray, np.ndarray, float | None] | None = None
         self.t_filter = 0.0
         self.t_last_accepted = -math.inf
         self.last_bearing_rad = 0.0
@@ -306,7 +306,7 @@ class PedestrianTracker:
         same time (``lost`` then ``view`` in one tick) costs nothing; the
         arrays are read-only.
         """
-        key = (t_s, self.t_filter, self._revision)
+        key = (t_s, self._revision)  # t_filter only moves with a revision
         if self._prediction is None or self._prediction[0] != key:
             f, q = self._transition(max(t_s - self.t_filter, 0.0))
             state, cov = f @ self.kf.x, f @ self.kf.P @ f.T + q
