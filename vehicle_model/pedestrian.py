@@ -49,11 +49,23 @@ class Appearance:
 APPEARANCES: dict[str, Appearance] = {
     "A": Appearance("A", 1.80, 0.46, (200, 40, 40), (40, 60, 140), (224, 172, 140), (60, 40, 20)),
     "B": Appearance("B", 1.62, 0.40, (40, 150, 70), (30, 30, 30), (150, 100, 70), (20, 20, 20)),
+    # bystanders: other clothes and heights
+    "C": Appearance("C", 1.92, 0.50, (40, 90, 200), (120, 110, 100), (120, 80, 55), (30, 25, 20)),
+    "D": Appearance("D", 1.55, 0.38, (235, 200, 50), (70, 70, 75), (230, 185, 155), (150, 90, 40)),
+    "E": Appearance("E", 1.72, 0.44, (140, 140, 145), (25, 35, 60), (190, 140, 105), (90, 90, 90)),
+    "F": Appearance("F", 1.25, 0.32, (230, 110, 170), (60, 110, 170), (215, 165, 130), (110, 60, 20)),
+    # look-alikes of the two leaders: near their clothes and height, not equal
+    "A-lookalike": Appearance("A-lookalike", 1.77, 0.45, (185, 50, 45), (45, 55, 125), (215, 165, 130),
+                              (50, 35, 20)),
+    "B-lookalike": Appearance("B-lookalike", 1.65, 0.41, (50, 140, 75), (35, 35, 40), (160, 110, 80),
+                              (25, 20, 20)),
 }
+#: The looks the v1 scenarios and suites draw leaders from (frozen: the suites' digests depend on it).
+LEADER_APPEARANCES_V1 = ("A", "B")
 
 
 def appearance(pedestrian_id: str) -> Appearance:
-    """The appearance named ``"A"`` or ``"B"``."""
+    """The appearance of :data:`APPEARANCES` named ``pedestrian_id`` (``"A"``, ``"C"``, ``"A-lookalike"``, ...)."""
     try:
         return APPEARANCES[pedestrian_id]
     except KeyError:

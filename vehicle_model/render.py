@@ -2,7 +2,8 @@
 
 A ray-caster of analytic shapes (:mod:`vehicle_model.render_kernel`, compiled
 with numba): a tiled ground plane, a sky gradient, the scenario's clutter
-(poles, cones, walls) and the articulated pedestrian, lit by a sun and an
+(poles, cones, walls) and the articulated people (the leader and any
+others, depth-tested so that one hides another), lit by a sun and an
 ambient term, seen through haze (the extinction coefficient is the
 detector's, :attr:`SensorParams.haze_extinction_per_m`, so one number makes
 both sensors see the same smoke), with per-frame exposure, optional colour
@@ -88,7 +89,7 @@ class RenderSettings:
 
 @dataclass(frozen=True)
 class FrameSpec:
-    """What one frame shows: the vehicle pose, the pedestrian and the conditions.
+    """What one frame shows: the vehicle pose, the people and the conditions.
 
     Attributes
     ----------
@@ -97,11 +98,13 @@ class FrameSpec:
     pedestrian
         The pedestrian's state (``present`` false: not drawn).
     pedestrian_id
-        ``"A"`` or ``"B"``.
+        The leader's appearance (a key of :data:`~vehicle_model.pedestrian.APPEARANCES`).
     haze_extinction_per_m
         Haze of this frame, 1/m.
     seed
         Seed of this frame's exposure and noise.
+    others
+        The other people: ``(state, appearance id)`` each.
     """
 
     x: float
@@ -111,6 +114,7 @@ class FrameSpec:
     pedestrian_id: str = "A"
     haze_extinction_per_m: float = 0.0
     seed: int = 0
+    others: tuple[tuple[PedestrianState, str], ...] = ()
 
 
 def eye_frames(camera: StereoCamera, x: np.ndarray, y: np.ndarray, yaw: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -215,15 +219,20 @@ class StereoRenderer:
         """Render a batch: ``(len(frames), 6, H, W)`` uint8, deterministic in the specs."""
         n, st = len(frames), self.settings
         poles, pole_rgb = self._static[:2]
-        n_ped = 9
-        caps = np.zeros((n, n_ped + len(poles), 7))
-        caps_rgb = np.zeros((n, n_ped + len(poles), 3))
-        caps[:, n_ped:], caps_rgb[:, n_ped:] = poles, pole_rgb
-        present = np.array([f.pedestrian.present for f in frames], dtype=bool)
-        if present.any():
-            shown = [f for f in frames if f.pedestrian.present]
-            caps[present, :n_ped], caps_rgb[present, :n_ped] = pedestrian_capsules(
-                [f.pedestrian for f in shown], [appearance(f.pedestrian_id) for f in shown])
+        n_ped, n_static = 9, 9 + len(poles)
+        # the leader's capsules, the poles, then each other person's (padding rows have radius 0)
+        people = [[(f.pedestrian, f.pedestrian_id), *f.others] for f in frames]
+        slots = max((len(p) for p in people), default=1)
+        caps = np.zeros((n, n_static + n_ped * (slots - 1), 7))
+        caps_rgb = np.zeros(caps.shape[:2] + (3,))
+        caps[:, n_ped:n_static], caps_rgb[:, n_ped:n_static] = poles, pole_rgb
+        for slot in range(slots):
+            rows = [i for i, p in enumerate(people) if len(p) > slot and p[slot][0].present]
+            if not rows:
+                continue
+            start = 0 if slot == 0 else n_static + n_ped * (slot - 1)
+            caps[rows, start:start + n_ped], caps_rgb[rows, start:start + n_ped] = pedestrian_capsules(
+                [people[i][slot][0] for i in rows], [appearance(people[i][slot][1]) for i in rows])
         eyes, axes = eye_frames(self.camera, np.array([f.x for f in frames]), np.array([f.y for f in frames]),
                                 np.array([f.yaw for f in frames]))
         haze = np.array([f.haze_extinction_per_m for f in frames], dtype=np.float64)
@@ -269,7 +278,8 @@ class StereoRenderer:
         car = world.vehicle_truth()
         return FrameSpec(car.x, car.y, car.yaw, world.pedestrian, world.plan.pedestrian_id,
                          world.config.sensors.haze_extinction_per_m,
-                         seed=int(world.seed) * 1_000_003 + world.steps)
+                         seed=int(world.seed) * 1_000_003 + world.steps,
+                         others=tuple(zip(world.others, (p.pedestrian_id for p in world.other_plans))))
 
     def __call__(self, world) -> np.ndarray:
         """One ``(6, H, W)`` frame of the world now (the World's renderer hook)."""

@@ -145,6 +145,8 @@ class Truth:
 
     vehicle: VehicleTruth
     pedestrian: PedestrianState
+    #: The other people in the scene (the leader is ``pedestrian``).
+    others: tuple[PedestrianState, ...] = ()
 
 
 @dataclass(frozen=True)

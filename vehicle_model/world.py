@@ -1,17 +1,23 @@
-"""One simulated world: vehicle, actuators, pedestrian and sensors.
+"""One simulated world: vehicle, actuators, the leader, other people and sensors.
 
 ``World.reset(seed)`` -> ``World.observe(sensors)`` -> ``World.step(command)``,
 at the control rate; the physics sub-steps with RK4 inside each period.  The
 single-world path uses plain floats (no tiny numpy arrays), so a control
 period costs tens of microseconds; :mod:`vehicle_model.batch` runs the same
 equations on arrays for many worlds.
+
+The leader walks its plan by the world's clock; other people (optional)
+walk theirs on clocks of their own and wait for a stopped car
+(:mod:`vehicle_model.crowd`).  Every draw for the others comes from child
+streams of the episode's seed after the plan's and the sensors', so a scene
+without others is bit for bit what it was before others existed.
 """
 
 from __future__ import annotations
 
 import collections
 from dataclasses import dataclass, field
-from typing import Callable, Collection
+from typing import Callable, Collection, Sequence
 
 import numpy as np
 
@@ -25,11 +31,12 @@ from vehicle_model.actuators import (
     steering_angle_from_rc,
 )
 from vehicle_model.backend import MATH
+from vehicle_model.crowd import OtherWalker, start_overlaps
 from vehicle_model.dynamics import dynamics_for, initial_state, yaw_rate_of
 from vehicle_model.errors import ConfigError
 from vehicle_model.integrators import rk4_step, substeps
 from vehicle_model.params import ActuatorParams, VehicleParams
-from vehicle_model.pedestrian import Walker, WalkPlan
+from vehicle_model.pedestrian import PedestrianState, Walker, WalkPlan
 from vehicle_model.sensors import (
     Observation,
     Sensor,
@@ -99,6 +106,13 @@ def seed_streams(seed: int, count: int) -> list[np.random.Generator]:
     return [np.random.Generator(np.random.PCG64(s)) for s in np.random.SeedSequence(int(seed)).spawn(count)]
 
 
+def _plan_of(source: PlanSource, rng: np.random.Generator, what: str) -> WalkPlan:
+    plan = source(rng) if callable(source) else source
+    if not isinstance(plan, WalkPlan):
+        raise ConfigError(f"{what} must give a WalkPlan, got {type(plan).__name__}")
+    return plan
+
+
 class World:
     """A single simulated world.
 
@@ -112,12 +126,16 @@ class World:
     renderer
         Function producing the ``(6, H, W)`` stereo frame of the current
         state; needed only by followers that declare the stereo camera.
+    others
+        The other people's walks (plans or functions of a generator), each
+        plan's ``pedestrian_id`` its appearance.
     """
 
     def __init__(self, config: WorldConfig, plan: PlanSource,
-                 renderer: Renderer | None = None) -> None:
+                 renderer: Renderer | None = None, others: Sequence[PlanSource] = ()) -> None:
         self.config = config
         self._plan_source = plan
+        self._other_sources = tuple(others)
         self.renderer = renderer
         self._dynamics = dynamics_for(config.vehicle)
         self._substeps, self._dt = substeps(config.control_period_s, config.physics_max_step_s)
@@ -140,14 +158,19 @@ class World:
 
         Returns the first observation, holding the given ``sensors``.
         """
-        plan_rng, self._sensor_rng = seed_streams(seed, 2)
+        plan_rng, self._sensor_rng, others_rng = seed_streams(seed, 3)
         self.seed = int(seed)
-        plan = self._plan_source(plan_rng) if callable(self._plan_source) else self._plan_source
-        if not isinstance(plan, WalkPlan):
-            raise ConfigError(f"the plan source must give a WalkPlan, got {type(plan).__name__}")
-        self.plan = plan
-        self._walker = Walker(plan)
+        self.plan = _plan_of(self._plan_source, plan_rng, "the plan source")
+        self._walker = Walker(self.plan)
         s = self.config.start
+        self.other_plans = tuple(_plan_of(source, others_rng, f"others[{i}]")
+                                 for i, source in enumerate(self._other_sources))
+        if self.other_plans:
+            problems = start_overlaps(self.plan, self.other_plans, s.x, s.y, s.yaw, self.config.vehicle)
+            if problems:
+                raise ConfigError(f"people's start positions: {problems[0]}")
+        self._other_walkers = [OtherWalker(p) for p in self.other_plans]
+        self.others: tuple[PedestrianState, ...] = tuple(w.state for w in self._other_walkers)
         self.state = initial_state(s.x, s.y, s.yaw, s.speed, self.config.vehicle)
         self.steer_rad = 0.0
         self.drive = 0.0
@@ -185,6 +208,10 @@ class World:
                 state = state[:3] + (0.0,) + state[4:]
         self.state, self.steer_rad, self.drive = state, delta, drive
         self.accel_mps2 = esc_acceleration(drive, brake, state[3], ap, MATH)
+        if self._other_walkers:
+            period, vp = self.config.control_period_s, self.config.vehicle
+            self.others = tuple(w.advance(period, state[0], state[1], state[2], state[3], vp)
+                                for w in self._other_walkers)
         self.steps += 1
         self.t_s = self.steps * self.config.control_period_s
         self._sense()
@@ -207,8 +234,8 @@ class World:
                             yaw_rate_of(s, self.steer_rad, self.config.vehicle, MATH), self.steer_rad)
 
     def truth(self) -> Truth:
-        """True vehicle and pedestrian state (privileged)."""
-        return Truth(self.vehicle_truth(), self.pedestrian)
+        """True vehicle, leader and other people's states (privileged)."""
+        return Truth(self.vehicle_truth(), self.pedestrian, self.others)
 
     def observe(self, sensors: Collection[Sensor] = (Sensor.ODOMETRY, Sensor.DETECTOR)) -> Observation:
         """The observation of the current instant, holding only the declared sensors."""

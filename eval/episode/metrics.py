@@ -4,7 +4,9 @@ Distances are measured from the camera mount (what the detector measures
 and what the followers' target gap means) to the pedestrian's centre, on
 the ground plane.  Steps where the pedestrian has left the scene
 (``ped_present`` false) do not count toward distance, bearing and view
-metrics; a metric with no step to count is NaN.
+metrics; a metric with no step to count is NaN.  "The pedestrian" is the
+leader; the other people in a scene count only where a metric says so
+(collisions with them are counted apart from those with the leader).
 
 The distance-keeping errors count from the first step at which the gap is
 within :data:`ACQUIRE_TOLERANCE_M` of the target: a scenario that starts
@@ -22,6 +24,7 @@ import numpy as np
 
 from eval.episode.trajectory import Trajectory
 from vehicle_model.backend import NUMPY
+from vehicle_model.crowd import STOPPED_SPEED_MPS
 from vehicle_model.geometry import body_clearance
 from vehicle_model.pedestrian import appearance
 
@@ -30,8 +33,6 @@ FOLLOW_MIN_IN_VIEW = 0.8
 FOLLOW_MAX_DISTANCE_ERROR_RMS_M = 1.0
 #: Gap error at which distance keeping starts to count, m.
 ACQUIRE_TOLERANCE_M = 0.25
-#: Speed below which the vehicle counts as stopped, m/s.
-STOPPED_SPEED_MPS = 0.05
 
 
 def _relative(traj: Trajectory) -> tuple[np.ndarray, np.ndarray]:
@@ -132,7 +133,7 @@ def min_distance_m(traj: Trajectory) -> float:
 
 
 def collisions(traj: Trajectory) -> int:
-    """Number of times the moving vehicle's body touched the pedestrian (onsets).
+    """Number of times the moving vehicle's body touched the leader (onsets).
 
     Contact while the car stands still (below :data:`STOPPED_SPEED_MPS`) does
     not count: the scripted pedestrian does not step around a parked car, and
@@ -142,14 +143,31 @@ def collisions(traj: Trajectory) -> int:
     return len(_runs((clearance_m(traj) <= 0.0) & traj.ped_present & moving))
 
 
+def others_clearance_m(traj: Trajectory) -> np.ndarray:
+    """Gap between the vehicle body and each other person's disc, ``(N, M)``, m (< 0: contact)."""
+    radii = np.array([appearance(i).body_radius_m for i in traj.other_ids])
+    others = traj.others
+    return body_clearance(traj.vehicle_x[:, None], traj.vehicle_y[:, None], traj.vehicle_yaw[:, None],
+                          others["x"], others["y"], radii[None, :], traj.config.vehicle, NUMPY)
+
+
+def collisions_others(traj: Trajectory) -> int:
+    """Times the moving vehicle's body touched someone other than the leader (onsets, summed over people)."""
+    if not traj.other_ids:
+        return 0
+    moving = (traj.vehicle_speed > STOPPED_SPEED_MPS)[:, None]
+    touching = (others_clearance_m(traj) <= 0.0) & traj.others["present"] & moving
+    return sum(len(_runs(touching[:, j])) for j in range(touching.shape[1]))
+
+
 def emergency_stop(traj: Trajectory) -> bool:
     """Whether the follower commanded an emergency stop."""
     return bool(traj.cmd_estop.any())
 
 
 def success(traj: Trajectory) -> bool:
-    """Success by the scenario's kind (``follow``, ``controlled_stop``, ``no_collision``)."""
-    if collisions(traj) > 0:
+    """Success by the scenario's kind (``follow``, ``controlled_stop``, ``no_collision``); never with a collision."""
+    if collisions(traj) > 0 or collisions_others(traj) > 0:
         return False
     if traj.success_kind == "no_collision":
         return True
@@ -192,7 +210,7 @@ def path_length_m(traj: Trajectory) -> float:
 METRICS: dict[str, Callable[[Trajectory], float | int | bool]] = {
     f.__name__: f for f in (
         distance_error_rms_m, distance_error_max_m, bearing_error_rms_rad, in_view_fraction,
-        loss_events, reacquire_time_max_s, min_distance_m, collisions, emergency_stop, success,
+        loss_events, reacquire_time_max_s, min_distance_m, collisions, collisions_others, emergency_stop, success,
         steering_rate_rms, jerk_rms, compute_ms_p50, compute_ms_p99, deadline_misses, path_length_m,
     )
 }

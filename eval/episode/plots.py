@@ -31,6 +31,19 @@ def draw_clutter(ax: Any, clutter: Sequence[Clutter]) -> None:
         ax.plot([], [], "s", color="0.6", label="clutter (" + ", ".join(kinds) + ")")
 
 
+def draw_others(ax: Any, traj: Trajectory) -> None:
+    """Everyone but the leader seen from above: each path dashed in grey, its start a dot, its name at the start."""
+    others = traj.others
+    for j, person in enumerate(traj.other_ids):
+        shown = others["present"][:, j]
+        if not shown.any():
+            continue
+        x, y = others["x"][shown, j], others["y"][shown, j]
+        ax.plot(x, y, ls="--", color="0.45", lw=1.0, label="others" if j == 0 else None)
+        ax.plot(x[0], y[0], "o", color="0.45", ms=4)
+        ax.annotate(person, (x[0], y[0]), xytext=(3, 3), textcoords="offset points", fontsize=7, color="0.3")
+
+
 def plot_episode(traj: Trajectory, path: str | Path, *, wedge_every_s: float = 3.0,
                  wedge_length_m: float = 2.5) -> Path:
     """Top-down paths with field-of-view wedges and the scene's clutter, and the distance over time.
@@ -49,7 +62,9 @@ def plot_episode(traj: Trajectory, path: str | Path, *, wedge_every_s: float = 3
     cam = traj.config.sensors.camera
     fig, (top, dist) = subplots(1, 2, figsize=(13, 5.5), gridspec_kw={"width_ratios": [1.1, 1]})
     present = traj.ped_present
-    top.plot(traj.ped_x[present], traj.ped_y[present], color="tab:orange", lw=1.5, label="pedestrian")
+    top.plot(traj.ped_x[present], traj.ped_y[present], color="tab:orange", lw=1.5,
+             label="leader" if traj.other_ids else "pedestrian")
+    draw_others(top, traj)
     top.plot(traj.vehicle_x, traj.vehicle_y, color="tab:blue", lw=1.5, label="vehicle")
     top.plot(traj.vehicle_x[0], traj.vehicle_y[0], "s", color="tab:blue", ms=6)
     if present.any():

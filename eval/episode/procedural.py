@@ -32,7 +32,7 @@ import numpy as np
 
 from followers.contract import DEFAULT_TARGET_GAP_M
 from vehicle_model.errors import ConfigError
-from vehicle_model.pedestrian import APPEARANCES
+from vehicle_model.pedestrian import APPEARANCES, LEADER_APPEARANCES_V1
 
 #: Fastest leg a generated leader walks, m/s.
 MAX_LEADER_SPEED_MPS = 1.8
@@ -264,7 +264,7 @@ def _clutter(rng: np.random.Generator):
         side = float(rng.choice([-1.0, 1.0]))
         x = ax + t * (bx - ax) - side * offset * (by - ay) / length
         y = ay + t * (by - ay) + side * offset * (bx - ax) / length
-        person = APPEARANCES[str(rng.choice(sorted(APPEARANCES)))]
+        person = APPEARANCES[str(rng.choice(LEADER_APPEARANCES_V1))]
         clutter.append({"kind": "pole", "at": [round(x, 3), round(y, 3)],
                         "height": round(person.height_m * float(rng.uniform(0.95, 1.05)), 3),
                         "radius": round(person.body_radius_m * float(rng.uniform(0.7, 1.0)), 3),

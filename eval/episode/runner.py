@@ -9,7 +9,7 @@ from typing import Callable
 import numpy as np
 
 from eval.episode.scenarios import Scenario
-from eval.episode.trajectory import COLUMNS, Trajectory
+from eval.episode.trajectory import COLUMNS, OTHER_COLUMNS, Trajectory
 from followers.contract import Follower
 from vehicle_model.actuators import Command
 from vehicle_model.errors import ConfigError
@@ -46,6 +46,8 @@ class EpisodeLog:
         self.follower, self.scenario, self.seed, self.world = follower, scenario, seed, world
         self.n_steps = episode_steps(scenario, world.config)
         self.rows = {name: np.zeros(self.n_steps, dtype=dtype) for name, (dtype, _) in COLUMNS.items()}
+        m = len(world.other_plans)
+        self.others = {name: np.zeros((self.n_steps, m), dtype=dtype) for name, (dtype, _) in OTHER_COLUMNS.items()}
         self.mode_index = {name: i for i, name in enumerate(follower.modes)}
         self.k = 0
 
@@ -74,6 +76,9 @@ class EpisodeLog:
             ("mode", self.mode_index[self.follower.mode]),
         ):
             self.rows[name][k] = value
+        for j, person in enumerate(world.others):
+            for name in OTHER_COLUMNS:
+                self.others[name][k, j] = getattr(person, name)
         self.k += 1
 
     def trajectory(self) -> Trajectory:
@@ -81,7 +86,8 @@ class EpisodeLog:
         f = self.follower
         return Trajectory(self.rows, f.id, self.scenario.id, self.seed, tuple(f.modes), float(f.target_gap_m),
                           self.scenario.success, self.world.plan.pedestrian_id, self.world.config,
-                          tuple(self.scenario.clutter))
+                          tuple(self.scenario.clutter), tuple(p.pedestrian_id for p in self.world.other_plans),
+                          self.others)
 
 
 def run_episode(follower: Follower, scenario: Scenario, seed: int, *,

@@ -24,13 +24,14 @@ import dataclasses
 import math
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any, Mapping
+from typing import Any, Callable, Mapping
 
 import numpy as np
 
 from eval.episode import walks
 from eval.episode.walks import WalkBuilder
 from vehicle_model import schema
+from vehicle_model.crowd import start_overlaps
 from vehicle_model.errors import ConfigError
 from vehicle_model.params import VehicleParams
 from vehicle_model.pedestrian import APPEARANCES, Leg, Pause, WalkPlan, Waypoint
@@ -75,6 +76,9 @@ class Scenario:
         The id of the benchmark suite the walk belongs to (``test-v1``), or ``""``.
     walk_info
         A procedural walk's family, generation seed, split and difficulty features.
+    others
+        The other people in the scene: each a walk plan (its ``pedestrian_id``
+        their appearance) or a function of a generator giving one.
     """
 
     name: str
@@ -92,6 +96,7 @@ class Scenario:
     source: str = "built-in"
     suite: str = ""
     walk_info: Mapping[str, Any] = field(default_factory=dict)
+    others: tuple[PlanSource, ...] = ()
 
     def __post_init__(self) -> None:
         require_positive(self, "duration_s", "speed_scale")
@@ -121,7 +126,7 @@ class Scenario:
 
     def make_world(self, base: WorldConfig | None = None, renderer: Renderer | None = None) -> World:
         """A :class:`World` running this scenario (call ``reset(seed)`` on it)."""
-        return World(self.world_config(base), self.plan_source(), renderer)
+        return World(self.world_config(base), self.plan_source(), renderer, self.others)
 
     def renderer(self, settings: RenderSettings | None = None, base: WorldConfig | None = None) -> StereoRenderer:
         """A stereo renderer of this scenario's scene (its clutter, the world's camera)."""
@@ -225,6 +230,38 @@ def _clutter(items: Any, where: str) -> tuple[Clutter, ...]:
     return tuple(out)
 
 
+def _walk(doc: Any, where: str) -> Callable[[float, str], WalkPlan]:
+    """A walk block (the leader's or another person's) as ``plan(speed_scale, pedestrian_id)``."""
+    walk = schema.mapping(doc, where, required={"start", "legs"},
+                          optional={"start_delay_s", "vanish_at_s", "start_heading_rad"})
+    start_point = schema.point(walk["start"], f"{where}.start")
+    legs = _legs(walk["legs"], f"{where}.legs")
+    delay = schema.number(walk.get("start_delay_s", 0.0), f"{where}.start_delay_s", non_negative=True)
+    vanish = walk.get("vanish_at_s")
+    vanish = math.inf if vanish is None else schema.number(vanish, f"{where}.vanish_at_s", non_negative=True)
+    heading0 = schema.number(walk.get("start_heading_rad", 0.0), f"{where}.start_heading_rad")
+
+    def plan(speed_scale: float, pedestrian_id: str) -> WalkPlan:
+        return WalkPlan.from_legs(start_point, legs, start_heading_rad=heading0, speed_scale=speed_scale,
+                                  start_delay_s=delay, vanish_at_s=vanish, pedestrian_id=pedestrian_id)
+    return plan
+
+
+def _others(items: Any, where: str) -> tuple[WalkPlan, ...]:
+    """The ``others:`` list: ``{pedestrian: <appearance>, walk: {...}}`` each, walks as fixed plans."""
+    if not isinstance(items, list):
+        raise ConfigError(f"{where} must be a list of {{pedestrian: <appearance>, walk: {{...}}}}")
+    out = []
+    for i, item in enumerate(items):
+        here = f"{where}[{i}]"
+        schema.mapping(item, here, required={"pedestrian", "walk"})
+        person = str(item["pedestrian"])
+        if person not in APPEARANCES:
+            raise ConfigError(f"{here}.pedestrian must be one of {sorted(APPEARANCES)}, got {person!r}")
+        out.append(_walk(item["walk"], f"{here}.walk")(1.0, person))
+    return tuple(out)
+
+
 def load_scenario(path: Path) -> Scenario:
     """Read a custom scenario from a YAML file (schema in the README).
 
@@ -237,17 +274,10 @@ def load_scenario(path: Path) -> Scenario:
     where = str(path)
     doc = schema.mapping(schema.read_yaml(path, "scenario file"), where, required={"name", "duration_s", "walk"},
                          optional={"version", "description", "start", "pedestrian", "success", "sensors",
-                                   "vehicle", "conditions", "clutter", "suite", "walk_info"})
+                                   "vehicle", "conditions", "clutter", "suite", "walk_info", "others"})
     name = schema.name(doc["name"], f"{where}: name")
     version = schema.integer(doc.get("version", 1), f"{where}: version", minimum=1)
-    walk = schema.mapping(doc["walk"], f"{where}: walk", required={"start", "legs"},
-                          optional={"start_delay_s", "vanish_at_s", "start_heading_rad"})
-    start_point = schema.point(walk["start"], f"{where}: walk.start")
-    legs = _legs(walk["legs"], f"{where}: walk.legs")
-    delay = schema.number(walk.get("start_delay_s", 0.0), f"{where}: walk.start_delay_s", non_negative=True)
-    vanish = walk.get("vanish_at_s")
-    vanish = math.inf if vanish is None else schema.number(vanish, f"{where}: walk.vanish_at_s", non_negative=True)
-    heading0 = schema.number(walk.get("start_heading_rad", 0.0), f"{where}: walk.start_heading_rad")
+    walk = _walk(doc["walk"], f"{where}: walk")
     start = schema.mapping(doc.get("start", {}), f"{where}: start", optional={"x", "y", "yaw", "speed"})
     pose = Pose(**{k: schema.number(v, f"{where}: start.{k}", non_negative=(k == "speed"))
                    for k, v in start.items()})
@@ -262,13 +292,19 @@ def load_scenario(path: Path) -> Scenario:
     replace_strict(VehicleParams(), vehicle, f"{where}: vehicle")
 
     def build(rng: np.random.Generator, scale: float, pedestrian_id: str) -> WalkPlan:
-        return WalkPlan.from_legs(start_point, legs, start_heading_rad=heading0, speed_scale=scale,
-                                  start_delay_s=delay, vanish_at_s=vanish, pedestrian_id=pedestrian_id)
+        return walk(scale, pedestrian_id)
 
+    others = _others(doc.get("others", []), f"{where}: others")
+    leader = str(doc.get("pedestrian", "A"))
+    if others and leader in APPEARANCES:
+        problems = start_overlaps(walk(1.0, leader), others, pose.x, pose.y, pose.yaw,
+                                  replace_strict(VehicleParams(), vehicle, f"{where}: vehicle"))
+        if problems:
+            raise ConfigError(f"{where}: {problems[0]}")
     duration = schema.number(doc["duration_s"], f"{where}: duration_s", positive=True)
     suite = schema.name(doc["suite"], f"{where}: suite") if "suite" in doc else ""
     info = schema.mapping(doc.get("walk_info", {}), f"{where}: walk_info",
                           optional={"family", "generation_seed", "split", "features"})
     return Scenario(name, version, str(doc.get("description", "")), duration, build, pose,
-                    str(doc.get("pedestrian", "A")), str(doc.get("success", "follow")),
-                    sensors, vehicle, speed_scale, clutter, where, suite, info)
+                    leader, str(doc.get("success", "follow")),
+                    sensors, vehicle, speed_scale, clutter, where, suite, info, others)

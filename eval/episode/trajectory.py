@@ -4,6 +4,11 @@ One row per control step k: the true state at t_k, what the follower
 observed, the command it returned and how long it took.  The file holds the
 arrays and, as JSON, the configuration that produced them, so metrics and
 plots can be recomputed from the file alone.
+
+Schema 2 adds the other people in the scene: :data:`OTHER_COLUMNS`, each
+``(N, M)`` for ``M`` others (stored as ``others_<name>``), and their
+appearance ids in the JSON.  Schema-1 files still read, as scenes with no
+others.
 """
 
 from __future__ import annotations
@@ -26,7 +31,9 @@ from vehicle_model.scene import Clutter
 from vehicle_model.sensors import SensorParams
 from vehicle_model.world import Pose, WorldConfig
 
-SCHEMA_VERSION = 1
+SCHEMA_VERSION = 2
+#: Schemas this version reads.
+READS_SCHEMAS = (1, 2)
 
 #: Per-step arrays, their dtype and unit.
 COLUMNS: dict[str, tuple[str, str]] = {
@@ -42,6 +49,11 @@ COLUMNS: dict[str, tuple[str, str]] = {
     "odom_speed": ("f8", "m/s"), "odom_yaw_rate": ("f8", "rad/s"),
     "cmd_steering": ("f8", "RC [-100, 100]"), "cmd_throttle": ("f8", "RC [0, 100]"),
     "cmd_estop": ("?", "bool"), "compute_s": ("f8", "s"), "mode": ("i2", "index into modes"),
+}
+#: Per-step, per-person arrays of the other people, ``(N, M)``: dtype and unit.
+OTHER_COLUMNS: dict[str, tuple[str, str]] = {
+    "x": ("f8", "m"), "y": ("f8", "m"), "heading": ("f8", "rad"), "speed": ("f8", "m/s"),
+    "present": ("?", "bool"),
 }
 
 
@@ -67,6 +79,11 @@ class Trajectory:
         The world's parameters.
     clutter
         The scene's static objects (poles, cones, walls), drawn by the episode plot.
+    other_ids
+        The other people's appearance ids, one per person.
+    others
+        Every array of :data:`OTHER_COLUMNS`, each ``(N, len(other_ids))``
+        (empty: no others).
     """
 
     columns: dict[str, np.ndarray]
@@ -79,6 +96,8 @@ class Trajectory:
     pedestrian_id: str
     config: WorldConfig = field(default_factory=WorldConfig)
     clutter: tuple[Clutter, ...] = ()
+    other_ids: tuple[str, ...] = ()
+    others: dict[str, np.ndarray] = field(default_factory=dict)
 
     def __post_init__(self) -> None:
         missing = sorted(set(COLUMNS) - set(self.columns))
@@ -87,6 +106,14 @@ class Trajectory:
         lengths = {len(v) for v in self.columns.values()}
         if len(lengths) > 1:
             raise ConfigError(f"trajectory columns differ in length: {sorted(lengths)}")
+        n, m = len(self.columns["t_s"]), len(self.other_ids)
+        if not self.others and m == 0:
+            object.__setattr__(self, "others", {name: np.zeros((n, 0), dtype=dtype)
+                                                for name, (dtype, _) in OTHER_COLUMNS.items()})
+        for name in OTHER_COLUMNS:
+            shape = np.shape(self.others[name]) if name in self.others else None
+            if shape != (n, m):
+                raise ConfigError(f"trajectory's others[{name!r}] has shape {shape}, expected {(n, m)}")
 
     def __getattr__(self, name: str) -> np.ndarray:
         columns = self.__dict__.get("columns", {})
@@ -114,13 +141,14 @@ class Trajectory:
             "scenario_id": self.scenario_id, "seed": self.seed, "modes": list(self.modes),
             "target_gap_m": self.target_gap_m, "success_kind": self.success_kind,
             "pedestrian_id": self.pedestrian_id, "config": config_to_dict(self.config),
-            "clutter": [dataclasses.asdict(c) for c in self.clutter],
+            "clutter": [dataclasses.asdict(c) for c in self.clutter], "other_ids": list(self.other_ids),
         }
 
     def save(self, path: str | Path) -> Path:
         """Write ``path`` (npz) atomically: a reader never sees half a file."""
         with atomic_path(path) as tmp, open(tmp, "wb") as fh:
-            np.savez_compressed(fh, meta_json=np.array(json.dumps(self.meta())), **self.columns)  # type: ignore[arg-type]
+            arrays = {**self.columns, **{f"others_{name}": values for name, values in self.others.items()}}
+            np.savez_compressed(fh, meta_json=np.array(json.dumps(self.meta())), **arrays)  # type: ignore[arg-type]
         return Path(path)
 
     @classmethod
@@ -137,17 +165,20 @@ class Trajectory:
             with np.load(path, allow_pickle=False) as data:
                 meta = json.loads(str(data["meta_json"]))
                 columns = {name: data[name] for name in COLUMNS}
+                others = ({name: data[f"others_{name}"] for name in OTHER_COLUMNS}
+                          if meta.get("schema_version") == 2 else {})
         except FileNotFoundError:
             raise DataFileError(f"{path}: no such trajectory file") from None
         except (OSError, ValueError, KeyError, EOFError, zipfile.BadZipFile) as err:
             raise DataFileError(f"{path}: not a readable trajectory file ({err})") from None
-        if meta.get("schema_version") != SCHEMA_VERSION:
+        if meta.get("schema_version") not in READS_SCHEMAS:
             raise DataFileError(f"{path}: trajectory schema {meta.get('schema_version')!r}, "
-                              f"this version reads {SCHEMA_VERSION}")
+                                f"this version reads {', '.join(map(str, READS_SCHEMAS))}")
         return cls(columns, meta["follower_id"], meta["scenario_id"], int(meta["seed"]),
                    tuple(meta["modes"]), float(meta["target_gap_m"]), meta["success_kind"],
                    meta["pedestrian_id"], config_from_dict(meta["config"]),
-                   tuple(Clutter(**{**c, "rgb": tuple(c["rgb"])}) for c in meta.get("clutter", ())))
+                   tuple(Clutter(**{**c, "rgb": tuple(c["rgb"])}) for c in meta.get("clutter", ())),
+                   tuple(meta.get("other_ids", ())), others)
 
 
 def config_to_dict(config: WorldConfig) -> dict[str, Any]:

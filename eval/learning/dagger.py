@@ -288,7 +288,8 @@ class DaggerRun:
         def write(index: int, trajectory) -> None:
             plan, hook = plans[index], hooks.pop(index)
             scenario = jobs[index][0]
-            meta = DriveLogMeta(scenario.id, plan.seed, scenario.pedestrian_id, plan.driver, probe.control_rate_hz)
+            meta = DriveLogMeta(scenario.id, plan.seed, scenario.pedestrian_id, plan.driver, probe.control_rate_hz,
+                                trajectory.other_ids)
             camera = trajectory.config.sensors.camera.scaled(settings.width_px, settings.height_px)  # the frames'
             with DriveLogWriter(folder / f"{plan.name}.h5", camera, settings, meta) as writer:
                 for frame, row in zip(hook.frames, hook.rows):

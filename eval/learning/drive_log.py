@@ -1,6 +1,6 @@
 """HDF5 drive logs: one file per drive, frames in order, as the paper's car logged them.
 
-Schema (``schema = "ftl-drive-log"``, ``schema_version = 1``):
+Schema (``schema = "ftl-drive-log"``, ``schema_version = 2``):
 
 =====================  ==============  =============================================
 dataset                shape, dtype    meaning
@@ -14,13 +14,18 @@ dataset                shape, dtype    meaning
 ``vehicle_speed``      (N,) f8         m/s
 ``pedestrian_pose``    (N, 3) f8       x, y (m), heading (rad)
 ``pedestrian_present`` (N,) bool       the pedestrian is in the scene at all
+``others_pose``        (N, M, 3) f8    each other person's x, y (m), heading (rad)
+``others_present``     (N, M) bool     each other person is in the scene
 ``status``             (2,) i8         frames written, complete (0/1)
 =====================  ==============  =============================================
 
-Attributes: ``schema``, ``schema_version``, ``camera`` and ``renderer`` (JSON
-of the scaled :class:`StereoCamera` and the :class:`RenderSettings`),
-``scenario_id``, ``seed``, ``pedestrian_id``, ``follower_id``,
-``control_rate_hz``.
+"The pedestrian" is the leader; ``M`` other people (0 in a scene with the
+leader alone).  Attributes: ``schema``, ``schema_version``, ``camera`` and
+``renderer`` (JSON of the scaled :class:`StereoCamera` and the
+:class:`RenderSettings`), ``scenario_id``, ``seed``, ``pedestrian_id``,
+``follower_id``, ``control_rate_hz``, ``other_ids`` (JSON list of the
+others' appearance ids).  Schema-1 logs (written before others existed)
+still read, as scenes with no others.
 
 Writing is crash-safe: the file is written as ``NAME.h5.partial`` in HDF5's
 single-writer/multiple-reader mode and flushed every ``flush_every`` frames,
@@ -35,7 +40,7 @@ import json
 import os
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any
+from typing import Any, Sequence
 
 import numpy as np
 
@@ -48,13 +53,16 @@ with optional_imports(__name__):
     import h5py
 
 SCHEMA = "ftl-drive-log"
-SCHEMA_VERSION = 1
+SCHEMA_VERSION = 2
+#: Schemas this version reads (1: no other people).
+READS_SCHEMAS = (1, 2)
 PARTIAL_SUFFIX = ".partial"
 _SERIES: dict[str, tuple[tuple[int, ...], str]] = {
     "steering": ((), "f4"), "throttle": ((), "f4"), "pedestrian_visible": ((), "?"), "t_s": ((), "f8"),
     "vehicle_pose": ((3,), "f8"), "vehicle_speed": ((), "f8"), "pedestrian_pose": ((3,), "f8"),
     "pedestrian_present": ((), "?"),
 }
+_OTHER_SERIES: dict[str, tuple[tuple[int, ...], str]] = {"others_pose": ((3,), "f8"), "others_present": ((), "?")}
 META_KEYS = ("scenario_id", "seed", "pedestrian_id", "follower_id", "control_rate_hz")
 
 
@@ -71,6 +79,8 @@ class DriveLogMeta:
     pedestrian_id: str
     follower_id: str
     control_rate_hz: float
+    #: The other people's appearance ids (the leader is ``pedestrian_id``).
+    other_ids: tuple[str, ...] = ()
 
 
 class DriveLogWriter:
@@ -106,19 +116,29 @@ class DriveLogWriter:
         f.attrs["renderer"] = json.dumps(dataclasses.asdict(settings))
         for key in META_KEYS:
             f.attrs[key] = getattr(meta, key)
+        f.attrs["other_ids"] = json.dumps(list(meta.other_ids))
+        self._others = len(meta.other_ids)
         f.create_dataset("frames", (0, 6, h, w), "u1", maxshape=(None, 6, h, w), chunks=(1, 6, h, w),
                          compression="lzf")
         for name, (shape, dtype) in _SERIES.items():
             f.create_dataset(name, (0, *shape), dtype, maxshape=(None, *shape), chunks=(1024, *shape))
+        for name, (shape, dtype) in _OTHER_SERIES.items():  # chunks must be non-empty even with nobody else
+            f.create_dataset(name, (0, self._others, *shape), dtype, maxshape=(None, None, *shape),
+                             chunks=(1024, max(self._others, 1), *shape))
         f.create_dataset("status", data=np.array([0, 0], dtype=np.int64))
         f.swmr_mode = True
 
     def append(self, frame: np.ndarray, steering: float, throttle: float, visible: bool, t_s: float,
                vehicle_pose: tuple[float, float, float], vehicle_speed: float,
-               pedestrian_pose: tuple[float, float, float], pedestrian_present: bool) -> None:
-        """Add one frame and its labels."""
+               pedestrian_pose: tuple[float, float, float], pedestrian_present: bool,
+               others: Sequence[tuple[float, float, float, bool]] = ()) -> None:
+        """Add one frame and its labels; ``others`` holds ``(x, y, heading, present)`` of each other person."""
+        if len(others) != self._others:
+            raise ValueError(f"{self.path}: this log holds {self._others} other people, a row gave {len(others)}")
         self._buffer.append((frame, steering, throttle, visible, t_s, vehicle_pose, vehicle_speed,
-                             pedestrian_pose, pedestrian_present))
+                             pedestrian_pose, pedestrian_present,
+                             np.array([o[:3] for o in others], dtype=np.float64).reshape(self._others, 3),
+                             np.array([o[3] for o in others], dtype=bool)))
         if len(self._buffer) >= self.flush_every:
             self.flush()
 
@@ -130,7 +150,7 @@ class DriveLogWriter:
         columns = list(zip(*self._buffer))
         f["frames"].resize(n + k, axis=0)
         f["frames"][n:n + k] = np.stack(columns[0])
-        for (name, _), values in zip(_SERIES.items(), columns[1:]):
+        for name, values in zip([*_SERIES, *_OTHER_SERIES], columns[1:]):
             f[name].resize(n + k, axis=0)
             f[name][n:n + k] = np.asarray(values)
         self.count = n + k
@@ -245,24 +265,30 @@ def read_drive_log(path: str | Path, *, frames: bool = True) -> DriveLog:
                 raise DriveLogError(f"{path}: not a follow-the-leader drive log (schema attribute "
                                     f"{f.attrs.get('schema')!r})")
             version = int(f.attrs.get("schema_version", -1))
-            if version != SCHEMA_VERSION:
-                raise DriveLogError(f"{path}: drive-log schema {version}, this version reads {SCHEMA_VERSION}")
-            missing = [name for name in ("frames", "status", *_SERIES) if name not in f]
+            if version not in READS_SCHEMAS:
+                raise DriveLogError(f"{path}: drive-log schema {version}, this version reads "
+                                    f"{', '.join(map(str, READS_SCHEMAS))}")
+            others = _OTHER_SERIES if version >= 2 else {}
+            missing = [name for name in ("frames", "status", *_SERIES, *others) if name not in f]
             if missing:
                 raise DriveLogError(f"{path}: drive log lacks the dataset {missing[0]!r}")
             count, complete = (int(x) for x in f["status"][()])
-            lengths = {name: f[name].shape[0] for name in ("frames", *_SERIES)}
+            lengths = {name: f[name].shape[0] for name in ("frames", *_SERIES, *others)}
             short = [name for name, n in lengths.items() if n < count]
             if short:
                 raise DriveLogError(f"{path}: dataset {short[0]!r} holds {lengths[short[0]]} rows, the status "
                                     f"says {count} were written")
             meta = DriveLogMeta(str(f.attrs["scenario_id"]), int(f.attrs["seed"]), str(f.attrs["pedestrian_id"]),
-                                str(f.attrs["follower_id"]), float(f.attrs["control_rate_hz"]))
+                                str(f.attrs["follower_id"]), float(f.attrs["control_rate_hz"]),
+                                tuple(json.loads(f.attrs["other_ids"])) if others else ())
             camera = StereoCamera(**json.loads(f.attrs["camera"]))
             renderer = json.loads(f.attrs["renderer"])
             renderer["haze_rgb"] = tuple(renderer["haze_rgb"])
             settings = RenderSettings(**renderer)
-            series = {name: f[name][:count] for name in _SERIES}
+            series = {name: f[name][:count] for name in (*_SERIES, *others)}
+            if not others:  # a schema-1 log: the leader alone
+                series["others_pose"] = np.zeros((count, 0, 3))
+                series["others_present"] = np.zeros((count, 0), dtype=bool)
             images = f["frames"][:count] if frames else np.empty((0, *f["frames"].shape[1:]), np.uint8)
         except DriveLogError:
             raise

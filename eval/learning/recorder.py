@@ -45,7 +45,7 @@ def log_row(world: World, label: Command) -> tuple:
     car, ped = world.vehicle_truth(), world.pedestrian
     visible = visible_label(world.config.sensors.camera, car.x, car.y, car.yaw, ped, world.plan.pedestrian_id)
     return (label.steering, label.throttle, visible, world.t_s, (car.x, car.y, car.yaw), car.speed,
-            (ped.x, ped.y, ped.heading), ped.present)
+            (ped.x, ped.y, ped.heading), ped.present, tuple((p.x, p.y, p.heading, p.present) for p in world.others))
 
 
 @dataclass(frozen=True)
@@ -131,7 +131,8 @@ def record_drive(path: Path, scenario: Scenario, seed: int, frames: int, setting
         rows.append(log_row(world, label))
         obs = world.step(command, sensors)
     who = follower_id if driver is labeller else f"{driver_id}/{follower_id}"
-    meta = DriveLogMeta(scenario.id, seed, scenario.pedestrian_id, who, world.config.control_rate_hz)
+    meta = DriveLogMeta(scenario.id, seed, scenario.pedestrian_id, who, world.config.control_rate_hz,
+                        tuple(p.pedestrian_id for p in world.other_plans))
     with DriveLogWriter(path, renderer.camera, settings, meta) as writer:
         for start in range(0, frames, RENDER_BATCH):
             batch = images[start:start + RENDER_BATCH] if images else renderer.render(specs[start:start + RENDER_BATCH])

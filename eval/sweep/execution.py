@@ -36,6 +36,7 @@ from typing import Any, Callable
 
 import numpy as np
 import pyarrow as pa
+import pyarrow.compute as pc
 import pyarrow.parquet as pq
 
 from eval.episode.metrics import METRICS
@@ -250,12 +251,33 @@ class ResultsStore:
             pq.write_table(table, tmp)
 
 
+#: Metrics added after results were first written, and their value in every row written before:
+#: those rows come from scenes with the leader alone, where nobody else can be hit.
+ADDED_METRICS = {"collisions_others": 0.0}
+
+
+def _read_part(path: Path, columns: list[str] | None) -> pa.Table:
+    """One results file, a metric it predates filled with its :data:`ADDED_METRICS` value (failed cells: NaN)."""
+    names = pq.read_schema(path).names
+    table = pq.read_table(path, columns=None if columns is None else [c for c in columns if c in names])
+    ok = pc.equal(table["status"], "ok").to_pylist() if "status" in table.column_names else None
+    for name, value in ADDED_METRICS.items():
+        if name in names or (columns is not None and name not in columns):
+            continue
+        filled = [value] * len(table) if ok is None else [value if v else np.nan for v in ok]
+        table = table.append_column(name, pa.array(filled, pa.float64()))
+    return table
+
+
 def read_results(out: str | Path, columns: list[str] | None = None) -> pa.Table:
-    """Every finished cell of the sweep in ``out`` as one table (empty if none)."""
+    """Every finished cell of the sweep in ``out`` as one table (empty if none).
+
+    Files written before a metric of :data:`ADDED_METRICS` existed read with its value there.
+    """
     parts = sorted((Path(out) / RESULTS_DIR).glob("*.parquet"))
     if not parts:
         return pa.table({name: pa.array([], pa.string()) for name in (columns or ["cell_id", "status"])})
-    return pa.concat_tables([pq.read_table(p, columns=columns) for p in parts], promote_options="default")
+    return pa.concat_tables([_read_part(p, columns) for p in parts], promote_options="default")
 
 
 @dataclasses.dataclass

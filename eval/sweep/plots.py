@@ -164,9 +164,9 @@ def plot_compute(out: Path, rows: list[dict], path: Path) -> Path:
     return save_figure(fig, path)
 
 
-def _pedestrian_distance(traj: Trajectory) -> np.ndarray:
-    steps = np.hypot(np.diff(traj.ped_x, prepend=traj.ped_x[0]), np.diff(traj.ped_y, prepend=traj.ped_y[0]))
-    return np.cumsum(steps)
+def _walked(x: np.ndarray, y: np.ndarray) -> np.ndarray:
+    """Distance walked up to each step, m (along axis 0; the gait of a re-rendered figure)."""
+    return np.cumsum(np.hypot(np.diff(x, axis=0, prepend=x[:1]), np.diff(y, axis=0, prepend=y[:1])), axis=0)
 
 
 def episode_gif(out: Path, row: dict, path: Path, max_frames: int = 90, scale: int = 1) -> Path | None:
@@ -193,13 +193,19 @@ def trajectory_gif(traj: Trajectory, scenario: Any, path: Path, max_frames: int 
     n = len(traj)
     stride = max(1, int(math.ceil(n / max_frames)))
     picks = list(range(0, n, stride))
-    walked = _pedestrian_distance(traj)
+    walked = _walked(traj.ped_x, traj.ped_y)
+    others = traj.others
+    others_walked = _walked(others["x"], others["y"])
     frames = None
     if renderer is not None:
         haze = traj.config.sensors.haze_extinction_per_m
         specs = [FrameSpec(traj.vehicle_x[k], traj.vehicle_y[k], traj.vehicle_yaw[k],
                            PedestrianState(traj.ped_x[k], traj.ped_y[k], traj.ped_heading[k], traj.ped_speed[k],
-                                           bool(traj.ped_present[k]), walked[k]), traj.pedestrian_id, haze, seed=k)
+                                           bool(traj.ped_present[k]), walked[k]), traj.pedestrian_id, haze, seed=k,
+                           others=tuple((PedestrianState(others["x"][k, j], others["y"][k, j], others["heading"][k, j],
+                                                         others["speed"][k, j], bool(others["present"][k, j]),
+                                                         others_walked[k, j]), person)
+                                        for j, person in enumerate(traj.other_ids)))
                  for k in picks]
         frames = renderer.render(specs)
     size = 160
@@ -225,9 +231,13 @@ def trajectory_gif(traj: Trajectory, scenario: Any, path: Path, max_frames: int 
         hx, hy = to_px(traj.vehicle_x[k] + 0.8 * math.cos(traj.vehicle_yaw[k]),
                        traj.vehicle_y[k] + 0.8 * math.sin(traj.vehicle_yaw[k]))
         draw.line([(px, py), (hx, hy)], fill=(40, 100, 220), width=2)
-        if traj.ped_present[k]:
+        for j in range(len(traj.other_ids)):  # everyone else: grey dots
+            if others["present"][k, j]:
+                ox, oy = to_px(others["x"][k, j], others["y"][k, j])
+                draw.ellipse([ox - 3, oy - 3, ox + 3, oy + 3], fill=(120, 120, 120))
+        if traj.ped_present[k]:  # the leader, ringed
             qx, qy = to_px(traj.ped_x[k], traj.ped_y[k])
-            draw.ellipse([qx - 4, qy - 4, qx + 4, qy + 4], fill=(230, 140, 40))
+            draw.ellipse([qx - 4, qy - 4, qx + 4, qy + 4], fill=(230, 140, 40), outline=(0, 0, 0))
         draw.text((4, 4), f"t={traj.t_s[k]:.1f}s {modes[k]}", fill=(0, 0, 0))
         if frames is not None:
             pair = Image.fromarray(stereo_pair(frames[i]))

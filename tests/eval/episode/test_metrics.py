@@ -111,6 +111,39 @@ def test_compute_metrics_has_every_key_the_cli_promises():
     traj = make_traj(MOUNT + np.full(3, 1.5), np.zeros(3))
     assert set(metrics.compute_metrics(traj)) == {
         "distance_error_rms_m", "distance_error_max_m", "bearing_error_rms_rad", "in_view_fraction",
-        "loss_events", "reacquire_time_max_s", "min_distance_m", "collisions", "emergency_stop",
+        "loss_events", "reacquire_time_max_s", "min_distance_m", "collisions", "collisions_others", "emergency_stop",
         "success", "steering_rate_rms", "jerk_rms", "compute_ms_p50", "compute_ms_p99",
         "deadline_misses", "path_length_m"}
+
+
+def with_others(traj: Trajectory, xs, ys, ids=("C",)) -> Trajectory:
+    n, m = len(traj), len(ids)
+    others = {"x": np.asarray(xs, float).reshape(n, m), "y": np.asarray(ys, float).reshape(n, m),
+              "heading": np.zeros((n, m)), "speed": np.zeros((n, m)), "present": np.ones((n, m), bool)}
+    return Trajectory(traj.columns, traj.follower_id, traj.scenario_id, traj.seed, traj.modes, traj.target_gap_m,
+                      traj.success_kind, traj.pedestrian_id, traj.config, (), tuple(ids), others)
+
+
+def test_touching_another_person_counts_apart_from_the_leader_and_only_while_moving():
+    # the car (0.5 m long, centred at 0) drives at 1 m/s; person C stands in its path at x = 0.5 m for
+    # steps 2-3, leaves, comes back at step 6 while the car stands still, and again at step 8 while it moves
+    length = WorldConfig().vehicle.length_m
+    speed = [1, 1, 1, 1, 1, 1, 0, 1, 1, 1]
+    touch = np.array([0, 0, 1, 1, 0, 0, 1, 0, 1, 1], bool)
+    xs = np.where(touch, length / 2 + 0.2, 5.0)
+    traj = with_others(make_traj(MOUNT + np.full(10, 1.5), np.zeros(10), vehicle_speed=speed), xs, np.zeros(10))
+    assert metrics.collisions(traj) == 0
+    assert metrics.collisions_others(traj) == 2
+    assert not metrics.success(traj)
+    away = with_others(traj, np.full(10, 5.0), np.zeros(10))
+    assert metrics.collisions_others(away) == 0
+    assert metrics.collisions_others(make_traj(MOUNT + np.full(3, 1.5), np.zeros(3))) == 0
+
+
+def test_collisions_with_two_others_add_up():
+    length = WorldConfig().vehicle.length_m
+    near, far = length / 2 + 0.1, 6.0
+    xs = np.array([[near, far], [far, far], [far, near], [far, far]])
+    traj = with_others(make_traj(MOUNT + np.full(4, 1.5), np.zeros(4), vehicle_speed=np.ones(4)), xs,
+                       np.zeros((4, 2)), ids=("C", "D"))
+    assert metrics.collisions_others(traj) == 2

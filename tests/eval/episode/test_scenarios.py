@@ -117,7 +117,7 @@ def test_a_custom_scenario_file_builds_the_world_it_describes(tmp_path):
     (("{dropout_prob: 0.2}", "{drop_prob: 0.2}"), r"scenario.yaml: sensors: unknown key 'drop_prob'"),
     (("{model: single_track}", "{model: tricycle}"), r"VehicleParams.model must be one of"),
     (("success: follow", "success: win"), r"success must be one of"),
-    (("pedestrian: B", "pedestrian: C"), r"pedestrian must be one of \['A', 'B'\]"),
+    (("pedestrian: B", "pedestrian: Z"), r"pedestrian must be one of \['A', 'A-lookalike', 'B', "),
     (("[2.0, 0.0]", "[2.0]"), r"walk.start must be a pair"),
     (("yaw: 0.1", "yaw: .inf"), r"start.yaw must be a finite number"),
     (("{kind: pole,", "{kind: tree,"), r"clutter\[0\]: Clutter.kind must be one of"),
@@ -143,3 +143,48 @@ def test_unreadable_and_unknown_scenarios(tmp_path):
 def test_builtin_ids_are_unique_and_versioned():
     assert all(s.id.endswith(f"-v{s.version}") for s in SCENARIOS.values())
     assert len(SCENARIOS) == len(REQUIRED_NAMES)
+
+
+WITH_OTHERS = GOOD + """others:
+  - pedestrian: A-lookalike
+    walk:
+      start: [6.0, 3.0]
+      start_delay_s: 0.5
+      legs:
+        - {to: [6.0, -3.0], speed: 1.1}
+  - pedestrian: D
+    walk:
+      start: [9.0, 1.0]
+      legs: [{pause: 3.0}, {to: [2.0, 1.0], speed: 0.8}]
+"""
+
+
+def test_others_in_a_scenario_file_walk_in_its_world(tmp_path):
+    scenario = load_scenario(write(tmp_path, WITH_OTHERS))
+    world = scenario.make_world()
+    world.reset(0)
+    assert [p.pedestrian_id for p in world.other_plans] == ["A-lookalike", "D"]
+    assert [(p.x, p.y) for p in world.others] == [(6.0, 3.0), (9.0, 1.0)]
+    for _ in range(30):  # 2 s: the first has walked 1.5 s at 1.1 m/s, the second still pauses
+        world.step(Command(0.0, 30.0))
+    assert world.others[0].y == pytest.approx(3.0 - 1.5 * 1.1)
+    assert (world.others[1].x, world.others[1].speed) == (9.0, 0.0)
+
+
+@pytest.mark.parametrize("change, message", [
+    (("  - pedestrian: D\n", "  - pedestrian: D\n    hat: red\n"), r"scenario.yaml: others\[1\]: unknown key 'hat'"),
+    (("pedestrian: D", "pedestrian: Q"), r"scenario.yaml: others\[1\].pedestrian must be one of \['A', "),
+    (("start: [9.0, 1.0]", "start: [9.0]"), r"scenario.yaml: others\[1\].walk.start must be a pair"),
+    (("speed: 1.1", "speed: 0"), r"scenario.yaml: others\[0\].walk.legs\[0\].speed must be > 0"),
+    (("start: [9.0, 1.0]", "start: [6.1, 3.1]"),
+     r"^[^\n]*scenario.yaml: others\[1\] starts overlapping others\[0\] \(at 6.1, 3.1; bodies overlap by 0.36 m\)$"),
+    (("start: [6.0, 3.0]", "start: [-0.9, 0.6]"), r"scenario.yaml: others\[0\] starts on the car \(at -0.9, 0.6\)$"),
+])
+def test_bad_others_are_one_line_errors_naming_the_person(tmp_path, change, message):
+    old, new = change
+    assert old in WITH_OTHERS
+    with pytest.raises(ConfigError, match=message):
+        load_scenario(write(tmp_path, WITH_OTHERS.replace(old, new, 1)))
+    text = WITH_OTHERS.replace("others:\n", "others: {pedestrian: C}\n").split("  - pedestrian")[0]
+    with pytest.raises(ConfigError, match=r"scenario.yaml: others must be a list"):
+        load_scenario(write(tmp_path, text))

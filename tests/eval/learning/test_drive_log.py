@@ -173,3 +173,27 @@ def test_ftl_show_on_a_bad_file_exits_2_with_the_file_named(tmp_path):
                          capture_output=True, text=True)
     assert out.returncode == 2 and "bad.h5: not a readable HDF5 drive log" in out.stderr
     assert "Traceback" not in out.stderr
+
+
+def test_other_people_round_trip_and_a_row_must_hold_each_of_them(tmp_path):
+    meta = DriveLogMeta("crossing-v1", 1, "A", "expert-v2", 15.0, ("C", "A-lookalike"))
+    frame = np.zeros((6, 16, 32), np.uint8)
+    with DriveLogWriter(tmp_path / "drive.h5", CAMERA, SETTINGS, meta, flush_every=2) as writer:
+        for k in range(3):
+            writer.append(frame, 0.0, 0.0, True, k / 15, (0.0, 0.0, 0.0), 0.0, (2.0, 0.0, 0.0), True,
+                          ((1.0, 3.0 - k, -1.5, True), (4.0, k, 0.5, k < 2)))
+        with pytest.raises(ValueError, match="this log holds 2 other people, a row gave 1"):
+            writer.append(frame, 0.0, 0.0, True, 1.0, (0.0, 0.0, 0.0), 0.0, (2.0, 0.0, 0.0), True,
+                          ((1.0, 3.0, 0.0, True),))
+    log = read_drive_log(tmp_path / "drive.h5")
+    assert log.meta == meta and len(log) == 3
+    np.testing.assert_array_equal(log.series["others_pose"][:, 0, 1], [3.0, 2.0, 1.0])
+    np.testing.assert_array_equal(log.series["others_present"], [[True, True], [True, True], [True, False]])
+
+
+def test_a_schema_1_log_reads_as_a_drive_with_the_leader_alone():
+    # written by the code before other people existed (commit 168ca14): 5 frames
+    log = read_drive_log(Path(__file__).parents[2] / "data" / "drive-log-schema1.h5")
+    assert log.complete and len(log) == 5 and log.meta.other_ids == ()
+    assert log.series["others_pose"].shape == (5, 0, 3) and log.series["others_present"].shape == (5, 0)
+    np.testing.assert_array_equal(log.steering, np.arange(5.0))

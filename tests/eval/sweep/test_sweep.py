@@ -231,3 +231,19 @@ def test_a_resumed_dnn_sweep_on_other_workers_gives_the_uninterrupted_rows(tmp_p
     counts = run_sweep(spec, resumed, workers=2, batch_cells=2)
     assert counts.skipped == 2 and counts.done == 2
     assert metrics_by_cell(resumed) == metrics_by_cell(whole)
+
+
+def test_results_written_before_collisions_with_others_existed_read_with_none(tmp_path):
+    # a real row of the test-v1 benchmark run at commit 43b65f3, before the metric existed
+    old = REPO / "tests" / "data" / "results-row-before-collisions-others.parquet"
+    assert "collisions_others" not in pq.read_schema(old).names
+    (tmp_path / "results").mkdir()
+    (tmp_path / "results" / old.name).write_bytes(old.read_bytes())
+    failed = pq.read_table(old).to_pylist()[0] | {"cell_id": "x", "status": "failed"}
+    pq.write_table(pq.read_table(old).from_pylist([failed], schema=pq.read_schema(old)),
+                   tmp_path / "results" / "failed.parquet")
+    rows = {r["status"]: r for r in read_results(tmp_path).to_pylist()}
+    assert rows["ok"]["collisions_others"] == 0.0 and rows["ok"]["collisions"] == 0.0
+    assert rows["failed"]["collisions_others"] != rows["failed"]["collisions_others"]  # NaN, as every metric there
+    only = read_results(tmp_path, columns=["cell_id", "status", "collisions_others"]).column_names
+    assert only == ["cell_id", "status", "collisions_others"]
