@@ -45,6 +45,16 @@ class Appearance:
         """
         return 0.4 * self.height_m
 
+    @property
+    def descriptor(self) -> tuple[float, ...]:
+        """What a re-identification model would see of this person, without noise.
+
+        Shirt and trousers RGB scaled to 0-1, then half the height in m: seven
+        numbers on comparable scales.  A look-alike's lies close to its
+        original's (e.g. ``A-lookalike`` within 0.1 of ``A``).
+        """
+        return (*(c / 255.0 for c in self.shirt_rgb), *(c / 255.0 for c in self.trousers_rgb), self.height_m / 2.0)
+
 
 APPEARANCES: dict[str, Appearance] = {
     "A": Appearance("A", 1.80, 0.46, (200, 40, 40), (40, 60, 140), (224, 172, 140), (60, 40, 20)),

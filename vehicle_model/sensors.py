@@ -1,10 +1,18 @@
-"""What the vehicle can sense: odometry, a stereo pedestrian detector, the camera.
+"""What the vehicle can sense: odometry, a stereo person detector, the camera.
 
 A follower only ever sees an :class:`Observation`.  The detector gives range
-and bearing to the pedestrian when it is inside the camera's field of view
-and depth range, with stereo-like range noise (the depth error of a stereo
-pair grows with the square of the depth: sigma_z = z^2 sigma_d / (f b)),
-bearing noise, random dropouts, extinction in haze and a latency.
+and bearing to each person it sees, with stereo-like range noise (the depth
+error of a stereo pair grows with the square of the depth:
+sigma_z = z^2 sigma_d / (f b)), bearing noise, random dropouts, extinction
+in haze and a latency, and a noisy appearance descriptor per detection.  It
+never says which person is the leader: ``Observation.detections`` lists
+everyone detected, nearest first, and ``Observation.detection`` is the
+nearest (in a scene with the leader alone, the leader, as always).
+
+A person counts as seen when their detection point is inside the camera's
+fields of view and depth range, or, with :attr:`SensorParams.occlusion` on,
+when enough of their body is unoccluded and in view
+(:mod:`vehicle_model.visibility`).
 """
 
 from __future__ import annotations
@@ -17,7 +25,8 @@ from typing import Any
 import numpy as np
 
 from vehicle_model.camera import StereoCamera
-from vehicle_model.pedestrian import PedestrianState
+from vehicle_model.errors import ConfigError
+from vehicle_model.pedestrian import Appearance, PedestrianState
 from vehicle_model.validation import require_in_range, require_non_negative
 
 
@@ -59,6 +68,13 @@ class SensorParams:
         is detected with probability ``(1 - dropout_prob) exp(-k r)``.
     noise_scale
         Factor on every noise standard deviation (a sweep condition).
+    occlusion
+        Ray-cast visibility: people hide each other and clutter hides people
+        (off: a person is seen when the detection point is in view, as in
+        every v1 scenario).
+    descriptor_noise
+        Standard deviation of each component of a detection's appearance
+        descriptor (components are colours in 0-1 and half the height in m).
     """
 
     camera: StereoCamera = field(default_factory=StereoCamera)
@@ -71,11 +87,15 @@ class SensorParams:
     latency_s: float = 0.0667
     haze_extinction_per_m: float = 0.0
     noise_scale: float = 1.0
+    occlusion: bool = False
+    descriptor_noise: float = 0.03
 
     def __post_init__(self) -> None:
         require_non_negative(self, "speed_noise_mps", "yaw_rate_noise_radps", "disparity_noise_px",
                              "range_noise_floor_m", "bearing_noise_rad", "latency_s",
-                             "haze_extinction_per_m", "noise_scale")
+                             "haze_extinction_per_m", "noise_scale", "descriptor_noise")
+        if not isinstance(self.occlusion, bool):
+            raise ConfigError(f"SensorParams.occlusion must be true or false, got {self.occlusion!r}")
         require_in_range(self, "dropout_prob", 0.0, 1.0)
 
     def range_sigma_m(self, range_m: Any) -> Any:
@@ -103,7 +123,7 @@ class Odometry:
 
 @dataclass(frozen=True)
 class Detection:
-    """One detection of the pedestrian by the stereo detector.
+    """One detection of a person by the stereo detector.
 
     Attributes
     ----------
@@ -118,6 +138,10 @@ class Detection:
         The detector's own standard deviation of this reading, m and rad
         (a learned detector predicts them; None: the tracker uses its
         sensor model's noise law).
+    descriptor
+        Noisy appearance descriptor of the person
+        (:attr:`~vehicle_model.pedestrian.Appearance.descriptor` plus
+        noise), or None where the detector gives none.
     """
 
     range_m: float
@@ -125,6 +149,7 @@ class Detection:
     stamp_s: float
     range_sigma_m: float | None = None
     bearing_sigma_rad: float | None = None
+    descriptor: tuple[float, ...] | None = None
 
 
 @dataclass(frozen=True)
@@ -160,12 +185,15 @@ class Observation:
     odometry
         Noisy speed and yaw rate.
     detection
-        The latest detection, or ``None`` when the pedestrian was not detected.
+        The nearest of ``detections``, or ``None`` when nobody was detected.
     stereo_frame
         ``(6, H, W)`` uint8 left+right RGB, only for followers that declare the
         stereo camera.
     truth
         True state, only for privileged followers (the expert driver).
+    detections
+        Every person detected in the latest frame, nearest first (no
+        identities).  Left empty, it is ``(detection,)`` when there is one.
     """
 
     t_s: float
@@ -173,27 +201,43 @@ class Observation:
     detection: Detection | None = None
     stereo_frame: np.ndarray | None = None
     truth: Truth | None = None
+    detections: tuple[Detection, ...] = ()
+
+    def __post_init__(self) -> None:
+        if not self.detections and self.detection is not None:
+            object.__setattr__(self, "detections", (self.detection,))
 
 
 def measure_detection(params: SensorParams, vehicle: VehicleTruth, pedestrian: PedestrianState,
-                      point_height_m: float, t_s: float, rng: np.random.Generator) -> Detection | None:
-    """One detector reading for one world (three draws from ``rng``, always).
+                      point_height_m: float, t_s: float, rng: np.random.Generator, *,
+                      seen: bool | None = None, descriptor: tuple[float, ...] | None = None) -> Detection | None:
+    """One detector reading of one person (three draws from ``rng``, always).
 
     The same number of draws whatever the outcome keeps the random stream, and
-    so every later draw, independent of whether the pedestrian was visible.
+    so every later draw, independent of whether the person was visible.
+    ``seen`` (the ray-cast visibility) replaces the test of the detection
+    point against the view when given; ``descriptor`` goes into the detection.
     """
     u, n_range, n_bearing = rng.random(), rng.standard_normal(), rng.standard_normal()
     if not pedestrian.present:
         return None
     cam = params.camera
     fwd, left = cam.relative(vehicle.x, vehicle.y, vehicle.yaw, pedestrian.x, pedestrian.y)
-    if not cam.in_view(fwd, left, point_height_m):
+    if not (cam.in_view(fwd, left, point_height_m) if seen is None else seen):
         return None
     rng_m, bearing = cam.range_bearing(fwd, left)
     if u >= params.detection_probability(rng_m, math.exp):
         return None
     return Detection(rng_m + params.range_sigma_m(rng_m) * n_range,
-                     bearing + params.noise_scale * params.bearing_noise_rad * n_bearing, t_s)
+                     bearing + params.noise_scale * params.bearing_noise_rad * n_bearing, t_s,
+                     descriptor=descriptor)
+
+
+def measure_descriptor(params: SensorParams, look: Appearance, rng: np.random.Generator) -> tuple[float, ...]:
+    """A noisy appearance descriptor of ``look`` (one draw per component from ``rng``, always)."""
+    true = look.descriptor
+    noise = rng.standard_normal(len(true)) * (params.noise_scale * params.descriptor_noise)
+    return tuple(float(v) for v in np.asarray(true) + noise)
 
 
 def measure_odometry(params: SensorParams, speed: float, yaw_rate: float,

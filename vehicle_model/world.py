@@ -37,16 +37,20 @@ from vehicle_model.errors import ConfigError
 from vehicle_model.integrators import rk4_step, substeps
 from vehicle_model.params import ActuatorParams, VehicleParams
 from vehicle_model.pedestrian import PedestrianState, Walker, WalkPlan
+from vehicle_model.scene import Clutter
 from vehicle_model.sensors import (
+    Detection,
     Observation,
     Sensor,
     SensorParams,
     Truth,
     VehicleTruth,
+    measure_descriptor,
     measure_detection,
     measure_odometry,
 )
 from vehicle_model.validation import require_finite, require_positive
+from vehicle_model.visibility import visible
 
 PlanSource = WalkPlan | Callable[[np.random.Generator], WalkPlan]
 Renderer = Callable[["World"], np.ndarray]
@@ -129,11 +133,16 @@ class World:
     others
         The other people's walks (plans or functions of a generator), each
         plan's ``pedestrian_id`` its appearance.
+    clutter
+        The scene's static objects: they hide people from the detector when
+        the sensors' ``occlusion`` is on (and are ignored otherwise).
     """
 
     def __init__(self, config: WorldConfig, plan: PlanSource,
-                 renderer: Renderer | None = None, others: Sequence[PlanSource] = ()) -> None:
+                 renderer: Renderer | None = None, others: Sequence[PlanSource] = (),
+                 clutter: Sequence[Clutter] = ()) -> None:
         self.config = config
+        self.clutter = tuple(clutter)
         self._plan_source = plan
         self._other_sources = tuple(others)
         self.renderer = renderer
@@ -158,7 +167,7 @@ class World:
 
         Returns the first observation, holding the given ``sensors``.
         """
-        plan_rng, self._sensor_rng, others_rng = seed_streams(seed, 3)
+        plan_rng, self._sensor_rng, others_rng, self._others_sensor_rng, self._descriptor_rng = seed_streams(seed, 5)
         self.seed = int(seed)
         self.plan = _plan_of(self._plan_source, plan_rng, "the plan source")
         self._walker = Walker(self.plan)
@@ -219,13 +228,44 @@ class World:
 
     # -- sensing ---------------------------------------------------------
     def _sense(self) -> None:
+        """Odometry and every person's detection now (queued for the latency), nearest first.
+
+        The leader's draws come from the sensor stream exactly as before
+        others existed; the others' from a stream of their own, descriptors
+        from a third.
+        """
         self.pedestrian = self._walker.at(self.t_s)
         sp = self.config.sensors
         truth = self.vehicle_truth()
         self._odometry = measure_odometry(sp, truth.speed, truth.yaw_rate, self._sensor_rng)
-        self._pending.append(measure_detection(
-            sp, truth, self.pedestrian, self.plan.appearance.detection_height_m, self.t_s,
-            self._sensor_rng))
+        looks = [self.plan.appearance, *(p.appearance for p in self.other_plans)]
+        people = [self.pedestrian, *self.others]
+        seen: list[bool | None] = [None] * len(people)
+        if sp.occlusion:
+            seen = [bool(v) for v in visible(sp.camera, truth.x, truth.y, truth.yaw, list(zip(people, looks)),
+                                              self.clutter)]
+        self._leader_seen = seen[0]
+        streams = [self._sensor_rng] + [self._others_sensor_rng] * len(self.others)
+        found = []
+        for person, look, is_seen, rng in zip(people, looks, seen, streams):
+            descriptor = measure_descriptor(sp, look, self._descriptor_rng)
+            det = measure_detection(sp, truth, person, look.detection_height_m, self.t_s, rng, seen=is_seen,
+                                    descriptor=descriptor)
+            if det is not None:
+                found.append(det)
+        self._pending.append(tuple(sorted(found, key=lambda d: d.range_m)) if len(found) > 1 else tuple(found))
+
+    def leader_seen(self) -> bool:
+        """Whether the detector could see the leader now, before dropouts and haze (the recorders' label).
+
+        With the sensors' ``occlusion`` on, the ray-cast visibility; otherwise
+        the leader is present with the detection point inside the view.
+        """
+        if self._leader_seen is not None:
+            return self._leader_seen
+        ped, car, cam = self.pedestrian, self.vehicle_truth(), self.config.sensors.camera
+        fwd, left = cam.relative(car.x, car.y, car.yaw, ped.x, ped.y)
+        return bool(ped.present and cam.in_view(fwd, left, self.plan.appearance.detection_height_m))
 
     def vehicle_truth(self) -> VehicleTruth:
         """True vehicle state (privileged)."""
@@ -241,9 +281,9 @@ class World:
         """The observation of the current instant, holding only the declared sensors."""
         if not self._seeded:
             raise ConfigError("World.observe called before World.reset(seed)")
-        detection = None
+        detections: tuple[Detection, ...] = ()
         if Sensor.DETECTOR in sensors and len(self._pending) == self._pending.maxlen:
-            detection = self._pending[0]
+            detections = self._pending[0]
         frame = None
         if Sensor.STEREO_CAMERA in sensors:
             if self.renderer is None:
@@ -251,4 +291,4 @@ class World:
                                   "was built without a renderer")
             frame = self.renderer(self)
         truth = self.truth() if Sensor.PRIVILEGED_TRUTH in sensors else None
-        return Observation(self.t_s, self._odometry, detection, frame, truth)
+        return Observation(self.t_s, self._odometry, detections[0] if detections else None, frame, truth, detections)

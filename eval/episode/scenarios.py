@@ -126,7 +126,7 @@ class Scenario:
 
     def make_world(self, base: WorldConfig | None = None, renderer: Renderer | None = None) -> World:
         """A :class:`World` running this scenario (call ``reset(seed)`` on it)."""
-        return World(self.world_config(base), self.plan_source(), renderer, self.others)
+        return World(self.world_config(base), self.plan_source(), renderer, self.others, self.clutter)
 
     def renderer(self, settings: RenderSettings | None = None, base: WorldConfig | None = None) -> StereoRenderer:
         """A stereo renderer of this scenario's scene (its clutter, the world's camera)."""

@@ -21,7 +21,7 @@ import followers
 from eval.episode.scenarios import Scenario
 from eval.learning import BOTH
 from eval.learning.detector_data import DATASET as DETECTOR_DATASET
-from eval.learning.detector_data import record_detector_log, visible_label
+from eval.learning.detector_data import record_detector_log
 from eval.learning.drive_log import DriveLogError, DriveLogMeta, DriveLogWriter, log_info
 from eval.learning.protocols import PAPER_COUNTS, LogPlan
 from vehicle_model.actuators import Command, saturate
@@ -39,11 +39,13 @@ RENDER_BATCH = 256
 def log_row(world: World, label: Command) -> tuple:
     """One drive-log row of the world now (after :meth:`DriveLogWriter.append`'s frame): the label and the truth.
 
-    The pedestrian counts as visible (the MCN's class) when present and inside
-    the camera's fields of view and depth range at its detection height.
+    The leader counts as visible (the MCN's class) when the detector could see
+    it (:meth:`~vehicle_model.world.World.leader_seen`): present and inside the
+    camera's fields of view and depth range at its detection height, or, with
+    the sensors' ray-cast ``occlusion`` on, enough of its body unoccluded.
     """
     car, ped = world.vehicle_truth(), world.pedestrian
-    visible = visible_label(world.config.sensors.camera, car.x, car.y, car.yaw, ped, world.plan.pedestrian_id)
+    visible = world.leader_seen()
     return (label.steering, label.throttle, visible, world.t_s, (car.x, car.y, car.yaw), car.speed,
             (ped.x, ped.y, ped.heading), ped.present, tuple((p.x, p.y, p.heading, p.present) for p in world.others))
 

@@ -52,15 +52,18 @@ def test_others_draw_from_their_own_streams_so_the_leader_and_sensors_are_unchan
     def random_crosser(rng: np.random.Generator) -> WalkPlan:
         return WalkPlan.from_legs((float(rng.uniform(6, 8)), 3.0), [Waypoint(7.0, -3.0, 1.0)], pedestrian_id="D")
 
-    def detections(others) -> list:
+    def detections(others) -> tuple[list, float]:
         world = World(WorldConfig(), lambda rng: WalkPlan.from_legs((3.0, float(rng.uniform(-1, 1))),
                                                                    [Waypoint(10.0, 0.0, 1.0)]), others=others)
-        out = [world.reset(7).detection]
-        out += [world.step(GO).detection for _ in range(40)]
-        return [(d.range_m, d.bearing_rad) if d else None for d in out] + [world.plan.ys_m[0]]
+        out = [world.reset(7).detections]
+        out += [world.step(GO).detections for _ in range(40)]
+        return [{(d.range_m, d.bearing_rad) for d in step} for step in out], float(world.plan.ys_m[0])
 
-    alone = detections(())
-    assert detections([random_crosser]) == alone
+    alone, start = detections(())
+    crowded, crowded_start = detections([random_crosser])
+    # every reading of the leader is there, bit for bit, beside the crosser's
+    assert crowded_start == start and all(a <= c for a, c in zip(alone, crowded))
+    assert sum(len(c - a) for a, c in zip(alone, crowded)) > 20
     # and the others' draw is a function of the episode's seed
     first, second = (World(WorldConfig(), LEADER, others=[random_crosser]) for _ in range(2))
     first.reset(3), second.reset(3)
