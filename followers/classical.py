@@ -110,7 +110,10 @@ class ClassicalFollower(BaseFollower):
 
     def _act(self, obs: Observation) -> Command:
         self.tracker.update(obs)
-        mode = self.policy.mode(obs.t_s, self.tracker.lost(obs.t_s), self.tracker.initialised)
+        mode = self._mode(obs)
+        if mode not in MODES:
+            self.mode = mode
+            return self._other_mode_command(obs, mode)
         if mode in ("track", "forecast"):
             if self.mode not in ("track", "forecast"):
                 self._reset_law()
@@ -119,6 +122,14 @@ class ClassicalFollower(BaseFollower):
         self.mode = mode
         return self.policy.command(mode, self.tracker.last_bearing_rad, self.tracker.last_range_m,
                                    self.actuators)
+
+    def _mode(self, obs: Observation) -> str:
+        """The mode of this step: the lost-target policy's on the tracker's state."""
+        return self.policy.mode(obs.t_s, self.tracker.lost(obs.t_s), self.tracker.initialised)
+
+    def _other_mode_command(self, obs: Observation, mode: str) -> Command:
+        """The command of a mode a subclass adds to :data:`~followers.lost_target.MODES` (none here)."""
+        raise NotImplementedError(f"{self.id}: no command for mode {mode!r}")
 
     def heading(self) -> np.ndarray:
         """Unit vector of the dead-reckoned heading."""

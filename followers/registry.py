@@ -280,5 +280,19 @@ for _builtin in (
                  "mpc-v1 on the learned stereo detector's detections from the camera"),
     FollowerSpec("l-psi-vision-v1", "followers.vision.follower:LPsiVisionFollower",
                  "l-psi-v1 on the learned stereo detector's detections from the camera"),
+    FollowerSpec("pursuit-kf-v2", "followers.leader_followers:PursuitV2Follower",
+                 "pursuit-kf-v1 keeping the leader among other people: multi-person tracker with appearance "
+                 "re-identification, waits while the leader is behind someone"),
+    FollowerSpec("pid-gap-v2", "followers.leader_followers:PidGapV2Follower",
+                 "pid-gap-v1 keeping the leader among other people (multi-person tracker, wait when hidden)",
+                 {"target_gap_m": 1.0}),
+    FollowerSpec("l-psi-v2", "followers.leader_followers:LPsiV2Follower",
+                 "l-psi-v1 keeping the leader among other people (multi-person tracker, wait when hidden)"),
+    FollowerSpec("klancar-v2", "followers.leader_followers:KlancarV2Follower",
+                 "klancar-v1 keeping the leader among other people (multi-person tracker, wait when hidden)"),
+    FollowerSpec("mpc-v3", "followers.leader_followers:MpcV3Follower",
+                 "mpc-v2 keeping the leader among other people (multi-person tracker, wait when hidden), "
+                 "iteration-capped: the same commands on any load",
+                 {"problem": {"timing": "iterations"}}),
 ):
     register(_builtin)

@@ -262,11 +262,7 @@ class PedestrianTracker:
         if self.kf is None or self.lost(obs.t_s):
             self._accept_initial(z, cov, stamp, det)
             return
-        dt = max(stamp - self.t_filter, 0.0)
-        f, q = self._transition(dt)
-        self.kf.predict(F=f, Q=q)
-        self._revision += 1
-        self.t_filter = max(self.t_filter, stamp)
+        self._predict_to(stamp)
         innovation = z - _H @ self.kf.x
         s = _H @ self.kf.P @ _H.T + cov
         if float(innovation @ np.linalg.solve(s, innovation)) > self.params.gate_chi2:
@@ -275,6 +271,17 @@ class PedestrianTracker:
             if self._rejections >= self.params.reinit_after_rejections:
                 self._accept_initial(z, cov, stamp, det)
             return
+        self._correct(z, cov, stamp, det)
+
+    def _predict_to(self, stamp: float) -> None:
+        """Move the filter on to ``stamp`` (never back)."""
+        f, q = self._transition(max(stamp - self.t_filter, 0.0))
+        self.kf.predict(F=f, Q=q)
+        self._revision += 1
+        self.t_filter = max(self.t_filter, stamp)
+
+    def _correct(self, z: np.ndarray, cov: np.ndarray, stamp: float, det: Detection) -> None:
+        """Fuse the point ``z`` (covariance ``cov``) of ``det`` into the predicted filter."""
         self.kf.update(z, R=cov)
         self._revision += 1
         self._accepted(stamp, det)
