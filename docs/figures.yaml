@@ -28,6 +28,12 @@ pages:
 - followers/vision/weights/MODEL_CARD.md
 constants:
   95%: the confidence level of every interval the reports print
+  1.92 m: the height of bystander appearance C (vehicle_model/pedestrian.py)
+  1.55 m: the height of bystander appearance D
+  1.72 m: the height of bystander appearance E
+  1.25 m: the height of bystander appearance F
+  0.05 m/s: the speed below which the car counts as stopped (vehicle_model/crowd.py)
+  0.3 m: the multi-person tracker's hidden-depth margin (followers/leader_tracking.py)
   2 s: the MPCs' prediction horizon and ros_arduino_bridge's link timeout (design values)
   15 Hz: the control and camera rate (DESIGN.md)
   0.5 m: the assumed wheelbase

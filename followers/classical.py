@@ -115,7 +115,7 @@ class ClassicalFollower(BaseFollower):
             self.mode = mode
             return self._other_mode_command(obs, mode)
         if mode in ("track", "forecast"):
-            if self.mode not in ("track", "forecast"):
+            if self.mode not in ("track", "forecast", "hidden", "hold"):  # the law ran in these (v2 adds the last two)
                 self._reset_law()
             self.mode = mode
             return saturate(self._follow(obs, self.tracker.view(obs.t_s)))

@@ -70,14 +70,9 @@ class PeopleTrackerParams:
         The leader is picked among confirmed tracks within this bearing of the optical axis, rad.
     occluder_half_width_m
         Half the width a nearer person covers when judging whether the leader is behind them, m.
-    hidden_keep_s
-        How long a follower waits for a leader hidden behind someone before treating it as gone, s.
-    yield_range_m, yield_half_width_m
-        Someone else tracked less than ``yield_range_m`` ahead of the camera and within
-        ``yield_half_width_m`` of the car's axis, now or ``yield_lookahead_s`` on at their tracked
-        velocity, is in the car's way (:meth:`LeaderTracker.in_path`), m.
-    yield_lookahead_s
-        See ``yield_range_m``, s.
+    hidden_depth_margin_m
+        While the leader is behind someone, a detection nearer than the leader's predicted range by more
+        than this is the one in front, never the leader, m.
     """
 
     confirm_hits: int = 3
@@ -89,16 +84,12 @@ class PeopleTrackerParams:
     reid_min_hits: int = 6
     start_bearing_rad: float = 0.8
     occluder_half_width_m: float = 0.45
-    hidden_keep_s: float = 5.0
-    yield_range_m: float = 2.0
-    yield_half_width_m: float = 0.6
-    yield_lookahead_s: float = 1.0
+    hidden_depth_margin_m: float = 0.3
 
     def __post_init__(self) -> None:
         require_positive(self, "confirm_hits", "delete_after_s", "descriptor_sigma", "descriptor_gate",
                          "reid_distance", "reid_min_hits", "start_bearing_rad", "occluder_half_width_m")
-        require_non_negative(self, "appearance_weight", "hidden_keep_s", "yield_range_m", "yield_half_width_m",
-                             "yield_lookahead_s")
+        require_non_negative(self, "appearance_weight", "hidden_depth_margin_m")
 
 
 @dataclass
@@ -161,6 +152,7 @@ class LeaderTracker(PedestrianTracker):
         self.leader_descriptor: np.ndarray | None = None
         self._leader_descriptor_count = 0
         self._next_ident = 0
+        self._was_hidden = False
         self.people_stats = PeopleStats()
 
     # -- one frame -------------------------------------------------------
@@ -173,6 +165,7 @@ class LeaderTracker(PedestrianTracker):
             stamp = min(min(d.stamp_s for d in detections), obs.t_s)
             points = [self.measurement(d) for d in detections]
             self._associate(detections, points, stamp)
+        self._was_hidden = self.kf is not None and self.hidden(obs.t_s)
         self.others = [t for t in self.others if obs.t_s - t.t_last <= self.people.delete_after_s]
         if self.kf is None:
             self._pick_leader(obs.t_s)
@@ -209,6 +202,11 @@ class LeaderTracker(PedestrianTracker):
             state, cov = self._predicted_at(kf, t_filter, stamp)
             for j, (det, (z, r)) in enumerate(zip(detections, points)):
                 cost[i, j] = self._cost(state, cov, descriptor, z, r, det)
+        if self.kf is not None and self._was_hidden:  # the one in front of a hidden leader is not the leader
+            leader_range = self._range_of(self.predicted(stamp)[0])
+            for j, det in enumerate(detections):
+                if det.range_m < leader_range - self.people.hidden_depth_margin_m:
+                    cost[0, j] = _NEVER
         pairs = [(i, j) for i, j in zip(*linear_sum_assignment(cost)) if cost[i, j] < _NEVER] if rows else []
         taken = {j for _, j in pairs}
         leader_row = 0 if self.kf is not None else None
@@ -296,15 +294,20 @@ class LeaderTracker(PedestrianTracker):
         self.people_stats.switches.append(t_s)
 
     # -- queries ---------------------------------------------------------
+    def _range_of(self, state: np.ndarray) -> float:
+        odo = self.odometry
+        fwd, left = self.camera.relative(odo.x, odo.y, odo.yaw, float(state[0]), float(state[1]))
+        return float(math.hypot(fwd, left))
+
     def _bearing_of(self, state: np.ndarray) -> float:
         odo = self.odometry
         fwd, left = self.camera.relative(odo.x, odo.y, odo.yaw, float(state[0]), float(state[1]))
         return float(math.atan2(left, fwd))
 
-    def _recent_others(self, t_s: float, ahead_s: float = 0.0) -> list[tuple[float, float]]:
+    def others_ahead(self, t_s: float, ahead_s: float = 0.0) -> list[tuple[float, float]]:
         """``(forward, left)`` from the camera of every other person detected just now, predicted to ``t_s``.
 
-        ``ahead_s`` moves each on along their tracked velocity (the car's pose stays the current one).
+        ``ahead_s`` moves each on along their tracked velocity (the car's pose stays the current one), m.
         """
         odo, out = self.odometry, []
         for track in self.others:
@@ -315,12 +318,6 @@ class LeaderTracker(PedestrianTracker):
                                             float(x[1] + ahead_s * x[3])))
         return out
 
-    def in_path(self, t_s: float) -> bool:
-        """Whether someone other than the leader stands or walks in the car's way just ahead (now or soon)."""
-        p = self.people
-        return any(0.0 < fwd < p.yield_range_m and abs(left) < p.yield_half_width_m
-                   for ahead in (0.0, p.yield_lookahead_s) for fwd, left in self._recent_others(t_s, ahead))
-
     def hidden(self, t_s: float) -> bool:
         """Whether the leader's predicted position lies behind a nearer tracked person (seen from the camera)."""
         if self.kf is None:
@@ -329,7 +326,7 @@ class LeaderTracker(PedestrianTracker):
         state, _ = self.predicted(t_s)
         fwd, left = self.camera.relative(odo.x, odo.y, odo.yaw, float(state[0]), float(state[1]))
         leader_range, leader_bearing = math.hypot(fwd, left), math.atan2(left, fwd)
-        for f2, l2 in self._recent_others(t_s):
+        for f2, l2 in self.others_ahead(t_s):
             r2 = math.hypot(f2, l2)
             if r2 >= leader_range or r2 <= 0:
                 continue

@@ -153,3 +153,13 @@ def throttle_for_acceleration(accel_mps2: float, speed_mps: float, params: Actua
 def throttle_for_speed(speed_mps: float, params: ActuatorParams) -> float:
     """RC throttle whose steady speed is ``speed_mps`` (feed-forward), clipped to [0, 100]."""
     return throttle_for_acceleration(0.0, speed_mps, params)
+
+
+def stopping_distance_m(speed_mps: float, reaction_s: float, params: ActuatorParams) -> float:
+    """Distance a car at ``speed_mps`` covers from seeing an obstacle to standing still, m.
+
+    ``reaction_s`` at speed (the detector's latency, say), then the ESC's lag
+    (``esc_time_constant_s``) at speed, then the brake's
+    ``brake_decel_mps2`` (drag only helps, and is left out).
+    """
+    return speed_mps * (reaction_s + params.esc_time_constant_s) + speed_mps ** 2 / (2.0 * params.brake_decel_mps2)

@@ -26,7 +26,8 @@ from eval.episode.trajectory import Trajectory
 from vehicle_model.backend import NUMPY
 from vehicle_model.crowd import STOPPED_SPEED_MPS
 from vehicle_model.geometry import body_clearance
-from vehicle_model.pedestrian import appearance
+from vehicle_model.pedestrian import PedestrianState, appearance
+from vehicle_model.visibility import VISIBLE_FRACTION, visible_fractions
 
 #: Thresholds of the ``follow`` success kind.
 FOLLOW_MIN_IN_VIEW = 0.8
@@ -166,8 +167,11 @@ def emergency_stop(traj: Trajectory) -> bool:
 
 
 def success(traj: Trajectory) -> bool:
-    """Success by the scenario's kind (``follow``, ``controlled_stop``, ``no_collision``); never with a collision."""
-    if collisions(traj) > 0 or collisions_others(traj) > 0:
+    """Success by the scenario's kind (``follow``, ``controlled_stop``, ``no_collision``).
+
+    Never with a collision (with anyone) or an identity switch.
+    """
+    if collisions(traj) > 0 or collisions_others(traj) > 0 or identity_switches(traj) > 0:
         return False
     if traj.success_kind == "no_collision":
         return True
@@ -175,6 +179,81 @@ def success(traj: Trajectory) -> bool:
         return bool(traj.vehicle_speed[-1] < STOPPED_SPEED_MPS)
     return (not emergency_stop(traj) and in_view_fraction(traj) >= FOLLOW_MIN_IN_VIEW
             and distance_error_rms_m(traj) <= FOLLOW_MAX_DISTANCE_ERROR_RMS_M)
+
+
+#: A person nearer than this to the point one target gap ahead of the camera is the one being followed, m.
+FOLLOWED_WITHIN_M = 1.0
+#: Time following someone other than the leader that makes an identity switch, s.
+SWITCH_MIN_S = 0.5
+
+
+def followed_person(traj: Trajectory) -> np.ndarray:
+    """Who the car follows per step: 0 the leader, ``j + 1`` other person ``j``, -1 nobody.
+
+    The person followed is the one nearest the point one target gap ahead of
+    the camera, if within :data:`FOLLOWED_WITHIN_M`.
+    """
+    cam = traj.config.sensors.camera
+    mx, my = cam.mount_position(traj.vehicle_x, traj.vehicle_y, traj.vehicle_yaw, NUMPY)
+    tx = mx + traj.target_gap_m * np.cos(traj.vehicle_yaw)
+    ty = my + traj.target_gap_m * np.sin(traj.vehicle_yaw)
+    xs = np.column_stack([traj.ped_x, traj.others["x"]])
+    ys = np.column_stack([traj.ped_y, traj.others["y"]])
+    present = np.column_stack([traj.ped_present, traj.others["present"]])
+    distance = np.where(present, np.hypot(xs - tx[:, None], ys - ty[:, None]), np.inf)
+    nearest = np.argmin(distance, axis=1)
+    return np.where(distance[np.arange(len(traj)), nearest] <= FOLLOWED_WITHIN_M, nearest, -1)
+
+
+def _wrong_runs(traj: Trajectory) -> list[tuple[int, int]]:
+    if not traj.other_ids:
+        return []
+    return _runs(followed_person(traj) >= 1)
+
+
+def identity_switches(traj: Trajectory) -> int:
+    """Times the car spent at least :data:`SWITCH_MIN_S` on end following someone other than the leader."""
+    shortest = SWITCH_MIN_S / traj.dt_s - 1e-9
+    return sum(1 for a, b in _wrong_runs(traj) if b - a >= shortest)
+
+
+def wrong_person_s(traj: Trajectory) -> float:
+    """Time spent following someone other than the leader, s."""
+    return float(sum(b - a for a, b in _wrong_runs(traj)) * traj.dt_s)
+
+
+def leader_occluded_s(traj: Trajectory) -> float:
+    """Time the leader was inside the view but hidden from the detector, s.
+
+    Ray-cast as the detector's occlusion model sees it
+    (:mod:`vehicle_model.visibility`: other people and clutter hide the
+    leader).  Computed where the scene holds others or the sensors model
+    occlusion; elsewhere 0 (the detector saw through everything).
+    """
+    if not traj.other_ids and not traj.config.sensors.occlusion:
+        return 0.0
+    looks = [appearance(traj.pedestrian_id), *(appearance(i) for i in traj.other_ids)]
+    in_sight = in_view(traj)
+    others, hidden = traj.others, 0
+    for k in np.flatnonzero(in_sight):
+        people = [(PedestrianState(traj.ped_x[k], traj.ped_y[k], 0.0, 0.0, True), looks[0])]
+        people += [(PedestrianState(others["x"][k, j], others["y"][k, j], 0.0, 0.0, bool(others["present"][k, j])),
+                    looks[j + 1]) for j in range(len(traj.other_ids))]
+        fraction = visible_fractions(traj.config.sensors.camera, traj.vehicle_x[k], traj.vehicle_y[k],
+                                     traj.vehicle_yaw[k], people, traj.clutter)[0]
+        hidden += fraction < VISIBLE_FRACTION
+    return float(hidden * traj.dt_s)
+
+
+def min_distance_anyone_m(traj: Trajectory) -> float:
+    """Smallest camera-to-person distance over the leader and everyone else present, m."""
+    fwd, left = traj.config.sensors.camera.relative(traj.vehicle_x[:, None], traj.vehicle_y[:, None],
+                                                    traj.vehicle_yaw[:, None], traj.others["x"], traj.others["y"],
+                                                    NUMPY)
+    others = np.where(traj.others["present"], np.hypot(fwd, left), np.inf)
+    leader = np.where(traj.ped_present, gap_m(traj), np.inf)
+    nearest = float(min(leader.min(initial=np.inf), others.min(initial=np.inf)))
+    return nearest if math.isfinite(nearest) else math.nan
 
 
 def steering_rate_rms(traj: Trajectory) -> float:
@@ -212,6 +291,7 @@ METRICS: dict[str, Callable[[Trajectory], float | int | bool]] = {
         distance_error_rms_m, distance_error_max_m, bearing_error_rms_rad, in_view_fraction,
         loss_events, reacquire_time_max_s, min_distance_m, collisions, collisions_others, emergency_stop, success,
         steering_rate_rms, jerk_rms, compute_ms_p50, compute_ms_p99, deadline_misses, path_length_m,
+        identity_switches, wrong_person_s, leader_occluded_s, min_distance_anyone_m,
     )
 }
 

@@ -30,84 +30,23 @@ from typing import Any, Callable
 
 import numpy as np
 
+from eval.episode.pen import (
+    ARENA,
+    ARENA_MARGIN_M,
+    MAX_LEADER_SPEED_MPS,
+    MAX_STEP_BACK_M,
+    STEP_BACK_CLEARANCE_M,
+    TAIL_S,
+    Pen,
+    arena_walls,
+)
+from eval.episode.people_walks import PEOPLE_FAMILIES, people_problems
 from followers.contract import DEFAULT_TARGET_GAP_M
 from vehicle_model.errors import ConfigError
 from vehicle_model.pedestrian import APPEARANCES, LEADER_APPEARANCES_V1
 
-#: Fastest leg a generated leader walks, m/s.
-MAX_LEADER_SPEED_MPS = 1.8
-#: How far ahead of a car holding the target gap a step back must end, m.
-STEP_BACK_CLEARANCE_M = 1.0
-#: Longest step back toward the car, m.
-MAX_STEP_BACK_M = DEFAULT_TARGET_GAP_M - STEP_BACK_CLEARANCE_M
-#: The arena ``(x_min, x_max, y_min, y_max)``, m, closed by four walls.
-ARENA = (-8.0, 40.0, -16.0, 16.0)
-#: Distance every walk keeps from the arena's walls, m.
-ARENA_MARGIN_M = 1.5
-#: Time the episode runs on after the walk ends, s.
-TAIL_S = 4.0
-#: Leg length of the polylines that approximate arcs, rad of turn.
-ARC_STEP_RAD = math.radians(10.0)
-_WALL_RGB = (150, 95, 80)
 
-
-def arena_walls() -> list[dict[str, Any]]:
-    """The four walls closing :data:`ARENA`, as scenario clutter entries."""
-    x0, x1, y0, y1 = ARENA
-    corners = [(x0, y0), (x1, y0), (x1, y1), (x0, y1)]
-    return [{"kind": "wall", "at": list(a), "to": list(b), "height": 3.0, "rgb": list(_WALL_RGB)}
-            for a, b in zip(corners, corners[1:] + corners[:1])]
-
-
-class _Pen:
-    """Draws a walk leg by leg, keeping position and heading (rad)."""
-
-    def __init__(self, x: float, y: float, heading: float = 0.0) -> None:
-        self.start = (x, y)
-        self.x, self.y, self.heading = x, y, heading
-        self.legs: list[dict[str, Any]] = []
-        self.time_s = 0.0
-
-    def _to(self, x: float, y: float, speed: float) -> None:
-        speed = float(min(speed, MAX_LEADER_SPEED_MPS))
-        self.time_s += math.hypot(x - self.x, y - self.y) / speed
-        self.x, self.y = x, y
-        self.legs.append({"to": [round(x, 3), round(y, 3)], "speed": round(speed, 3)})
-
-    def straight(self, length: float, speed: float) -> None:
-        self._to(self.x + length * math.cos(self.heading), self.y + length * math.sin(self.heading), speed)
-
-    def turn(self, angle: float) -> None:
-        self.heading += angle
-
-    def arc(self, radius: float, angle: float, speed: float) -> None:
-        """Turn by ``angle`` (rad, left positive) on a circle of ``radius`` (m), in legs of 10 degrees."""
-        steps = max(1, math.ceil(abs(angle) / ARC_STEP_RAD))
-        side = math.copysign(1.0, angle)
-        cx, cy = self.x - side * radius * math.sin(self.heading), self.y + side * radius * math.cos(self.heading)
-        for _ in range(steps):
-            self.heading += angle / steps
-            self._to(cx + side * radius * math.sin(self.heading), cy - side * radius * math.cos(self.heading), speed)
-
-    def pause(self, seconds: float) -> None:
-        self.time_s += seconds
-        self.legs.append({"pause": round(seconds, 3)})
-
-    def back(self, length: float, speed: float) -> None:
-        """Step back ``length`` (m) against the heading, still facing forward."""
-        self._to(self.x - length * math.cos(self.heading), self.y - length * math.sin(self.heading), speed)
-
-    def sidestep(self, offset: float, speed: float) -> None:
-        """Move ``offset`` (m, left positive) across the heading."""
-        self._to(self.x - offset * math.sin(self.heading), self.y + offset * math.cos(self.heading), speed)
-
-    def steer_home(self, limit: float = math.radians(70)) -> None:
-        """Bring the heading back within ``limit`` of +x (keeps meanders heading away from the car)."""
-        wrapped = math.atan2(math.sin(self.heading), math.cos(self.heading))
-        self.heading = float(np.clip(wrapped, -limit, limit))
-
-
-def _meander(pen: _Pen, rng: np.random.Generator, legs: int, speed: tuple[float, float] = (0.9, 1.4),
+def _meander(pen: Pen, rng: np.random.Generator, legs: int, speed: tuple[float, float] = (0.9, 1.4),
              max_turn_deg: float = 40.0, pause_prob: float = 0.15) -> None:
     for _ in range(legs):
         pen.turn(float(rng.uniform(-1, 1)) * math.radians(max_turn_deg))
@@ -137,13 +76,13 @@ class Family:
     name: str
     description: str
     features: dict[str, str]
-    draw: Callable[[np.random.Generator], tuple[_Pen, dict[str, float], dict[str, Any]]]
+    draw: Callable[[np.random.Generator], tuple[Pen, dict[str, float], dict[str, Any]]]
 
 
 def _curve(rng: np.random.Generator):
     min_radius = float(rng.uniform(1.0, 4.0))
     speed = float(rng.uniform(0.8, 1.5))
-    pen = _Pen(2.5, 0.0)
+    pen = Pen(2.5, 0.0)
     pen.straight(2.0, speed)
     side = float(rng.choice([-1.0, 1.0]))
     for _ in range(int(rng.integers(3, 6))):
@@ -158,7 +97,7 @@ def _speed_profile(rng: np.random.Generator):
     sprint = float(rng.uniform(1.4, MAX_LEADER_SPEED_MPS))
     stops = int(rng.integers(1, 5))
     stop_s = float(rng.uniform(1.0, 4.0))
-    pen = _Pen(2.5, 0.0)
+    pen = Pen(2.5, 0.0)
     for k in range(stops + 1):
         pen.turn(math.radians(float(rng.uniform(-30, 30))))
         pen.steer_home()
@@ -173,7 +112,7 @@ def _step_back(rng: np.random.Generator):
     length = float(rng.uniform(0.2, MAX_STEP_BACK_M))
     count = int(rng.integers(1, 4))
     back_speed = float(rng.uniform(0.5, 1.0))
-    pen = _Pen(2.5, 0.0)
+    pen = Pen(2.5, 0.0)
     for _ in range(count):
         pen.turn(math.radians(float(rng.uniform(-25, 25))))
         pen.steer_home()
@@ -190,7 +129,7 @@ def _lateral_exit(rng: np.random.Generator):
     exit_speed = float(rng.uniform(1.2, MAX_LEADER_SPEED_MPS))
     away = float(rng.uniform(1.0, 5.0))
     side = float(rng.choice([-1.0, 1.0]))
-    pen = _Pen(2.5, 0.0)
+    pen = Pen(2.5, 0.0)
     pen.straight(float(rng.uniform(3.0, 5.0)), 1.2)
     pen.sidestep(side * offset, exit_speed)
     pen.straight(away, 1.2)
@@ -203,7 +142,7 @@ def _spiral(rng: np.random.Generator):
     end_radius = float(rng.uniform(1.0, 2.0))
     turns = float(rng.uniform(0.75, 1.75))
     speed = float(rng.uniform(0.8, 1.3))
-    pen = _Pen(2.5, 0.0)
+    pen = Pen(2.5, 0.0)
     pen.straight(float(rng.uniform(3.0, 5.0)), speed)
     side = float(rng.choice([-1.0, 1.0]))
     pieces = max(2, round(turns * 4))
@@ -219,7 +158,7 @@ def _u_turn(rng: np.random.Generator):
     radius = float(rng.uniform(1.0, 2.5))
     count = int(rng.integers(1, 3))
     speed = float(rng.uniform(0.8, 1.3))
-    pen = _Pen(2.5, 0.0)
+    pen = Pen(2.5, 0.0)
     side = float(rng.choice([-1.0, 1.0]))
     for _ in range(count):
         pen.straight(float(rng.uniform(4.0, 7.0)), speed)
@@ -234,7 +173,7 @@ def _u_turn(rng: np.random.Generator):
 def _start_offset(rng: np.random.Generator):
     bearing = math.radians(float(rng.uniform(-110, 110)))
     distance = float(rng.uniform(2.6, 5.0))
-    pen = _Pen(distance * math.cos(bearing), distance * math.sin(bearing), heading=bearing / 2)
+    pen = Pen(distance * math.cos(bearing), distance * math.sin(bearing), heading=bearing / 2)
     _meander(pen, rng, int(rng.integers(4, 7)))
     return pen, {"start_bearing_deg": abs(math.degrees(bearing)), "start_distance_m": distance}, {}
 
@@ -242,7 +181,7 @@ def _start_offset(rng: np.random.Generator):
 def _sensing(rng: np.random.Generator):
     sensors = {"noise_scale": float(rng.uniform(1.0, 3.0)), "dropout_prob": float(rng.uniform(0.05, 0.4)),
                "latency_s": float(rng.uniform(0.0667, 0.2)), "haze_extinction_per_m": float(rng.uniform(0.0, 0.1))}
-    pen = _Pen(2.5, 0.0)
+    pen = Pen(2.5, 0.0)
     _meander(pen, rng, int(rng.integers(4, 7)))
     features = {"noise_scale": sensors["noise_scale"], "dropout_prob": sensors["dropout_prob"],
                 "latency_s": sensors["latency_s"], "haze_per_m": sensors["haze_extinction_per_m"]}
@@ -250,7 +189,7 @@ def _sensing(rng: np.random.Generator):
 
 
 def _clutter(rng: np.random.Generator):
-    pen = _Pen(2.5, 0.0)
+    pen = Pen(2.5, 0.0)
     _meander(pen, rng, int(rng.integers(4, 7)))
     decoys = int(rng.integers(2, 7))
     offset = float(rng.uniform(0.8, 2.5))
@@ -298,6 +237,30 @@ FAMILIES: dict[str, Family] = {f.name: f for f in (
         "decoys": "person-like poles", "decoy_offset_m": "their distance from the path, m"}, _clutter),
 )}
 
+
+def _people_family(name: str) -> Family:
+    description, features, draw = PEOPLE_FAMILIES[name]
+    return Family(name, description, features, draw)
+
+
+def _clutter_bare(rng: np.random.Generator):
+    pen, features, _ = _clutter(rng)
+    return pen, features, {}
+
+
+#: The families of the v1 suites (tune-v1, test-v1).
+FAMILIES_V1 = tuple(FAMILIES)
+#: The families with other people in the scene (:mod:`eval.episode.people_walks`).
+PEOPLE_FAMILY_NAMES = ("crossing", "alongside", "overtaking", "standing", "fork")
+# appended after the v1 families: a family's index seeds its walks, so those of tune-v1 and test-v1 stay
+FAMILIES.update({f.name: f for f in (
+    *(_people_family(name) for name in PEOPLE_FAMILY_NAMES),
+    Family("clutter-bare", "a clutter walk without its poles (same generation seed, same walk)",
+           FAMILIES["clutter"].features, _clutter_bare),
+)})
+#: Families that draw from another family's generator (same seed, same walk).
+SAME_DRAW_AS = {"clutter-bare": "clutter"}
+
 _ATTEMPTS = 50
 
 
@@ -320,7 +283,7 @@ def generate_walk(family: str, generation_seed: int, name: str) -> dict[str, Any
     """
     if family not in FAMILIES:
         raise ConfigError(f"unknown walk family {family!r} (known: {', '.join(FAMILIES)})")
-    rng = np.random.default_rng([generation_seed, list(FAMILIES).index(family)])
+    rng = np.random.default_rng([generation_seed, list(FAMILIES).index(SAME_DRAW_AS.get(family, family))])
     for _ in range(_ATTEMPTS):
         pen, features, extra = FAMILIES[family].draw(rng)
         doc = _document(pen, features, extra, family, generation_seed, name)
@@ -329,7 +292,7 @@ def generate_walk(family: str, generation_seed: int, name: str) -> dict[str, Any
     raise ConfigError(f"family {family!r} drew no feasible walk from seed {generation_seed} in {_ATTEMPTS} tries")
 
 
-def _document(pen: _Pen, features: dict[str, float], extra: dict[str, Any], family: str, seed: int,
+def _document(pen: Pen, features: dict[str, float], extra: dict[str, Any], family: str, seed: int,
               name: str) -> dict[str, Any]:
     start_delay = 1.0
     doc: dict[str, Any] = {
@@ -389,4 +352,6 @@ def feasibility_problems(doc: dict[str, Any], target_gap_m: float = DEFAULT_TARG
     if math.hypot(*points[0]) < target_gap_m + STEP_BACK_CLEARANCE_M:
         problems.append(f"starts {math.hypot(*points[0]):.2f} m from the vehicle, closer than the target gap "
                         f"+ {STEP_BACK_CLEARANCE_M} m")
+    if doc.get("others"):
+        problems += people_problems(doc)
     return problems

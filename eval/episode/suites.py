@@ -35,7 +35,7 @@ from typing import Any, Iterable
 
 import yaml
 
-from eval.episode.procedural import FAMILIES, generate_walk
+from eval.episode.procedural import FAMILIES, FAMILIES_V1, generate_walk
 from vehicle_model import schema
 from vehicle_model.atomic import atomic_write_text
 from vehicle_model.errors import ConfigError
@@ -148,7 +148,8 @@ def suite_ids() -> list[str]:
 
 def _walks(value: Any, where: str) -> tuple[WalkRef, ...]:
     value = schema.mapping(value, where, required={"per_family", "first_seed"}, optional={"families"})
-    families = value.get("families", list(FAMILIES))
+    # a suite file that names no families means the nine of v1 (the format's first version); later ones list theirs
+    families = value.get("families", list(FAMILIES_V1))
     for family in families:
         if family not in FAMILIES:
             raise ConfigError(f"{where}.families: unknown family {family!r} (known: {', '.join(FAMILIES)})")

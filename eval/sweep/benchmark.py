@@ -248,7 +248,8 @@ def write_leaderboard(out: str | Path, suites: Sequence[str], target: str | Path
         lines += [f"### Provenance of {suite}", ""] + provenance_lines(folder)[2:]
     (target / "leaderboard.md").write_text("\n".join(lines))
     columns = ["label", "follower", "params", "scenario", "seed", "status", "success", "distance_error_rms_m",
-               "collisions", "in_view_fraction", "min_distance_m", "deterministic", "follower_hash",
+               "collisions", "in_view_fraction", "min_distance_m", "collisions_others", "identity_switches",
+               "wrong_person_s", "leader_occluded_s", "min_distance_anyone_m", "deterministic", "follower_hash",
                "package_version"]
     with (target / "rows.csv").open("w", newline="") as f:
         writer = csv.writer(f)

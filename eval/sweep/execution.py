@@ -251,21 +251,31 @@ class ResultsStore:
             pq.write_table(table, tmp)
 
 
-#: Metrics added after results were first written, and their value in every row written before:
-#: those rows come from scenes with the leader alone, where nobody else can be hit.
-ADDED_METRICS = {"collisions_others": 0.0}
+#: Metrics added after results were first written, and their value in every row written before (a number,
+#: or the column it equals there): those rows come from scenes with the leader alone and occlusion off, where
+#: nobody else can be hit or followed, nothing hides the leader and the nearest person is the leader.
+ADDED_METRICS: dict[str, float | str] = {"collisions_others": 0.0, "identity_switches": 0.0, "wrong_person_s": 0.0,
+                                         "leader_occluded_s": 0.0, "min_distance_anyone_m": "min_distance_m"}
 
 
 def _read_part(path: Path, columns: list[str] | None) -> pa.Table:
     """One results file, a metric it predates filled with its :data:`ADDED_METRICS` value (failed cells: NaN)."""
     names = pq.read_schema(path).names
-    table = pq.read_table(path, columns=None if columns is None else [c for c in columns if c in names])
+    wanted = None if columns is None else [c for c in columns if c in names]
+    sources = [v for k, v in ADDED_METRICS.items() if isinstance(v, str) and k not in names
+               and (columns is None or k in columns)]
+    table = pq.read_table(path, columns=None if wanted is None else sorted(set(wanted) | set(sources), key=names.index))
     ok = pc.equal(table["status"], "ok").to_pylist() if "status" in table.column_names else None
     for name, value in ADDED_METRICS.items():
         if name in names or (columns is not None and name not in columns):
             continue
-        filled = [value] * len(table) if ok is None else [value if v else np.nan for v in ok]
+        if isinstance(value, str):
+            filled = table[value].to_pylist()
+        else:
+            filled = [value] * len(table) if ok is None else [value if v else np.nan for v in ok]
         table = table.append_column(name, pa.array(filled, pa.float64()))
+    if columns is not None:
+        table = table.select([c for c in columns if c in table.column_names])
     return table
 
 

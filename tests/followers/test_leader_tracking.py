@@ -75,7 +75,7 @@ def test_after_an_occlusion_the_leader_is_found_again_and_the_one_in_front_is_no
     assert _distance(end["tracks"][0], end["others"][0]) < 0.5
 
 
-def test_new_followers_wait_behind_someone_in_their_way_instead_of_driving_into_them():
+def test_new_followers_hold_for_someone_in_their_way_instead_of_driving_into_them():
     # the leader walks at 0.8 m/s; 7.5 s in, a bystander crosses midway between it and a car 1.5 m behind
     leader = WalkPlan.from_legs((MOUNT + 2.5, 0.0), [Waypoint(MOUNT + 16.0, 0.0, 0.8)])
     crosser = WalkPlan.from_legs((MOUNT + 7.75, 2.5), [Waypoint(MOUNT + 7.75, -6.0, 1.0)], start_delay_s=5.0,
@@ -93,15 +93,15 @@ def test_new_followers_wait_behind_someone_in_their_way_instead_of_driving_into_
             p = world.others[0]
             clearance.append(body_clearance(car.x, car.y, car.yaw, p.x, p.y, 0.25, world.config.vehicle))
             obs = world.step(command)
-        assert "wait" in modes and modes[-1] == "track"
+        assert "hold" in modes and modes[-1] == "track"
         assert min(clearance) > 0.2, follower_id
         assert world.pedestrian.x - world.vehicle_truth().x < 3.0  # it followed on afterwards
 
 
-def test_the_new_ids_add_the_wait_mode_and_keep_the_released_ones_as_they_were():
+def test_the_new_ids_add_their_modes_and_keep_the_released_ones_as_they_were():
     for new, old in (("pursuit-kf-v2", "pursuit-kf-v1"), ("mpc-v3", "mpc-v2"), ("klancar-v2", "klancar-v1")):
         new_f, old_f = followers.make(new), followers.make(old)
-        assert new_f.modes == old_f.modes + ("wait",) and isinstance(new_f.tracker, LeaderTracker)
+        assert new_f.modes == old_f.modes + ("hidden", "hold") and isinstance(new_f.tracker, LeaderTracker)
         assert type(old_f.tracker) is PedestrianTracker
     assert followers.make("mpc-v3").settings.problem.timing == "iterations"
     assert np.isclose(followers.make("pid-gap-v2").target_gap_m, 1.0)

@@ -113,7 +113,8 @@ def test_compute_metrics_has_every_key_the_cli_promises():
         "distance_error_rms_m", "distance_error_max_m", "bearing_error_rms_rad", "in_view_fraction",
         "loss_events", "reacquire_time_max_s", "min_distance_m", "collisions", "collisions_others", "emergency_stop",
         "success", "steering_rate_rms", "jerk_rms", "compute_ms_p50", "compute_ms_p99",
-        "deadline_misses", "path_length_m"}
+        "deadline_misses", "path_length_m", "identity_switches", "wrong_person_s", "leader_occluded_s",
+        "min_distance_anyone_m"}
 
 
 def with_others(traj: Trajectory, xs, ys, ids=("C",)) -> Trajectory:
@@ -147,3 +148,37 @@ def test_collisions_with_two_others_add_up():
     traj = with_others(make_traj(MOUNT + np.full(4, 1.5), np.zeros(4), vehicle_speed=np.ones(4)), xs,
                        np.zeros((4, 2)), ids=("C", "D"))
     assert metrics.collisions_others(traj) == 2
+
+
+def test_following_the_wrong_person_for_half_a_second_is_an_identity_switch():
+    # the target point is 1.5 m ahead of the camera; the leader stands there except for a stretch where it
+    # is 3 m off to the side and person C stands at the target point: 7 steps (0.47 s), then 8 (0.53 s)
+    n = 40
+    away = np.zeros(n, bool)
+    away[5:12] = away[20:28] = True
+    ped_y = np.where(away, 3.0, 0.0)
+    c_x = np.full(n, MOUNT + 1.5)
+    c_y = np.where(away, 0.2, -4.0)
+    traj = with_others(make_traj(MOUNT + np.full(n, 1.5), ped_y), c_x, c_y)
+    followed = metrics.followed_person(traj)
+    assert followed[0] == 0 and followed[6] == 1 and (followed == 1).sum() == 15
+    assert metrics.identity_switches(traj) == 1          # only the 8-step stretch lasts 0.5 s
+    assert metrics.wrong_person_s(traj) == pytest.approx(15 * DT)
+    assert not metrics.success(traj)
+    # nobody within 1 m of the target point: followed by nobody
+    far = with_others(make_traj(MOUNT + np.full(3, 4.0), np.zeros(3)), np.full(3, MOUNT + 4.0), np.full(3, 2.0))
+    assert metrics.followed_person(far).tolist() == [-1, -1, -1]
+    assert metrics.identity_switches(make_traj(MOUNT + np.full(3, 1.5), np.zeros(3))) == 0
+
+
+def test_min_distance_to_anyone_and_the_time_the_leader_was_hidden_behind_someone():
+    # the leader 4 m ahead; C 2 m ahead straight in line for the first 10 steps (hides it), then 3 m aside
+    n = 20
+    c_y = np.where(np.arange(n) < 10, 0.0, 3.0)
+    traj = with_others(make_traj(MOUNT + np.full(n, 4.0), np.zeros(n)), np.full(n, MOUNT + 2.0), c_y)
+    assert metrics.min_distance_anyone_m(traj) == pytest.approx(2.0)
+    assert metrics.min_distance_m(traj) == pytest.approx(4.0)
+    assert metrics.leader_occluded_s(traj) == pytest.approx(10 * DT)
+    alone = make_traj(MOUNT + np.full(n, 4.0), np.zeros(n))
+    assert metrics.leader_occluded_s(alone) == 0.0
+    assert metrics.min_distance_anyone_m(alone) == pytest.approx(4.0)

@@ -92,7 +92,7 @@ def test_every_family_is_in_every_split_and_the_features_it_declares_are_drawn()
         suite, splits = get_suite(suite_id)
         for split in splits:
             docs = suite.documents(split)
-            assert {d["walk_info"]["family"] for d in docs} == set(FAMILIES)
+            assert {d["walk_info"]["family"] for d in docs} == set(procedural.FAMILIES_V1)  # v1 suites only so far
             for doc in docs:
                 assert set(doc["walk_info"]["features"]) == set(FAMILIES[doc["walk_info"]["family"]].features)
 

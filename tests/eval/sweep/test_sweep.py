@@ -233,7 +233,7 @@ def test_a_resumed_dnn_sweep_on_other_workers_gives_the_uninterrupted_rows(tmp_p
     assert metrics_by_cell(resumed) == metrics_by_cell(whole)
 
 
-def test_results_written_before_collisions_with_others_existed_read_with_none(tmp_path):
+def test_results_written_before_other_people_existed_read_as_scenes_with_the_leader_alone(tmp_path):
     # a real row of the test-v1 benchmark run at commit 43b65f3, before the metric existed
     old = REPO / "tests" / "data" / "results-row-before-collisions-others.parquet"
     assert "collisions_others" not in pq.read_schema(old).names
@@ -243,7 +243,10 @@ def test_results_written_before_collisions_with_others_existed_read_with_none(tm
     pq.write_table(pq.read_table(old).from_pylist([failed], schema=pq.read_schema(old)),
                    tmp_path / "results" / "failed.parquet")
     rows = {r["status"]: r for r in read_results(tmp_path).to_pylist()}
-    assert rows["ok"]["collisions_others"] == 0.0 and rows["ok"]["collisions"] == 0.0
-    assert rows["failed"]["collisions_others"] != rows["failed"]["collisions_others"]  # NaN, as every metric there
-    only = read_results(tmp_path, columns=["cell_id", "status", "collisions_others"]).column_names
-    assert only == ["cell_id", "status", "collisions_others"]
+    ok, failed = rows["ok"], rows["failed"]
+    assert ok["collisions_others"] == ok["identity_switches"] == ok["wrong_person_s"] == 0.0
+    assert ok["leader_occluded_s"] == 0.0 and ok["min_distance_anyone_m"] == ok["min_distance_m"] > 0
+    assert failed["collisions_others"] != failed["collisions_others"]  # NaN, as every metric there
+    only = read_results(tmp_path, columns=["cell_id", "status", "min_distance_anyone_m"])
+    assert only.column_names == ["cell_id", "status", "min_distance_anyone_m"]
+    assert only.to_pylist()[0]["min_distance_anyone_m"] == ok["min_distance_m"]
