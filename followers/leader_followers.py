@@ -132,12 +132,18 @@ class LeaderTrackingMixin:
 
 
 @dataclass(frozen=True)
-class PursuitV2Settings(PursuitSettings):
-    """``pursuit-kf-v1``'s settings, the multi-person tracker's and the crowd policy's."""
+class CrowdSettings:
+    """The settings every v2 follower adds to its v1's: the multi-person tracker's and the crowd policy's."""
 
     TUNABLES: ClassVar[dict[str, Tunable]] = PEOPLE_TUNABLES
+
     people: PeopleTrackerParams = field(default_factory=PeopleTrackerParams)
     crowd: CrowdPolicyParams = field(default_factory=CrowdPolicyParams)
+
+
+@dataclass(frozen=True)
+class PursuitV2Settings(PursuitSettings, CrowdSettings):
+    """``pursuit-kf-v1``'s settings and :class:`CrowdSettings`."""
 
 
 class PursuitV2Follower(LeaderTrackingMixin, PursuitFollower):
@@ -147,12 +153,8 @@ class PursuitV2Follower(LeaderTrackingMixin, PursuitFollower):
 
 
 @dataclass(frozen=True)
-class PidGapV2Settings(PidGapSettings):
-    """``pid-gap-v1``'s settings, the multi-person tracker's and the crowd policy's."""
-
-    TUNABLES: ClassVar[dict[str, Tunable]] = PEOPLE_TUNABLES
-    people: PeopleTrackerParams = field(default_factory=PeopleTrackerParams)
-    crowd: CrowdPolicyParams = field(default_factory=CrowdPolicyParams)
+class PidGapV2Settings(PidGapSettings, CrowdSettings):
+    """``pid-gap-v1``'s settings and :class:`CrowdSettings`."""
 
 
 class PidGapV2Follower(LeaderTrackingMixin, PidGapFollower):
@@ -162,12 +164,8 @@ class PidGapV2Follower(LeaderTrackingMixin, PidGapFollower):
 
 
 @dataclass(frozen=True)
-class LPsiV2Settings(LPsiSettings):
-    """``l-psi-v1``'s settings, the multi-person tracker's and the crowd policy's."""
-
-    TUNABLES: ClassVar[dict[str, Tunable]] = PEOPLE_TUNABLES
-    people: PeopleTrackerParams = field(default_factory=PeopleTrackerParams)
-    crowd: CrowdPolicyParams = field(default_factory=CrowdPolicyParams)
+class LPsiV2Settings(LPsiSettings, CrowdSettings):
+    """``l-psi-v1``'s settings and :class:`CrowdSettings`."""
 
 
 class LPsiV2Follower(LeaderTrackingMixin, LPsiFollower):
@@ -177,12 +175,8 @@ class LPsiV2Follower(LeaderTrackingMixin, LPsiFollower):
 
 
 @dataclass(frozen=True)
-class KlancarV2Settings(KlancarSettings):
-    """``klancar-v1``'s settings, the multi-person tracker's and the crowd policy's."""
-
-    TUNABLES: ClassVar[dict[str, Tunable]] = PEOPLE_TUNABLES
-    people: PeopleTrackerParams = field(default_factory=PeopleTrackerParams)
-    crowd: CrowdPolicyParams = field(default_factory=CrowdPolicyParams)
+class KlancarV2Settings(KlancarSettings, CrowdSettings):
+    """``klancar-v1``'s settings and :class:`CrowdSettings`."""
 
 
 class KlancarV2Follower(LeaderTrackingMixin, KlancarFollower):
@@ -192,12 +186,8 @@ class KlancarV2Follower(LeaderTrackingMixin, KlancarFollower):
 
 
 @dataclass(frozen=True)
-class MpcV3Settings(MpcV2FollowerSettings):
-    """``mpc-v2``'s settings, the multi-person tracker's and the crowd policy's."""
-
-    TUNABLES: ClassVar[dict[str, Tunable]] = PEOPLE_TUNABLES
-    people: PeopleTrackerParams = field(default_factory=PeopleTrackerParams)
-    crowd: CrowdPolicyParams = field(default_factory=CrowdPolicyParams)
+class MpcV3Settings(MpcV2FollowerSettings, CrowdSettings):
+    """``mpc-v2``'s settings and :class:`CrowdSettings`."""
 
 
 class MpcV3Follower(LeaderTrackingMixin, MpcV2Follower):

@@ -39,7 +39,7 @@ import numpy as np
 from filterpy.kalman import KalmanFilter
 from scipy.optimize import linear_sum_assignment
 
-from followers.tracking import _H, PedestrianTracker, TrackerParams
+from followers.tracking import PedestrianTracker, TrackerParams, new_filter
 from vehicle_model.sensors import Detection, Observation, SensorParams
 from vehicle_model.validation import require_non_negative, require_positive
 
@@ -232,13 +232,7 @@ class LeaderTracker(PedestrianTracker):
         track.add_descriptor(det.descriptor)
 
     def _start(self, z: np.ndarray, r: np.ndarray, stamp: float, det: Detection) -> None:
-        kf = KalmanFilter(dim_x=4, dim_z=2)
-        kf.x = np.array([z[0], z[1], 0.0, 0.0])
-        kf.P = np.zeros((4, 4))
-        kf.P[:2, :2] = r
-        kf.P[2, 2] = kf.P[3, 3] = self.params.init_velocity_std_mps ** 2
-        kf.H = _H
-        track = _Track(self._next_ident, kf, stamp, stamp)
+        track = _Track(self._next_ident, new_filter(z, r, self.params.init_velocity_std_mps), stamp, stamp)
         track.add_descriptor(det.descriptor)
         self._next_ident += 1
         self.others.append(track)

@@ -39,6 +39,17 @@ def _largest_std(cov: np.ndarray) -> float:
     return math.sqrt(max(0.5 * (a + c) + math.hypot(0.5 * (a - c), b), 0.0))
 
 
+def new_filter(z: np.ndarray, cov: np.ndarray, velocity_std_mps: float) -> KalmanFilter:
+    """A constant-velocity filter started at the point ``z`` (covariance ``cov``), at rest, velocity uncertain."""
+    kf = KalmanFilter(dim_x=4, dim_z=2)
+    kf.x = np.array([z[0], z[1], 0.0, 0.0])
+    kf.P = np.zeros((4, 4))
+    kf.P[:2, :2] = cov
+    kf.P[2, 2] = kf.P[3, 3] = velocity_std_mps ** 2
+    kf.H = _H
+    return kf
+
+
 @dataclass(frozen=True)
 class TrackerParams:
     """Tuning of the pedestrian tracker.
@@ -238,13 +249,7 @@ class PedestrianTracker:
         return np.array([mx + r * c, my + r * s]), cov
 
     def _initialise(self, z: np.ndarray, cov: np.ndarray, t_s: float) -> None:
-        kf = KalmanFilter(dim_x=4, dim_z=2)
-        kf.x = np.array([z[0], z[1], 0.0, 0.0])
-        kf.P = np.zeros((4, 4))
-        kf.P[:2, :2] = cov
-        kf.P[2, 2] = kf.P[3, 3] = self.params.init_velocity_std_mps ** 2
-        kf.H = _H
-        self.kf, self.t_filter = kf, t_s
+        self.kf, self.t_filter = new_filter(z, cov, self.params.init_velocity_std_mps), t_s
         self._revision += 1
         self._history.clear()
         self.stats.initialisations += 1
