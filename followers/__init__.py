@@ -6,7 +6,7 @@ that needs them loads them when it is made.
 
 from followers.check import CHECKS, check_follower
 from followers.contract import DEFAULT_TARGET_GAP_M, BaseFollower, Follower, FollowerSettings
-from followers.registry import FollowerSpec, check_params, make, register, registered, spec
+from followers.registry import FollowerSpec, check_params, make, newest, register, registered, spec
 from vehicle_model.actuators import Command, saturate
 from vehicle_model.errors import (
     ConfigError,
@@ -22,5 +22,5 @@ __all__ = [
     "CHECKS", "DEFAULT_TARGET_GAP_M", "BaseFollower", "Command", "ConfigError", "DataFileError", "Detection",
     "Follower", "FollowerCheckError", "FollowerError", "FollowerSettings", "FollowerSpec", "FtlError",
     "Observation", "ObservationError", "Odometry", "Sensor", "Truth", "check_follower", "check_params", "make",
-    "register", "registered", "saturate", "spec",
+    "newest", "register", "registered", "saturate", "spec",
 ]

@@ -123,6 +123,19 @@ def registered() -> list[FollowerSpec]:
     return [_REGISTRY[k] for k in sorted(_REGISTRY)]
 
 
+def newest() -> list[FollowerSpec]:
+    """The newest version of each registered family (``pursuit-kf-v2`` over ``pursuit-kf-v1``), sorted by id.
+
+    A family is an id without its ``-vN``: ``mpc-st-v1`` is a family apart from ``mpc-v3``.
+    """
+    best: dict[str, FollowerSpec] = {}
+    for entry in registered():
+        family, _, version = entry.id.rpartition("-v")
+        if family not in best or int(version) > int(best[family].id.rpartition("-v")[2]):
+            best[family] = entry
+    return sorted(best.values(), key=lambda e: e.id)
+
+
 def spec(follower_id: str) -> FollowerSpec:
     """The registry entry of ``follower_id``, or an unregistered one for a ``"module:Class"`` reference.
 

@@ -5,7 +5,8 @@ the file and the key)::
 
     name: sweep-small                 # lower-case, digits, '-'
     description: ...                  # optional
-    followers:                        # 'all' (every registered follower), or a list of registered
+    followers:                        # 'all' (every registered follower), 'newest' (the newest version
+                                      # of each family: pursuit-kf-v2, not -v1), or a list of registered
                                       # ids and mappings with parameter overrides
       - pursuit-kf-v1
       - {id: pid-gap-v1, label: pid-1.2m, params: {target_gap_m: 1.2}}
@@ -183,7 +184,9 @@ def parse_spec(doc: Any, source: str, base: Path | None = None) -> SweepSpec:
     name = schema.name(doc["name"], f"{source}: name")
     if doc["followers"] == "all":
         doc = dict(doc, followers=[entry.id for entry in followers.registered()])
-    items = schema.non_empty_list(doc["followers"], f"{source}: followers", "followers (or 'all')")
+    elif doc["followers"] == "newest":
+        doc = dict(doc, followers=[entry.id for entry in followers.newest()])
+    items = schema.non_empty_list(doc["followers"], f"{source}: followers", "followers (or 'all' or 'newest')")
     entries = tuple(_follower(item, f"{source}: followers[{i}]") for i, item in enumerate(items))
     labels = [e.name for e in entries]
     if len(set(labels)) != len(labels):

@@ -105,3 +105,13 @@ def test_the_new_ids_add_their_modes_and_keep_the_released_ones_as_they_were():
         assert type(old_f.tracker) is PedestrianTracker
     assert followers.make("mpc-v3").settings.problem.timing == "iterations"
     assert np.isclose(followers.make("pid-gap-v2").target_gap_m, 1.0)
+
+
+def test_newest_takes_the_highest_version_of_each_family_and_the_demo_runs_it():
+    from eval.sweep.spec import parse_spec
+
+    ids = [e.id for e in followers.newest()]
+    assert {"pursuit-kf-v2", "mpc-v3", "mpc-st-v1", "dnn-hierarchy-v2", "expert-v2"} <= set(ids)
+    assert not {"pursuit-kf-v1", "mpc-v1", "mpc-v2", "dnn-hierarchy-v1", "expert-v1"} & set(ids)
+    spec = parse_spec({"name": "n", "followers": "newest", "scenarios": ["lap-cw-12"], "seeds": [0]}, "spec.yaml")
+    assert [f.id for f in spec.followers] == ids
