@@ -34,7 +34,7 @@ from eval.episode.suites import suite_scenarios
 from eval.sweep.execution import read_results, run_sweep
 from eval.sweep.plots import plot_success_heatmap
 from eval.sweep.provenance import check_mergeable
-from eval.sweep.report import format_mean_ci, mean_ci, provenance_lines
+from eval.sweep.report import format_mean_ci, mean_ci, people_table, provenance_lines
 from eval.sweep.spec import FollowerEntry, SweepSpec, parse_spec
 from eval.sweep.stats import format_rate, pairwise_table, succeeded
 from eval.sweep.tuning import benchmark_params
@@ -223,6 +223,9 @@ def write_leaderboard(out: str | Path, suites: Sequence[str], target: str | Path
     tables = {"ranking": ranking_table(rows, labels), "paired comparisons": pairs,
               "better than (row vs column, Holm-corrected at 0.05)": better_than_matrix(pairs, labels),
               "success by walk family": family_table(rows, labels, info)}
+    people = people_table([r for r in rows if r["status"] == "ok"], labels)
+    if people:
+        tables["among other people (the walks that held anyone but the leader)"] = people
     correlations = []
     for other in suites[1:]:
         rho, p, n = rank_correlation(rows_of[other], rows)

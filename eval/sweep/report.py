@@ -100,6 +100,9 @@ def summary_tables(rows: list[dict[str, Any]]) -> dict[str, list[list[str]]]:
         tables["paired comparisons (same walks and seeds; Holm-corrected)"] = pairwise_table(
             ok, [label for label, _ in ranked])
     tables["per follower x scenario"] = per_cell
+    people = people_table(ok, [label for label, _ in ranked])
+    if people:
+        tables["among other people (the scenes that held anyone but the leader)"] = people
     perception = perception_table(ok)
     if perception:
         tables["perception: simulated detector vs camera (success rate)"] = perception
@@ -121,6 +124,40 @@ def summary_tables(rows: list[dict[str, Any]]) -> dict[str, list[list[str]]]:
         tables["failed cells"] = [["follower", "scenario", "seed", "error"]] + [
             [r["label"], scenario_name(r["scenario"]), str(r["seed"]), r["error"]] for r in failed]
     return tables
+
+
+def _among_others(r: dict[str, Any]) -> bool:
+    """Whether a row's scene held other people, as its metrics show (someone else was nearer, hit or followed)."""
+    def value(name: str) -> float:
+        v = r.get(name)
+        return 0.0 if v is None or v != v else float(v)
+    return (value("identity_switches") > 0 or value("wrong_person_s") > 0 or value("collisions_others") > 0
+            or value("leader_occluded_s") > 0 or value("min_distance_anyone_m") < value("min_distance_m"))
+
+
+def people_table(ok: list[dict[str, Any]], labels: list[str] | None = None) -> list[list[str]] | None:
+    """Per follower, what happened among other people, on the episodes whose scene held any.
+
+    Identity switches, time on the wrong person, collisions with others,
+    time the leader was occluded and the least distance to anyone; None when
+    no episode's scene held anyone but the leader.
+    """
+    scenes = {r["scenario"] for r in ok if _among_others(r)}
+    if not scenes:
+        return None
+    rows = [r for r in ok if r["scenario"] in scenes]
+    labels = labels or sorted({r["label"] for r in rows})
+    table = [["follower", "episodes", "success", "identity switches / episode", "wrong person [s]",
+              "collisions with others / episode", "leader occluded [s]", "min distance to anyone [m]"]]
+    for label in labels:
+        rs = [r for r in rows if r["label"] == label]
+        if not rs:
+            continue
+        table.append([label, str(len(rs)), format_rate([r["success"] for r in rs]),
+                      *(format_mean_ci(*mean_ci([r[m] for r in rs])) for m in (
+                          "identity_switches", "wrong_person_s", "collisions_others", "leader_occluded_s",
+                          "min_distance_anyone_m"))])
+    return table
 
 
 def perception_table(ok: list[dict[str, Any]]) -> list[list[str]] | None:
