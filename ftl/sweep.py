@@ -98,8 +98,8 @@ def add_parsers(sub: argparse._SubParsersAction) -> None:
                    help="merge a follower's rows made by different package versions, sources or settings")
     p.set_defaults(handler=cmd_report)
 
-    p = sub.add_parser("demo", help="every registered follower on the paper's laps and four harder walks, "
-                                    "then the report")
+    p = sub.add_parser("demo", help="the newest version of every follower family on the paper's laps and four "
+                                    "harder walks, then the report")
     p.add_argument("--out", default="runs/demo", help="sweep folder (default runs/demo)")
     p.add_argument("--workers", type=int, default=workers, help="local worker processes (default: up to 2)")
     p.add_argument("--report-dir", default=None, help="where to write the report (default OUT/report)")
