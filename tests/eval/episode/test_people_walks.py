@@ -72,3 +72,15 @@ def test_the_look_alike_of_each_leader_is_registered():
     from vehicle_model.pedestrian import APPEARANCES, LEADER_APPEARANCES_V1
 
     assert all(people_walks.lookalike_of(leader) in APPEARANCES for leader in LEADER_APPEARANCES_V1)
+
+
+def test_the_development_check_runs_followers_on_every_people_family_and_names_a_bad_id(capsys):
+    from tools.people_check import main
+
+    assert main(["families", "--followers", "pursuit-kf-v2", "--walks", "1"]) == 0
+    lines = capsys.readouterr().out.splitlines()
+    assert [line.split()[0] for line in lines[1:]] == sorted(PEOPLE_FAMILY_NAMES)
+    assert main(["families", "--followers", "nope-v1"]) == 2
+    assert "unknown follower 'nope-v1'" in capsys.readouterr().err
+    with pytest.raises(SystemExit, match="held out"):
+        main(["families", "--first-seed", "999999", "--walks", "2"])
