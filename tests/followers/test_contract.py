@@ -182,7 +182,7 @@ def test_checks_run_one_by_one_and_a_random_follower_can_say_so():
 def test_registry_errors_name_the_id_and_the_parameter():
     with pytest.raises(ConfigError, match=r"unknown follower 'nope-v1' \(registered: .*expert-v1"):
         followers.make("nope-v1")
-    with pytest.raises(ConfigError, match=r"did you mean 'pursuit-kf-v1'\?"):
+    with pytest.raises(ConfigError, match=r"did you mean 'pursuit-kf-v1' or 'pursuit-kf-v2'\?"):
         followers.make("pursuit-kv-v1")
     with pytest.raises(ConfigError, match=r"expert-v1: unknown key 'reaction_dealy_s' \(known keys: .*reaction_del"):
         followers.make("expert-v1", reaction_dealy_s=0.1)

@@ -63,7 +63,8 @@ def test_one_cell_gives_the_same_metrics_beside_a_cpu_hog(follower_id, walk):
 
 def test_every_mpc_id_claims_determinism_only_without_its_deadline():
     mpcs = [s.id for s in followers.registered() if s.id.startswith("mpc")]
-    assert len(mpcs) == 4
+    assert len(mpcs) == 5
     for follower_id in mpcs:
-        assert followers.make(follower_id).deterministic is False
+        # the released ids keep mpc-v1's wall-clock deadline; mpc-v3 is registered iteration-capped
+        assert followers.make(follower_id).deterministic is (follower_id == "mpc-v3")
         assert followers.make(follower_id, **ITERATIONS).deterministic is True

@@ -194,7 +194,8 @@ def test_the_shipped_specs_parse_and_the_demo_copy_is_the_packaged_one():
     assert (REPO / "examples" / "demo.yaml").read_text() == demo.read_text()
     spec = load_spec(demo)
     import followers
-    assert {f.id for f in spec.followers} == {s.id for s in followers.registered()}
+    assert {f.id for f in spec.followers} == {s.id for s in followers.newest()}  # the newest of each family
+    assert "pursuit-kf-v2" in {f.id for f in spec.followers} and "pursuit-kf-v1" not in {f.id for f in spec.followers}
     assert {"lap-cw-12-v1", "vanish-v1"} <= {s + "-v1" if not s.endswith("-v1") else s for s in spec.scenarios}
     assert len(load_spec(REPO / "examples" / "sweep-small.yaml").cells()) == 16
 
