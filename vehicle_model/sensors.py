@@ -208,6 +208,16 @@ class Observation:
             object.__setattr__(self, "detections", (self.detection,))
 
 
+def in_detector_view(camera: StereoCamera, x: float, y: float, yaw: float, person: PedestrianState,
+                     point_height_m: float) -> bool:
+    """Whether ``person`` is present with the detection point inside the views and depth range (no occlusion).
+
+    ``x, y, yaw`` is the vehicle's pose (m, rad); ``point_height_m`` the height the detector must see, m.
+    """
+    fwd, left = camera.relative(x, y, yaw, person.x, person.y)
+    return bool(person.present and camera.in_view(fwd, left, point_height_m))
+
+
 def measure_detection(params: SensorParams, vehicle: VehicleTruth, pedestrian: PedestrianState,
                       point_height_m: float, t_s: float, rng: np.random.Generator, *,
                       seen: bool | None = None, descriptor: tuple[float, ...] | None = None) -> Detection | None:

@@ -27,6 +27,7 @@ from eval.learning.drive_log import DriveLogMeta, DriveLogWriter
 from vehicle_model.camera import StereoCamera
 from vehicle_model.pedestrian import PedestrianState, appearance
 from vehicle_model.render import FrameSpec, RenderSettings, StereoRenderer
+from vehicle_model.sensors import in_detector_view
 from vehicle_model.world import WorldConfig
 
 DATASET = "detector"
@@ -48,8 +49,7 @@ BATCH = 256
 def visible_label(camera: StereoCamera, x: float, y: float, yaw: float, pedestrian: PedestrianState,
                   pedestrian_id: str) -> bool:
     """The recorders' visibility label: present and inside both views and the depth range at detection height."""
-    fwd, left = camera.relative(x, y, yaw, pedestrian.x, pedestrian.y)
-    return bool(pedestrian.present and camera.in_view(fwd, left, appearance(pedestrian_id).detection_height_m))
+    return in_detector_view(camera, x, y, yaw, pedestrian, appearance(pedestrian_id).detection_height_m)
 
 
 def _car_pose(rng: np.random.Generator) -> tuple[float, float, float]:
