@@ -45,6 +45,7 @@ from vehicle_model.sensors import (
     SensorParams,
     Truth,
     VehicleTruth,
+    in_detector_view,
     measure_descriptor,
     measure_detection,
     measure_odometry,
@@ -179,6 +180,7 @@ class World:
             if problems:
                 raise ConfigError(f"people's start positions: {problems[0]}")
         self._other_walkers = [OtherWalker(p) for p in self.other_plans]
+        self._looks = [self.plan.appearance, *(p.appearance for p in self.other_plans)]
         self.others: tuple[PedestrianState, ...] = tuple(w.state for w in self._other_walkers)
         self.state = initial_state(s.x, s.y, s.yaw, s.speed, self.config.vehicle)
         self.steer_rad = 0.0
@@ -238,8 +240,7 @@ class World:
         sp = self.config.sensors
         truth = self.vehicle_truth()
         self._odometry = measure_odometry(sp, truth.speed, truth.yaw_rate, self._sensor_rng)
-        looks = [self.plan.appearance, *(p.appearance for p in self.other_plans)]
-        people = [self.pedestrian, *self.others]
+        looks, people = self._looks, [self.pedestrian, *self.others]
         seen: list[bool | None] = [None] * len(people)
         if sp.occlusion:
             seen = [bool(v) for v in visible(sp.camera, truth.x, truth.y, truth.yaw, list(zip(people, looks)),
@@ -253,7 +254,7 @@ class World:
                                     descriptor=descriptor)
             if det is not None:
                 found.append(det)
-        self._pending.append(tuple(sorted(found, key=lambda d: d.range_m)) if len(found) > 1 else tuple(found))
+        self._pending.append(tuple(sorted(found, key=lambda d: d.range_m)))
 
     def leader_seen(self) -> bool:
         """Whether the detector could see the leader now, before dropouts and haze (the recorders' label).
@@ -263,9 +264,9 @@ class World:
         """
         if self._leader_seen is not None:
             return self._leader_seen
-        ped, car, cam = self.pedestrian, self.vehicle_truth(), self.config.sensors.camera
-        fwd, left = cam.relative(car.x, car.y, car.yaw, ped.x, ped.y)
-        return bool(ped.present and cam.in_view(fwd, left, self.plan.appearance.detection_height_m))
+        car = self.vehicle_truth()
+        return in_detector_view(self.config.sensors.camera, car.x, car.y, car.yaw, self.pedestrian,
+                                self.plan.appearance.detection_height_m)
 
     def vehicle_truth(self) -> VehicleTruth:
         """True vehicle state (privileged)."""
