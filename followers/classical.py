@@ -22,6 +22,7 @@ from followers.lost_target import MODES, LostTargetParams, LostTargetPolicy
 from followers.tracking import PedestrianTracker, TargetView, TrackerParams
 from followers.tunables import Tunable
 from vehicle_model.actuators import Command, rc_from_steering_angle, saturate, throttle_for_speed
+from vehicle_model.errors import FollowerError
 from vehicle_model.sensors import Observation, Sensor, SensorParams
 from vehicle_model.validation import require_non_negative, require_positive
 
@@ -91,6 +92,8 @@ class ClassicalFollower(BaseFollower):
     settings: ClassicalSettings
     sensors: ClassVar[frozenset[Sensor]] = frozenset({Sensor.ODOMETRY, Sensor.DETECTOR})
     modes: ClassVar[tuple[str, ...]] = MODES
+    #: Modes in which the control law runs: coming back to ``track`` from any other resets the law's state.
+    law_modes: ClassVar[tuple[str, ...]] = ("track", "forecast")
 
     def __init__(self, settings: ClassicalSettings | None = None, *, sensor_model: SensorParams | None = None,
                  **kwargs: Any) -> None:
@@ -115,7 +118,7 @@ class ClassicalFollower(BaseFollower):
             self.mode = mode
             return self._other_mode_command(obs, mode)
         if mode in ("track", "forecast"):
-            if self.mode not in ("track", "forecast", "hidden", "hold"):  # the law ran in these (v2 adds the last two)
+            if self.mode not in self.law_modes:
                 self._reset_law()
             self.mode = mode
             return saturate(self._follow(obs, self.tracker.view(obs.t_s)))
@@ -128,8 +131,13 @@ class ClassicalFollower(BaseFollower):
         return self.policy.mode(obs.t_s, self.tracker.lost(obs.t_s), self.tracker.initialised)
 
     def _other_mode_command(self, obs: Observation, mode: str) -> Command:
-        """The command of a mode a subclass adds to :data:`~followers.lost_target.MODES` (none here)."""
-        raise NotImplementedError(f"{self.id}: no command for mode {mode!r}")
+        """The command of a mode a subclass adds to :data:`~followers.lost_target.MODES`.
+
+        This class adds none, so reaching here is a subclass's mistake: its
+        ``_mode`` returned a mode its ``_other_mode_command`` does not handle.
+        """
+        raise FollowerError(f"{self.id}: mode {mode!r} has no command (its _mode returned a mode that "
+                            "_other_mode_command does not handle)")
 
     def heading(self) -> np.ndarray:
         """Unit vector of the dead-reckoned heading."""

@@ -85,6 +85,9 @@ PEOPLE_TUNABLES: dict[str, Tunable] = {
 class LeaderTrackingMixin:
     """Swaps in the :class:`LeaderTracker` and adds the ``hidden`` and ``hold`` modes (put it first among the bases)."""
 
+    #: The law runs (for its steering, at least) in the two added modes too.
+    law_modes: ClassVar[tuple[str, ...]] = ("track", "forecast", "hidden", "hold")
+
     def __init__(self, settings: Any = None, **kwargs: Any) -> None:
         super().__init__(settings, **kwargs)  # type: ignore[call-arg]
         me: Any = self
