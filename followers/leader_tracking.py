@@ -121,10 +121,15 @@ class PeopleStats:
     """What the multi-person part did in an episode."""
 
     tracks_started: int = 0
-    reidentifications: int = 0
     leader_picked_at_s: float | None = None
     hidden_steps: int = 0
+    #: When a re-identification gave the leader's filter to another track, s.
     switches: list[float] = field(default_factory=list)
+
+    @property
+    def reidentifications(self) -> int:
+        """How many re-identifications there were."""
+        return len(self.switches)
 
 
 class LeaderTracker(PedestrianTracker):
@@ -203,7 +208,7 @@ class LeaderTracker(PedestrianTracker):
             for j, (det, (z, r)) in enumerate(zip(detections, points)):
                 cost[i, j] = self._cost(state, cov, descriptor, z, r, det)
         if self.kf is not None and self._was_hidden:  # the one in front of a hidden leader is not the leader
-            leader_range = self._range_of(self.predicted(stamp)[0])
+            leader_range = self._range_bearing_of(self.predicted(stamp)[0])[0]
             for j, det in enumerate(detections):
                 if det.range_m < leader_range - self.people.hidden_depth_margin_m:
                     cost[0, j] = _NEVER
@@ -255,16 +260,14 @@ class LeaderTracker(PedestrianTracker):
         self._initialise(track.kf.x[:2].copy(), track.kf.P[:2, :2].copy(), track.t_filter)
         self.kf.x, self.kf.P = track.kf.x.copy(), track.kf.P.copy()
         self.t_last_accepted = track.t_last
-        odo = self.odometry
-        fwd, left = self.camera.relative(odo.x, odo.y, odo.yaw, float(track.kf.x[0]), float(track.kf.x[1]))
-        self.last_range_m, self.last_bearing_rad = math.hypot(fwd, left), math.atan2(left, fwd)
+        self.last_range_m, self.last_bearing_rad = self._range_bearing_of(track.kf.x)
         self.others.remove(track)
 
     def _pick_leader(self, t_s: float) -> None:
         confirmed = [t for t in self.others if t.hits >= self.people.confirm_hits]
         if not confirmed:
             return
-        bearings = [abs(self._bearing_of(t.kf.x)) for t in confirmed]
+        bearings = [abs(self._range_bearing_of(t.kf.x)[1]) for t in confirmed]
         best = int(np.argmin(bearings))
         if bearings[best] > self.people.start_bearing_rad:
             return
@@ -284,19 +287,14 @@ class LeaderTracker(PedestrianTracker):
             return
         _, track = min(close, key=lambda pair: pair[0])
         self._adopt(track)
-        self.people_stats.reidentifications += 1
         self.people_stats.switches.append(t_s)
 
     # -- queries ---------------------------------------------------------
-    def _range_of(self, state: np.ndarray) -> float:
+    def _range_bearing_of(self, state: np.ndarray) -> tuple[float, float]:
+        """Range (m) and bearing (rad) from the camera now of a track state's position."""
         odo = self.odometry
         fwd, left = self.camera.relative(odo.x, odo.y, odo.yaw, float(state[0]), float(state[1]))
-        return float(math.hypot(fwd, left))
-
-    def _bearing_of(self, state: np.ndarray) -> float:
-        odo = self.odometry
-        fwd, left = self.camera.relative(odo.x, odo.y, odo.yaw, float(state[0]), float(state[1]))
-        return float(math.atan2(left, fwd))
+        return float(math.hypot(fwd, left)), float(math.atan2(left, fwd))
 
     def others_ahead(self, t_s: float, ahead_s: float = 0.0) -> list[tuple[float, float]]:
         """``(forward, left)`` from the camera of every other person detected just now, predicted to ``t_s``.
@@ -316,10 +314,7 @@ class LeaderTracker(PedestrianTracker):
         """Whether the leader's predicted position lies behind a nearer tracked person (seen from the camera)."""
         if self.kf is None:
             return False
-        odo = self.odometry
-        state, _ = self.predicted(t_s)
-        fwd, left = self.camera.relative(odo.x, odo.y, odo.yaw, float(state[0]), float(state[1]))
-        leader_range, leader_bearing = math.hypot(fwd, left), math.atan2(left, fwd)
+        leader_range, leader_bearing = self._range_bearing_of(self.predicted(t_s)[0])
         for f2, l2 in self.others_ahead(t_s):
             r2 = math.hypot(f2, l2)
             if r2 >= leader_range or r2 <= 0:
