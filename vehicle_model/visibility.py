@@ -132,3 +132,37 @@ def visible(camera: StereoCamera, x: float, y: float, yaw: float,
             people: Sequence[tuple[PedestrianState, Appearance]], clutter: Sequence[Clutter] = ()) -> np.ndarray:
     """Per person: at least :data:`VISIBLE_FRACTION` of the body is seen."""
     return visible_fractions(camera, x, y, yaw, people, clutter) >= VISIBLE_FRACTION
+
+
+def leader_fractions(camera: StereoCamera, car: tuple[np.ndarray, np.ndarray, np.ndarray],
+                     leader: tuple[np.ndarray, np.ndarray], leader_look: Appearance,
+                     others: tuple[np.ndarray, np.ndarray, np.ndarray], other_looks: Sequence[Appearance],
+                     steps: Sequence[int] | np.ndarray, clutter: Sequence[Clutter] = ()) -> np.ndarray:
+    """The leader's visible fraction at each of ``steps`` of an episode given step by step.
+
+    Parameters
+    ----------
+    camera
+        The stereo camera.
+    car
+        ``(x, y, yaw)`` of the vehicle per step, m and rad, each ``(N,)``.
+    leader
+        ``(x, y)`` of the leader per step, m (present at every step asked for).
+    leader_look, other_looks
+        Appearances of the leader and of each other person.
+    others
+        ``(x, y, present)`` of the other people, each ``(N, M)``.
+    steps
+        Which steps to ray-cast.
+    clutter
+        The scene's static objects (none: people alone hide the leader).
+    """
+    (cx, cy, cyaw), (lx, ly), (ox, oy, op) = car, leader, others
+    out = np.zeros(len(steps))
+    for n, step in enumerate(steps):
+        k = int(step)
+        people = [(PedestrianState(lx[k], ly[k], 0.0, 0.0, True), leader_look)]
+        people += [(PedestrianState(ox[k, j], oy[k, j], 0.0, 0.0, bool(op[k, j])), look)
+                   for j, look in enumerate(other_looks)]
+        out[n] = visible_fractions(camera, cx[k], cy[k], cyaw[k], people, clutter)[0]
+    return out

@@ -26,8 +26,8 @@ from eval.episode.trajectory import Trajectory
 from vehicle_model.backend import NUMPY
 from vehicle_model.crowd import STOPPED_SPEED_MPS
 from vehicle_model.geometry import body_clearance
-from vehicle_model.pedestrian import PedestrianState, appearance
-from vehicle_model.visibility import VISIBLE_FRACTION, visible_fractions
+from vehicle_model.pedestrian import appearance
+from vehicle_model.visibility import VISIBLE_FRACTION, leader_fractions
 
 #: Thresholds of the ``follow`` success kind.
 FOLLOW_MIN_IN_VIEW = 0.8
@@ -232,17 +232,12 @@ def leader_occluded_s(traj: Trajectory) -> float:
     """
     if not traj.other_ids and not traj.config.sensors.occlusion:
         return 0.0
-    looks = [appearance(traj.pedestrian_id), *(appearance(i) for i in traj.other_ids)]
-    in_sight = in_view(traj)
-    others, hidden = traj.others, 0
-    for k in np.flatnonzero(in_sight):
-        people = [(PedestrianState(traj.ped_x[k], traj.ped_y[k], 0.0, 0.0, True), looks[0])]
-        people += [(PedestrianState(others["x"][k, j], others["y"][k, j], 0.0, 0.0, bool(others["present"][k, j])),
-                    looks[j + 1]) for j in range(len(traj.other_ids))]
-        fraction = visible_fractions(traj.config.sensors.camera, traj.vehicle_x[k], traj.vehicle_y[k],
-                                     traj.vehicle_yaw[k], people, traj.clutter)[0]
-        hidden += fraction < VISIBLE_FRACTION
-    return float(hidden * traj.dt_s)
+    others = traj.others
+    fractions = leader_fractions(traj.config.sensors.camera, (traj.vehicle_x, traj.vehicle_y, traj.vehicle_yaw),
+                                 (traj.ped_x, traj.ped_y), appearance(traj.pedestrian_id),
+                                 (others["x"], others["y"], others["present"]),
+                                 [appearance(i) for i in traj.other_ids], np.flatnonzero(in_view(traj)), traj.clutter)
+    return float(int((fractions < VISIBLE_FRACTION).sum()) * traj.dt_s)
 
 
 def min_distance_anyone_m(traj: Trajectory) -> float:

@@ -47,10 +47,10 @@ from vehicle_model.actuators import stopping_distance_m
 from vehicle_model.camera import StereoCamera
 from vehicle_model.crowd import start_overlaps
 from vehicle_model.params import ActuatorParams, VehicleParams
-from vehicle_model.pedestrian import LEADER_APPEARANCES_V1, PedestrianState, WalkPlan, Waypoint, appearance
+from vehicle_model.pedestrian import LEADER_APPEARANCES_V1, WalkPlan, Waypoint, appearance
 from vehicle_model.pedestrian import Pause as PauseLeg
 from vehicle_model.sensors import SensorParams
-from vehicle_model.visibility import VISIBLE_FRACTION, visible_fractions
+from vehicle_model.visibility import VISIBLE_FRACTION, leader_fractions
 
 #: Time before the leader's first step (the procedural documents' ``start_delay_s``), s.
 LEADER_DELAY_S = 1.0
@@ -367,12 +367,9 @@ def hiding(doc: dict[str, Any]) -> tuple[float, float]:
     nearer = op & (np.hypot(ofwd, oleft) < np.hypot(fwd, left)[:, None])
     close = np.abs(np.arctan2(oleft, ofwd) - np.arctan2(left, fwd)[:, None]) < 0.8
     hidden = np.zeros(len(line["t"]), bool)
-    for candidate in np.flatnonzero(in_sight & (nearer & close).any(axis=1)):
-        k = int(candidate)
-        people = [(PedestrianState(lx[k], ly[k], 0.0, 0.0, True), leader_look)]
-        people += [(PedestrianState(ox[k, j], oy[k, j], 0.0, 0.0, bool(op[k, j])), appearance(look))
-                   for j, look in enumerate(looks)]
-        hidden[k] = visible_fractions(camera, cx[k], cy[k], cyaw[k], people)[0] < VISIBLE_FRACTION
+    candidates = np.flatnonzero(in_sight & (nearer & close).any(axis=1))
+    hidden[candidates] = leader_fractions(camera, (cx, cy, cyaw), (lx, ly), leader_look, (ox, oy, op),
+                                          [appearance(look) for look in looks], candidates) < VISIBLE_FRACTION
     longest, reappear_gap, run = 0.0, math.inf, 0
     for step in range(len(hidden)):
         k = int(step)
