@@ -260,11 +260,12 @@ ADDED_METRICS: dict[str, float | str] = {"collisions_others": 0.0, "identity_swi
 
 def _read_part(path: Path, columns: list[str] | None) -> pa.Table:
     """One results file, a metric it predates filled with its :data:`ADDED_METRICS` value (failed cells: NaN)."""
-    names = pq.read_schema(path).names
+    part = pq.ParquetFile(path)  # one open for the schema and the rows
+    names = part.schema_arrow.names
     wanted = None if columns is None else [c for c in columns if c in names]
     sources = [v for k, v in ADDED_METRICS.items() if isinstance(v, str) and k not in names
                and (columns is None or k in columns)]
-    table = pq.read_table(path, columns=None if wanted is None else sorted(set(wanted) | set(sources), key=names.index))
+    table = part.read(columns=None if wanted is None else sorted(set(wanted) | set(sources), key=names.index))
     ok = pc.equal(table["status"], "ok").to_pylist() if "status" in table.column_names else None
     for name, value in ADDED_METRICS.items():
         if name in names or (columns is not None and name not in columns):
