@@ -295,16 +295,16 @@ for _builtin in (
                  "l-psi-v1 on the learned stereo detector's detections from the camera"),
     FollowerSpec("pursuit-kf-v2", "followers.leader_followers:PursuitV2Follower",
                  "pursuit-kf-v1 keeping the leader among other people: multi-person tracker with appearance "
-                 "re-identification, waits while the leader is behind someone"),
+                 "re-identification, follows a hidden leader's prediction, holds for someone in the way"),
     FollowerSpec("pid-gap-v2", "followers.leader_followers:PidGapV2Follower",
-                 "pid-gap-v1 keeping the leader among other people (multi-person tracker, wait when hidden)",
+                 "pid-gap-v1 keeping the leader among others (multi-person tracker, holds for someone in the way)",
                  {"target_gap_m": 1.0}),
     FollowerSpec("l-psi-v2", "followers.leader_followers:LPsiV2Follower",
-                 "l-psi-v1 keeping the leader among other people (multi-person tracker, wait when hidden)"),
+                 "l-psi-v1 keeping the leader among others (multi-person tracker, holds for someone in the way)"),
     FollowerSpec("klancar-v2", "followers.leader_followers:KlancarV2Follower",
-                 "klancar-v1 keeping the leader among other people (multi-person tracker, wait when hidden)"),
+                 "klancar-v1 keeping the leader among others (multi-person tracker, holds for someone in the way)"),
     FollowerSpec("mpc-v3", "followers.leader_followers:MpcV3Follower",
-                 "mpc-v2 keeping the leader among other people (multi-person tracker, wait when hidden), "
+                 "mpc-v2 keeping the leader among others (multi-person tracker, holds for someone in the way), "
                  "iteration-capped: the same commands on any load",
                  {"problem": {"timing": "iterations"}}),
 ):
