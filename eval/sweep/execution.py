@@ -49,6 +49,8 @@ from vehicle_model.extras import optional_imports
 from vehicle_model.threads import limit_threads, share_of_cores
 
 RESULTS_DIR, TRAJECTORIES_DIR, SPEC_FILE = "results", "trajectories", "sweep.json"
+#: The file :func:`pack_results` folds a folder's results into; it sorts before every ``<cell_id>.parquet``
+PACKED_RESULTS = "0-packed.parquet"
 TIMING_METRICS = frozenset({"compute_ms_p50", "compute_ms_p99", "deadline_misses"})
 _FIXED = [("cell_id", pa.string()), ("sweep", pa.string()), ("follower", pa.string()),
           ("follower_version", pa.int32()), ("label", pa.string()), ("params", pa.string()),
@@ -281,14 +283,44 @@ def _read_part(path: Path, columns: list[str] | None) -> pa.Table:
 
 
 def read_results(out: str | Path, columns: list[str] | None = None) -> pa.Table:
-    """Every finished cell of the sweep in ``out`` as one table (empty if none).
+    """Every finished cell of the sweep in ``out`` as one table (empty if none), one row per cell.
 
-    Files written before a metric of :data:`ADDED_METRICS` existed read with its value there.
+    Files written before a metric of :data:`ADDED_METRICS` existed read with its value there.  A cell
+    with rows in two files (run again after :func:`pack_results` folded in its failed row, or a pack
+    killed before it removed the parts it folded in) reads as its row in the later file: the packed
+    file sorts first.
     """
     parts = sorted((Path(out) / RESULTS_DIR).glob("*.parquet"))
     if not parts:
         return pa.table({name: pa.array([], pa.string()) for name in (columns or ["cell_id", "status"])})
-    return pa.concat_tables([_read_part(p, columns) for p in parts], promote_options="default")
+    wanted = None if columns is None or "cell_id" in columns else [*columns, "cell_id"]
+    table = pa.concat_tables([_read_part(p, wanted or columns) for p in parts], promote_options="default")
+    ids = table.column("cell_id").to_pylist()
+    last = {cell: i for i, cell in enumerate(ids)}
+    if len(last) < len(ids):
+        table = table.take(sorted(last.values()))
+    return table.drop_columns(["cell_id"]) if wanted else table
+
+
+def pack_results(out: str | Path) -> int:
+    """Fold every results file of the sweep in ``out`` into one (:data:`PACKED_RESULTS`); returns its rows.
+
+    The folder stays a resumable sweep (a packed cell counts as finished, a failed one runs again and its
+    new file wins), and one file is what a results folder kept in git needs: a leaderboard's rows committed
+    beside it, to regenerate it and to resume its compute on another machine.  The trajectories are not
+    touched.  Killed at any moment, nothing is lost: the packed file is written atomically before the
+    files it holds are removed.
+    """
+    folder = Path(out) / RESULTS_DIR
+    parts = sorted(folder.glob("*.parquet"))
+    table = read_results(out)
+    if [p.name for p in parts] != [PACKED_RESULTS]:
+        with atomic_path(folder / PACKED_RESULTS) as tmp:
+            pq.write_table(table, tmp)
+        for part in parts:
+            if part.name != PACKED_RESULTS:
+                part.unlink()
+    return len(table) if parts else 0
 
 
 @dataclasses.dataclass

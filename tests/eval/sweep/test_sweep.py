@@ -251,3 +251,40 @@ def test_results_written_before_other_people_existed_read_as_scenes_with_the_lea
     only = read_results(tmp_path, columns=["cell_id", "status", "min_distance_anyone_m"])
     assert only.column_names == ["cell_id", "status", "min_distance_anyone_m"]
     assert only.to_pylist()[0]["min_distance_anyone_m"] == ok["min_distance_m"]
+
+
+def test_a_packed_folder_reads_the_same_rows_and_resumes_only_what_failed(tmp_path, capsys):
+    from eval.sweep.execution import PACKED_RESULTS, pack_results
+    from tools import pack_results as tool
+
+    spec = load_spec(write_spec(tmp_path, f"""
+        name: packed
+        followers: [{{id: dnn-hierarchy-v1, params: {{backend: torch, mcn_weights: {tmp_path / 'none.pt'}}}}},
+                    pid-gap-v1]
+        scenarios: [stand-12, vanish]
+        seeds: [0]
+        """))
+    out = tmp_path / "out"
+    run_sweep(spec, out)
+    def rows_of(folder):  # NaN (a failed cell's metrics) compared as equal to NaN
+        return sorted(({k: "nan" if v != v else v for k, v in r.items()} for r in read_results(folder).to_pylist()),
+                      key=lambda r: r["cell_id"])
+
+    before = rows_of(out)
+    assert len(before) == 4 and {r["status"] for r in before} == {"ok", "failed"}
+    assert tool.main([str(out)]) == 0 and f"{out}: 4 rows" in capsys.readouterr().out
+    assert [p.name for p in (out / "results").iterdir()] == [PACKED_RESULTS]
+    assert rows_of(out) == before
+    assert pack_results(out) == 4  # packing a packed folder changes nothing
+
+    resumed = run_sweep(spec, out)  # the two failed cells run again, the two finished ones are kept
+    assert (resumed.skipped, resumed.done, resumed.failed) == (2, 2, 2)
+    rows = read_results(out).to_pylist()
+    assert len(rows) == 4 == len({r["cell_id"] for r in rows})
+    again = {r["cell_id"]: r["wall_s"] for r in rows}
+    rerun = {p.stem for p in (out / "results").iterdir()} - {PACKED_RESULTS.removesuffix(".parquet")}
+    assert len(rerun) == 2 and all(again[c] == pq.read_table(out / "results" / f"{c}.parquet")["wall_s"][0].as_py()
+                                   for c in rerun)  # the later file wins over the packed row
+
+    assert tool.main([str(tmp_path)]) == 2
+    assert f"{tmp_path} is not a sweep folder (it has no sweep.json)" in capsys.readouterr().err
