@@ -35,7 +35,7 @@ from typing import Any, Iterable
 
 import yaml
 
-from eval.episode.procedural import FAMILIES, FAMILIES_V1, generate_walk
+from eval.episode.procedural import FAMILIES, FAMILIES_V1, SAME_DRAW_AS, generate_walk
 from vehicle_model import schema
 from vehicle_model.atomic import atomic_write_text
 from vehicle_model.errors import ConfigError
@@ -51,10 +51,11 @@ class HeldOutError(ConfigError):
 
 @dataclass(frozen=True)
 class WalkRef:
-    """One walk of a split: its family and generation seed."""
+    """One walk of a split: its family and generation seed, and whether its detector ray-casts occlusion."""
 
     family: str
     generation_seed: int
+    occlusion: bool = False
 
     @property
     def name(self) -> str:
@@ -118,6 +119,8 @@ def _documents(suite_id: str, split: str, walks: tuple[WalkRef, ...]) -> list[di
     docs = []
     for walk in walks:
         doc = generate_walk(walk.family, walk.generation_seed, walk.name)
+        if walk.occlusion:  # the split's sensing: people (and clutter) hide whoever is behind them
+            doc.setdefault("sensors", {})["occlusion"] = True
         doc["suite"] = suite_id
         doc["walk_info"]["split"] = split
         docs.append(doc)
@@ -147,16 +150,30 @@ def suite_ids() -> list[str]:
 
 
 def _walks(value: Any, where: str) -> tuple[WalkRef, ...]:
-    value = schema.mapping(value, where, required={"per_family", "first_seed"}, optional={"families"})
+    """A split's walks: round ``k`` gives family ``j`` the generation seed ``first_seed + k * families + j``.
+
+    A family that draws from another's generator (``clutter-bare``) takes that family's seed of the same
+    round when the split lists it too: the same walk, without its poles.  ``occlusion: true`` turns the
+    detector's ray-cast occlusion on in every walk.
+    """
+    value = schema.mapping(value, where, required={"per_family", "first_seed"}, optional={"families", "occlusion"})
     # a suite file that names no families means the nine of v1 (the format's first version); later ones list theirs
-    families = value.get("families", list(FAMILIES_V1))
+    families = list(schema.non_empty_list(value["families"], f"{where}.families", "families")
+                    if "families" in value else FAMILIES_V1)
     for family in families:
         if family not in FAMILIES:
             raise ConfigError(f"{where}.families: unknown family {family!r} (known: {', '.join(FAMILIES)})")
+    if len(set(families)) < len(families):
+        raise ConfigError(f"{where}.families: a family is listed twice")
     per = schema.integer(value["per_family"], f"{where}.per_family", minimum=1)
     first = schema.integer(value["first_seed"], f"{where}.first_seed", minimum=0)
-    return tuple(WalkRef(family, first + k * len(families) + j)
-                 for k in range(per) for j, family in enumerate(families))
+    occlusion = value.get("occlusion", False)
+    if not isinstance(occlusion, bool):
+        raise ConfigError(f"{where}.occlusion must be true or false, got {occlusion!r}")
+    slot = {f: families.index(SAME_DRAW_AS[f]) if SAME_DRAW_AS.get(f) in families else j
+            for j, f in enumerate(families)}
+    return tuple(WalkRef(family, first + k * len(families) + slot[family], occlusion)
+                 for k in range(per) for family in families)
 
 
 def load_suite(path: str | Path, *, check_digest: bool = True) -> Suite:

@@ -36,6 +36,22 @@ def test_at_least_half_the_people_walks_hide_the_leader_a_second_with_a_look_ali
         assert hidden[family] == len(SEEDS), family
 
 
+def test_every_people_walk_of_the_v2_suites_is_feasible_and_half_of_them_hide_the_leader():
+    from eval.episode.suites import get_suite
+
+    docs = [doc for suite_id in ("tune-v2", "test-v2") for split in get_suite(suite_id)[1]
+            for doc in get_suite(suite_id)[0].documents(split) if doc["walk_info"]["family"] in PEOPLE_FAMILY_NAMES]
+    assert len(docs) == 5 * (8 + 14 + 16)  # the five families in every split of tune-v2 and test-v2
+    hidden = 0
+    for doc in docs:
+        assert people_problems(doc) == [] and feasibility_problems(doc) == [], doc["name"]
+        hidden_s, gap_m = hiding(doc)
+        hidden += hidden_s >= 1.0 and gap_m <= 1.5
+        if doc["walk_info"]["family"] in HIDING_FAMILIES:
+            assert hidden_s >= 1.0 and gap_m <= 1.5, doc["name"]
+    assert hidden >= 0.5 * len(docs)
+
+
 def test_the_stopping_distance_is_reaction_then_braking():
     sensors, actuators = SensorParams(), ActuatorParams()
     v = 1.2

@@ -52,15 +52,18 @@ def _all_walks():
 ALL_WALKS = list(_all_walks())
 
 
-def test_the_committed_suites_are_tune_v1_and_a_test_v1_of_at_least_400_episodes():
-    assert {"tune-v1", "test-v1"} <= set(suite_ids())
-    tune, _ = get_suite("tune-v1")
-    test, _ = get_suite("test-v1")
-    assert tune.kind == "tune" and set(tune.splits) == {"train", "val"}
-    assert test.kind == "test"
-    episodes = sum(len(s.walks) * len(s.seeds) for s in test.splits.values())
-    # a 95% interval of at most +-5 points at p = 0.5 needs n >= (1.96 / 0.05)^2 / 4 = 385 episodes
-    assert episodes >= (1.96 / 0.05) ** 2 / 4
+def test_the_committed_suites_are_v1_and_v2_with_test_suites_of_at_least_400_episodes():
+    assert {"tune-v1", "test-v1", "tune-v2", "test-v2"} <= set(suite_ids())
+    for version in (1, 2):
+        tune, _ = get_suite(f"tune-v{version}")
+        test, _ = get_suite(f"test-v{version}")
+        assert tune.kind == "tune" and set(tune.splits) == {"train", "val"}
+        assert test.kind == "test"
+        episodes = sum(len(s.walks) * len(s.seeds) for s in test.splits.values())
+        # a 95% interval of at most +-5 points at p = 0.5 needs n >= (1.96 / 0.05)^2 / 4 = 385 episodes
+        assert episodes >= (1.96 / 0.05) ** 2 / 4
+    val = get_suite("tune-v2")[0].splits["val"]
+    assert len(val.walks) * len(val.seeds) >= 400
 
 
 def test_every_walk_of_every_suite_is_feasible_read_back_from_its_walk_plan():
@@ -90,11 +93,43 @@ def load_scenario_text(text: str, name: str):
 def test_every_family_is_in_every_split_and_the_features_it_declares_are_drawn():
     for suite_id in suite_ids():
         suite, splits = get_suite(suite_id)
+        # v1 holds the nine families without other people; v2 every family, the people ones included
+        families = set(procedural.FAMILIES_V1) if suite.version == 1 else set(FAMILIES)
         for split in splits:
             docs = suite.documents(split)
-            assert {d["walk_info"]["family"] for d in docs} == set(procedural.FAMILIES_V1)  # v1 suites only so far
+            assert {d["walk_info"]["family"] for d in docs} == families, (suite_id, split)
             for doc in docs:
                 assert set(doc["walk_info"]["features"]) == set(FAMILIES[doc["walk_info"]["family"]].features)
+                # occlusion is ray-cast in every v2 walk, and in no v1 walk but where a family turns it on
+                assert doc.get("sensors", {}).get("occlusion", False) is (suite.version == 2), doc["name"]
+
+
+def test_a_v2_split_holds_every_clutter_walk_also_without_its_poles():
+    for suite_id in ("tune-v2", "test-v2"):
+        suite, splits = get_suite(suite_id)
+        for split in splits:
+            docs = suite.documents(split)
+            clutter = {d["walk_info"]["generation_seed"]: d for d in docs if d["walk_info"]["family"] == "clutter"}
+            bare = {d["walk_info"]["generation_seed"]: d for d in docs if d["walk_info"]["family"] == "clutter-bare"}
+            assert clutter and set(bare) == set(clutter)
+            for seed, doc in bare.items():
+                assert doc["walk"] == clutter[seed]["walk"]
+                poles = [c for c in clutter[seed]["clutter"] if c["kind"] != "wall"]
+                assert poles and doc["clutter"] == [c for c in clutter[seed]["clutter"] if c["kind"] == "wall"]
+
+
+def test_a_suite_file_lists_its_families_once_and_says_occlusion_with_a_boolean(tmp_path):
+    doc = yaml.safe_load((ROOT / "eval" / "specs" / "suites" / "tune-v2.yaml").read_text())
+    for key, value, message in [("families", ["curve", "curve"], "families: a family is listed twice"),
+                                ("families", [], "families must be a non-empty list of families"),
+                                ("families", ["curve", "moonwalk"], "families: unknown family 'moonwalk'"),
+                                ("occlusion", "yes", "occlusion must be true or false, got 'yes'")]:
+        bad = copy.deepcopy(doc)
+        bad["splits"]["train"]["walks"][key] = value
+        path = tmp_path / "bad.yaml"
+        path.write_text(yaml.safe_dump(bad))
+        with pytest.raises(ConfigError, match=f"bad.yaml: splits.train.walks.{message}"):
+            load_suite(path, check_digest=False)
 
 
 def test_a_step_back_ends_a_metre_ahead_of_a_car_holding_the_target_gap():
@@ -133,17 +168,31 @@ def test_a_family_and_seed_give_the_same_walk_and_another_seed_another():
 
 
 def test_tune_splits_are_disjoint_and_test_seeds_lie_in_the_reserved_range():
-    tune, _ = get_suite("tune-v1")
-    test, _ = get_suite("test-v1")
-    train, val = ({w.generation_seed for w in tune.splits[s].walks} for s in ("train", "val"))
-    assert train and val and not train & val
-    for split in tune.splits.values():
-        assert all(w.generation_seed < RESERVED_SEED_MIN for w in split.walks)
-        assert all(s < RESERVED_SEED_MIN for s in split.seeds)
-    for split in test.splits.values():
-        assert all(w.generation_seed >= RESERVED_SEED_MIN for w in split.walks)
-        assert all(s >= RESERVED_SEED_MIN for s in split.seeds)
-        assert not {w.generation_seed for w in split.walks} & (train | val)
+    tune_walks, tune_seeds = set(), set()
+    for tune_id in ("tune-v1", "tune-v2"):
+        tune, _ = get_suite(tune_id)
+        train, val = ({w.generation_seed for w in tune.splits[s].walks} for s in ("train", "val"))
+        assert train and val and not train & val
+        for split in tune.splits.values():
+            assert all(w.generation_seed < RESERVED_SEED_MIN for w in split.walks)
+            assert all(s < RESERVED_SEED_MIN for s in split.seeds)
+        tune_walks |= train | val
+        tune_seeds |= {s for split in tune.splits.values() for s in split.seeds}
+    test_walks: dict[str, set[int]] = {}
+    for test_id in ("test-v1", "test-v2"):
+        test, _ = get_suite(test_id)
+        for split in test.splits.values():
+            assert all(w.generation_seed >= RESERVED_SEED_MIN for w in split.walks)
+            assert all(s >= RESERVED_SEED_MIN for s in split.seeds)
+            assert not {w.generation_seed for w in split.walks} & tune_walks
+        test_walks[test_id] = {w.generation_seed for s in test.splits.values() for w in s.walks} | set(
+            seed for s in test.splits.values() for seed in s.seeds)
+    # v2's walks and seeds are new: none of v1's (generation or episode seeds)
+    assert not test_walks["test-v1"] & test_walks["test-v2"]
+    v1, v2 = (get_suite(t)[0] for t in ("tune-v1", "tune-v2"))
+    assert not ({w.generation_seed for s in v1.splits.values() for w in s.walks}
+                & {w.generation_seed for s in v2.splits.values() for w in s.walks})
+    assert not {x for s in v1.splits.values() for x in s.seeds} & {x for s in v2.splits.values() for x in s.seeds}
 
 
 def test_a_frozen_suite_refuses_a_generator_that_changed(tmp_path, monkeypatch):

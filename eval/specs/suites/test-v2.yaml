@@ -1,0 +1,31 @@
+name: test
+version: 2
+kind: test
+description: held out, for reporting once, with other people in the scene and ray-cast
+  occlusion on; generation and episode seeds in the reserved range, none of test-v1's
+splits:
+  test:
+    walks:
+      families:
+      - curve
+      - speed-profile
+      - step-back
+      - lateral-exit
+      - spiral
+      - u-turn
+      - start-offset
+      - sensing
+      - clutter
+      - crossing
+      - alongside
+      - overtaking
+      - standing
+      - fork
+      - clutter-bare
+      per_family: 16
+      first_seed: 1100000
+      occlusion: true
+    seeds:
+    - 1100000
+    - 1100001
+    digest: ac2b3a663922f89ec30258e7b4826d815233bf9d74cbd8a694c7c4d45932ebc2
