@@ -20,8 +20,11 @@ reports.  Each frame:
 
 The leader is picked the first time a confirmed track lies within
 ``start_bearing_rad`` of the optical axis (the one nearest it): the person
-in front of the car at the start.  Its descriptor is captured then and refined only while it
-is associated with nobody else near it.  A leader's track without
+in front of the car at the start -- or, where the operator pointed the
+follower at its leader (:attr:`~vehicle_model.sensors.Observation.designated_bearing_rad`,
+a scenario's ``sensors: {designate_leader: true}``), of that bearing.  Its
+descriptor is captured then and refined only while it is associated with
+nobody else near it.  A leader's track without
 detections is not deleted: while another, nearer track covers its bearing
 (:meth:`hidden`) the leader is *behind someone*, and when it is lost and not
 hidden it is *gone* -- then a confirmed track whose mean descriptor lies
@@ -40,6 +43,7 @@ from filterpy.kalman import KalmanFilter
 from scipy.optimize import linear_sum_assignment
 
 from followers.tracking import PedestrianTracker, TrackerParams, new_filter
+from vehicle_model.geometry import wrap_angle
 from vehicle_model.sensors import Detection, Observation, SensorParams
 from vehicle_model.validation import require_non_negative, require_positive
 
@@ -67,7 +71,8 @@ class PeopleTrackerParams:
     reid_min_hits
         Detections a track needs before it can be taken for the leader.
     start_bearing_rad
-        The leader is picked among confirmed tracks within this bearing of the optical axis, rad.
+        The leader is picked among confirmed tracks within this bearing of the optical axis (or of the
+        bearing the operator designated), rad.
     occluder_half_width_m
         Half the width a nearer person covers when judging whether the leader is behind them, m.
     hidden_depth_margin_m
@@ -173,7 +178,7 @@ class LeaderTracker(PedestrianTracker):
         self._was_hidden = self.kf is not None and self.hidden(obs.t_s)
         self.others = [t for t in self.others if obs.t_s - t.t_last <= self.people.delete_after_s]
         if self.kf is None:
-            self._pick_leader(obs.t_s)
+            self._pick_leader(obs.t_s, obs.designated_bearing_rad)
         elif self.lost(obs.t_s) and not self.hidden(obs.t_s):
             self._reidentify(obs.t_s)
         if self.kf is not None and self.lost(obs.t_s) and self.hidden(obs.t_s):
@@ -263,11 +268,15 @@ class LeaderTracker(PedestrianTracker):
         self.last_range_m, self.last_bearing_rad = self._range_bearing_of(track.kf.x)
         self.others.remove(track)
 
-    def _pick_leader(self, t_s: float) -> None:
+    def _pick_leader(self, t_s: float, designated_bearing_rad: float | None) -> None:
         confirmed = [t for t in self.others if t.hits >= self.people.confirm_hits]
         if not confirmed:
             return
-        bearings = [abs(self._range_bearing_of(t.kf.x)[1]) for t in confirmed]
+        bearings = [self._range_bearing_of(t.kf.x)[1] for t in confirmed]
+        if designated_bearing_rad is None:  # the person in front
+            bearings = [abs(b) for b in bearings]
+        else:
+            bearings = [abs(wrap_angle(b - designated_bearing_rad)) for b in bearings]
         best = int(np.argmin(bearings))
         if bearings[best] > self.people.start_bearing_rad:
             return

@@ -75,6 +75,12 @@ class SensorParams:
     descriptor_noise
         Standard deviation of each component of a detection's appearance
         descriptor (components are colours in 0-1 and half the height in m).
+    designate_leader
+        The operator points the follower at its leader when the episode
+        starts, as a tap on the camera's image would: every observation
+        carries the bearing from the camera at which the leader stood then
+        (:attr:`Observation.designated_bearing_rad`).  Off, a follower takes
+        the person in front of the car at the start for the leader.
     """
 
     camera: StereoCamera = field(default_factory=StereoCamera)
@@ -89,13 +95,15 @@ class SensorParams:
     noise_scale: float = 1.0
     occlusion: bool = False
     descriptor_noise: float = 0.03
+    designate_leader: bool = False
 
     def __post_init__(self) -> None:
         require_non_negative(self, "speed_noise_mps", "yaw_rate_noise_radps", "disparity_noise_px",
                              "range_noise_floor_m", "bearing_noise_rad", "latency_s",
                              "haze_extinction_per_m", "noise_scale", "descriptor_noise")
-        if not isinstance(self.occlusion, bool):
-            raise ConfigError(f"SensorParams.occlusion must be true or false, got {self.occlusion!r}")
+        for name in ("occlusion", "designate_leader"):
+            if not isinstance(getattr(self, name), bool):
+                raise ConfigError(f"SensorParams.{name} must be true or false, got {getattr(self, name)!r}")
         require_in_range(self, "dropout_prob", 0.0, 1.0)
 
     def range_sigma_m(self, range_m: Any) -> Any:
@@ -194,6 +202,10 @@ class Observation:
     detections
         Every person detected in the latest frame, nearest first (no
         identities).  Left empty, it is ``(detection,)`` when there is one.
+    designated_bearing_rad
+        Where the operator pointed the follower at its leader when the
+        episode started: the bearing from the camera then, rad (positive to
+        the left); ``None`` when nobody did (the leader is the person in front).
     """
 
     t_s: float
@@ -202,6 +214,7 @@ class Observation:
     stereo_frame: np.ndarray | None = None
     truth: Truth | None = None
     detections: tuple[Detection, ...] = ()
+    designated_bearing_rad: float | None = None
 
     def __post_init__(self) -> None:
         if not self.detections and self.detection is not None:

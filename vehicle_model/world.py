@@ -16,6 +16,7 @@ without others is bit for bit what it was before others existed.
 from __future__ import annotations
 
 import collections
+import math
 from dataclasses import dataclass, field
 from typing import Callable, Collection, Sequence
 
@@ -191,6 +192,10 @@ class World:
         self._pending: collections.deque = collections.deque(maxlen=self._latency_steps + 1)
         self._seeded = True
         self._sense()
+        self._designated_bearing_rad = None
+        if self.config.sensors.designate_leader:  # the operator's tap on the leader, from where the car starts
+            fwd, left = self.config.sensors.camera.relative(s.x, s.y, s.yaw, self.pedestrian.x, self.pedestrian.y)
+            self._designated_bearing_rad = math.atan2(left, fwd)
         return self.observe(sensors)
 
     def step(self, command: Command,
@@ -292,4 +297,5 @@ class World:
                                   "was built without a renderer")
             frame = self.renderer(self)
         truth = self.truth() if Sensor.PRIVILEGED_TRUTH in sensors else None
-        return Observation(self.t_s, self._odometry, detections[0] if detections else None, frame, truth, detections)
+        return Observation(self.t_s, self._odometry, detections[0] if detections else None, frame, truth, detections,
+                           self._designated_bearing_rad)

@@ -5,11 +5,13 @@ from __future__ import annotations
 import math
 
 import numpy as np
+import pytest
 
 import followers
 from followers.leader_tracking import LeaderTracker
 from followers.tracking import PedestrianTracker
 from vehicle_model.actuators import Command
+from vehicle_model.errors import ConfigError
 from vehicle_model.geometry import body_clearance
 from vehicle_model.pedestrian import Pause, WalkPlan, Waypoint
 from vehicle_model.sensors import SensorParams
@@ -115,3 +117,22 @@ def test_newest_takes_the_highest_version_of_each_family_and_the_demo_runs_it():
     assert not {"pursuit-kf-v1", "mpc-v1", "mpc-v2", "dnn-hierarchy-v1", "expert-v1"} & set(ids)
     spec = parse_spec({"name": "n", "followers": "newest", "scenarios": ["lap-cw-12"], "seeds": [0]}, "spec.yaml")
     assert [f.id for f in spec.followers] == ids
+
+
+def test_the_leader_is_the_person_in_front_unless_the_operator_points_at_another():
+    # C stands straight ahead, 2 m; the leader stands 3 m ahead and 1.6 m to the left (in view, 28 deg)
+    leader = WalkPlan.from_legs((MOUNT + 3.0, 1.6), [Pause(30.0)])
+    bystander = WalkPlan.from_legs((MOUNT + 2.0, 0.0), [Pause(30.0)], pedestrian_id="C")
+    for designate, expected in ((False, "bystander"), (True, "leader")):
+        world = World(WorldConfig(sensors=SensorParams(designate_leader=designate)), leader, others=[bystander])
+        obs = world.reset(0)
+        if designate:  # the bearing of the leader from the camera at the start, by hand: atan2(1.6, 3.0)
+            assert obs.designated_bearing_rad == pytest.approx(math.atan2(1.6, 3.0), abs=1e-12)
+        else:
+            assert obs.designated_bearing_rad is None
+        tracker = LeaderTracker()
+        end = _run(world, [tracker], 30)[-1]
+        on = {"leader": end["leader"], "bystander": end["others"][0]}
+        assert _distance(end["tracks"][0], on[expected]) < 0.5, (designate, expected)
+    with pytest.raises(ConfigError, match="SensorParams.designate_leader must be true or false, got 1"):
+        SensorParams(designate_leader=1)
