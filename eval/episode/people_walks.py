@@ -180,19 +180,22 @@ def _fork(rng: np.random.Generator):
     t_in = LEADER_DELAY_S + float(rng.uniform(4.0, 7.0))
     fork_time = t_in + single_file + u * DEFAULT_TARGET_GAP_M / speed  # the leader is then at the fork
     pen.straight(speed * (fork_time - LEADER_DELAY_S), speed)
-    fork_point = path.at(fork_time)
-    turn = math.radians(float(rng.uniform(40, 75)))
-    away = math.radians(float(rng.uniform(20, 60)))
+    turn = math.radians(float(rng.uniform(60, 90)))
+    away = math.radians(float(rng.uniform(60, 90)))
     fork_side = float(rng.choice([-1.0, 1.0]))
     pen.turn(fork_side * turn)
     pen.straight(float(rng.uniform(6.0, 9.0)), speed)
     entry = path.slot(t_in, u)
+    # the two part at the same instant, each where it walks then (the look-alike one slot behind): had the
+    # look-alike walked on to the leader's turning point, a car turning after the leader would, for a moment,
+    # have it nearest the point one gap ahead and count it followed
+    its_fork = path.slot(fork_time, u)
     other_heading = heading - fork_side * away
     other_dir = np.array([math.cos(other_heading), math.sin(other_heading)])
     look = _cutter(rng, leader)
     others = [_other(look, entry + side * lateral * path.n, t_in - lateral / cross_speed,
-                     [_leg(entry, cross_speed), _leg(fork_point, speed),
-                      _leg(fork_point + float(rng.uniform(6.0, 9.0)) * other_dir, speed)])]
+                     [_leg(entry, cross_speed), _leg(its_fork, speed),
+                      _leg(its_fork + float(rng.uniform(6.0, 9.0)) * other_dir, speed)])]
     return pen, {"speed_mps": speed, "single_file_s": single_file, "fork_deg": math.degrees(turn + away),
                  "lookalike": float(look.endswith("lookalike"))}, _extra(leader, others)
 

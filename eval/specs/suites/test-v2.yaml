@@ -28,4 +28,4 @@ splits:
     seeds:
     - 1100000
     - 1100001
-    digest: ac2b3a663922f89ec30258e7b4826d815233bf9d74cbd8a694c7c4d45932ebc2
+    digest: 51a33cc553eacff9d9af9bd48ffdbb9e1193c30f20646ed576b6e6a3578b63db

@@ -29,7 +29,7 @@ splits:
     seeds:
     - 10
     - 11
-    digest: 417f2979818fad1f3587634acfb19ba6ffec3a1c7c764180f1adf686ff76f807
+    digest: 77893eb976866d9312b2018b63f3fbc0079441b856c408a4122e716402d3fbdf
   val:
     walks:
       families:
@@ -54,4 +54,4 @@ splits:
     seeds:
     - 10
     - 11
-    digest: 44efda0c47f63653c862983a3eef1465b840f94ab35ae76e238e8dec84c0b940
+    digest: 02cf5ee3aef2097aa07b8b1e3ef57f6648e5b46474730977f8ff570bda097c41
