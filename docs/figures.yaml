@@ -28,6 +28,7 @@ pages:
 - followers/vision/weights/MODEL_CARD.md
 constants:
   95%: the confidence level of every interval the reports print
+  99%: expert-v3's target success on tune-v2, the built-in scenarios and examples/heldout (a target)
   1.92 m: the height of bystander appearance C (vehicle_model/pedestrian.py)
   1.55 m: the height of bystander appearance D
   1.72 m: the height of bystander appearance E

@@ -262,6 +262,9 @@ for _builtin in (
     FollowerSpec("expert-v2", "followers.expert:ExpertV2Follower",
                  "privileged demonstrator made to be imitated: no delay, path pursuit that keeps the "
                  "pedestrian in view, gap PD throttle (reads the true state)"),
+    FollowerSpec("expert-v3", "followers.expert_v3:ExpertV3Follower",
+                 "privileged demonstrator that keeps the leader in view first (line-of-sight steering), "
+                 "yields to anyone in its way and knows the leader among others (reads the true state)"),
     FollowerSpec("pursuit-kf-v1", "followers.pursuit:PursuitFollower",
                  "Kalman-tracked pure pursuit along the pedestrian's path, LQR distance keeping"),
     FollowerSpec("pid-gap-v1", "followers.pid_gap:PidGapFollower",
