@@ -35,7 +35,7 @@ def cmd_benchmark(args: argparse.Namespace, out: Output) -> int:
         if not args.leaderboard_only:
             run_benchmark(suites, entries, args.out, workers=args.workers, scheduler=args.scheduler,
                           on_cell=done, on_suite=started)
-    result = write_leaderboard(args.out, suites, args.leaderboard_dir)
+    result = write_leaderboard(args.out, suites, args.leaderboard_dir, beside=args.beside)
     if args.json:
         out.json({"tables": result["tables"], "files": [str(f) for f in result["files"]]})
         return 0
@@ -51,6 +51,9 @@ def add_parsers(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--suite", action="append", default=[],
                    help="suite to run (default test-v1); the first is the leaderboard's, a second one "
                         "(e.g. tune-v1/val) is compared with it by rank correlation")
+    p.add_argument("--beside", action="append", default=[], metavar="SUITE",
+                   help="an earlier suite benchmarked into the same --out (e.g. test-v1): the success of the same "
+                        "follower and settings there shows beside the ranking (it is not run)")
     p.add_argument("--tuned", action="append", default=[], metavar="DIR",
                    help="an ftl tune folder (or its tuned.yaml): its follower also runs with the tuned settings")
     p.add_argument("--param-set", action="append", default=[], metavar="NAME",

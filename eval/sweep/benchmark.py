@@ -110,18 +110,49 @@ def success_of(rows: list[dict[str, Any]], label: str) -> list[float]:
     return [float(succeeded(r)) for r in rows if r["label"] == label]
 
 
-def ranking_table(rows: list[dict[str, Any]], labels: list[str]) -> list[list[str]]:
-    """The leaderboard's ranking."""
-    table = [["rank", "follower", "episodes", "success [95% CI]", "gap error RMS [m]", "collisions / episode",
-              "same on any load"]]
+def ranking_table(rows: list[dict[str, Any]], labels: list[str],
+                  beside: dict[str, list[dict[str, Any]]] | None = None) -> list[list[str]]:
+    """The leaderboard's ranking; ``beside``: suite -> rows whose success shows in a column of its own.
+
+    A follower's column beside holds the episodes of the same follower with the same settings (its label
+    may differ there: a tuned setting is tuned on each version's own tune suite), or ``-`` where none ran.
+    """
+    beside = beside or {}
+    table = [["rank", "follower", "episodes", "success [95% CI]", *(f"success on {b}" for b in beside),
+              "gap error RMS [m]", "collisions / episode", "same on any load"]]
     for rank, label in enumerate(labels, 1):
         rs = [r for r in rows if r["label"] == label]
         ok = [r for r in rs if r["status"] == "ok"]
         same = "no" if any(r.get("deterministic") is False for r in rs) else "yes"
-        table.append([str(rank), label, str(len(rs)), format_rate(success_of(rows, label)),
+        settings = {(r["follower"], r["params"]) for r in rs}
+        elsewhere = [format_rate([float(succeeded(r)) for r in other if (r["follower"], r["params"]) in settings])
+                     if any((r["follower"], r["params"]) in settings for r in other) else "-"
+                     for other in beside.values()]
+        table.append([str(rank), label, str(len(rs)), format_rate(success_of(rows, label)), *elsewhere,
                       format_mean_ci(*mean_ci([r["distance_error_rms_m"] for r in ok])),
                       format_mean_ci(*mean_ci([r["collisions"] for r in ok])), same])
     return table
+
+
+def occlusion_table(rows: list[dict[str, Any]], info: dict[str, dict]) -> list[list[str]]:
+    """Per walk family with other people: how long the leader was hidden, over every follower's episodes.
+
+    Empty when no walk holds anyone but the leader.  The time depends on where each car drove, so it is
+    given as the mean over all episodes of the family and the range of the followers' means.
+    """
+    ok = [r for r in rows if r["status"] == "ok" and math.isfinite(r.get("leader_occluded_s", math.nan))]
+    families = sorted({info[r["scenario"]]["family"] for r in ok
+                       if r["scenario"] in info and r.get("min_distance_anyone_m") != r.get("min_distance_m")})
+    table = [["family", "episodes", "leader hidden [s], mean ± 95%", "followers' means [s]",
+              "episodes with the leader hidden >= 1 s"]]
+    for family in families:
+        fam = [r for r in ok if info.get(r["scenario"], {}).get("family") == family]
+        hidden = [r["leader_occluded_s"] for r in fam]
+        means = [float(np.mean([r["leader_occluded_s"] for r in fam if r["label"] == label]))
+                 for label in sorted({r["label"] for r in fam})]
+        table.append([family, str(len(fam)), format_mean_ci(*mean_ci(hidden)),
+                      f"{min(means):.2f} to {max(means):.2f}", format_rate([float(h >= 1.0) for h in hidden])])
+    return table if len(table) > 1 else []
 
 
 def better_than_matrix(pairs: list[list[str]], labels: list[str]) -> list[list[str]]:
@@ -189,25 +220,38 @@ def plot_features(rows: list[dict[str, Any]], labels: list[str], info: dict[str,
     return files
 
 
-def rank_correlation(first: list[dict[str, Any]], second: list[dict[str, Any]]) -> tuple[float, float, int]:
-    """Spearman's rho (and its p-value) of the followers' success rates in two suites, over their shared labels."""
-    labels = sorted({r["label"] for r in first} & {r["label"] for r in second})
+def rank_correlation(first: list[dict[str, Any]], second: list[dict[str, Any]], *,
+                     by_settings: bool = False) -> tuple[float, float, int]:
+    """Spearman's rho (and its p-value) of the followers' success rates in two suites, over their shared labels.
+
+    ``by_settings``: pair a follower's episodes by its id and settings instead of its label (two versions'
+    leaderboards, where ``(tuned)`` names settings tuned on different suites).
+    """
+    def key(r: dict[str, Any]) -> Any:
+        return (r["follower"], r["params"]) if by_settings else r["label"]
+
+    labels = sorted({key(r) for r in first} & {key(r) for r in second})
     if len(labels) < 3:
         return math.nan, math.nan, len(labels)
-    a = [np.mean(success_of(first, label)) for label in labels]
-    b = [np.mean(success_of(second, label)) for label in labels]
+    a = [np.mean([float(succeeded(r)) for r in first if key(r) == label]) for label in labels]
+    b = [np.mean([float(succeeded(r)) for r in second if key(r) == label]) for label in labels]
     if len(set(a)) < 2 or len(set(b)) < 2:
         return math.nan, math.nan, len(labels)
     rho, p = stats.spearmanr(a, b)
     return float(rho), float(p), len(labels)
 
 
-def write_leaderboard(out: str | Path, suites: Sequence[str], target: str | Path | None = None) -> dict[str, Any]:
-    """Write ``leaderboard.md``, its plots and ``rows.csv`` for the first suite (the others for correlation)."""
+def write_leaderboard(out: str | Path, suites: Sequence[str], target: str | Path | None = None,
+                      beside: Sequence[str] = ()) -> dict[str, Any]:
+    """Write ``leaderboard.md``, its plots and ``rows.csv`` for the first suite (the others for correlation).
+
+    ``beside``: suites of the same folder (an earlier test suite) whose success of the same follower and
+    settings shows in the ranking beside the first suite's.
+    """
     out = Path(out)
     target = Path(target) if target else out
     target.mkdir(parents=True, exist_ok=True)
-    folders = {s: suite_folder(out, s) for s in suites}
+    folders = {s: suite_folder(out, s) for s in [*suites, *(b for b in beside if b not in suites)]}
     rows_of = {}
     for suite, folder in folders.items():
         rows = read_results(folder).to_pylist()
@@ -220,15 +264,18 @@ def write_leaderboard(out: str | Path, suites: Sequence[str], target: str | Path
     info = walk_info(main_suite)
     labels = _ranked(rows)
     pairs = pairwise_table([r for r in rows if r["status"] == "ok"], labels)
-    tables = {"ranking": ranking_table(rows, labels), "paired comparisons": pairs,
+    tables = {"ranking": ranking_table(rows, labels, {b: rows_of[b] for b in beside}), "paired comparisons": pairs,
               "better than (row vs column, Holm-corrected at 0.05)": better_than_matrix(pairs, labels),
               "success by walk family": family_table(rows, labels, info)}
     people = people_table([r for r in rows if r["status"] == "ok"], labels)
     if people:
         tables["among other people (the walks that held anyone but the leader)"] = people
+    occlusion = occlusion_table(rows, info)
+    if occlusion:
+        tables["the leader hidden behind others, by family"] = occlusion
     correlations = []
-    for other in suites[1:]:
-        rho, p, n = rank_correlation(rows_of[other], rows)
+    for other in [*suites[1:], *(b for b in beside if b not in suites)]:
+        rho, p, n = rank_correlation(rows_of[other], rows, by_settings=other in beside)
         correlations.append([other, main_suite, str(n), f"{rho:+.2f}" if math.isfinite(rho) else "n/a",
                              f"{p:.3f}" if math.isfinite(p) else "n/a"])
     if correlations:

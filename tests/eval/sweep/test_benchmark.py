@@ -3,13 +3,14 @@
 from __future__ import annotations
 
 import csv
+import json
 import textwrap
 from pathlib import Path
 
 import pytest
 import yaml
 
-from eval.sweep.benchmark import benchmark_entries, better_than_matrix, rank_correlation
+from eval.sweep.benchmark import benchmark_entries, better_than_matrix, occlusion_table, rank_correlation
 from ftl import main
 from tools.freeze_suite import freeze
 
@@ -90,3 +91,45 @@ def test_rank_correlation_is_spearmans_over_the_shared_followers():
     assert rank_correlation(first, _rows({"a": 0.1, "b": 0.6, "c": 0.9, "d": 0.3}))[0] == pytest.approx(-1.0)
     rho, _, n = rank_correlation(first, _rows({"a": 0.9, "b": 0.5}))
     assert n == 2 and rho != rho  # fewer than three shared followers: no correlation
+
+
+def test_an_earlier_suite_shows_beside_the_ranking_for_the_same_settings_only(tmp_path, mini_suite, capsys):
+    first, second = tmp_path / "first.yaml", tmp_path / "second.yaml"
+    first.write_text(yaml.safe_dump({"follower": "pid-gap-v1", "params": {"kp_rc_per_m": 45.0}}))
+    second.write_text(yaml.safe_dump({"follower": "pid-gap-v1", "params": {"kp_rc_per_m": 35.0}}))
+    out = tmp_path / "bench"
+    common = ["pid-gap-v1", "l-psi-v1", "--out", str(out), "--workers", "1"]
+    assert main(["benchmark", *common, "--suite", f"{mini_suite}/train", "--tuned", str(first)]) == 0
+    assert main(["benchmark", *common, "--suite", f"{mini_suite}/val", "--tuned", str(second),
+                 "--beside", f"{mini_suite}/train", "--json"]) == 0
+    printed = capsys.readouterr().out
+    ranking = json.loads(printed[printed.index("\n{") + 1:] if not printed.startswith("{") else printed)
+    ranking = ranking["tables"]["ranking"]
+    column = ranking[0].index(f"success on {mini_suite}/train")
+    with (out / "rows.csv").open() as f:
+        train = [r for r in csv.DictReader(f) if r["suite"].endswith("/train")]
+    for row in ranking[1:]:
+        label = row[1]
+        if label == "pid-gap-v1 (tuned)":  # tuned again, to other settings: not run on train
+            assert row[column] == "-"
+        else:  # the same settings: their train episodes, by hand
+            outcomes = [float(r["success"]) for r in train if r["label"] == label]
+            assert len(outcomes) == 3 and row[column].startswith(f"{100 * sum(outcomes) / 3:.0f}%")
+
+
+def test_the_occlusion_table_averages_each_people_familys_hidden_time():
+    info = {"w1": {"family": "crossing"}, "w2": {"family": "crossing"}, "w3": {"family": "curve"}}
+
+    def row(label, scenario, hidden, alone=False):
+        return {"label": label, "scenario": scenario, "status": "ok", "leader_occluded_s": hidden,
+                "min_distance_m": 1.0, "min_distance_anyone_m": 1.0 if alone else 0.8}
+
+    rows = [row("a", "w1", 0.5), row("a", "w2", 1.5), row("b", "w1", 2.0), row("b", "w2", 4.0),
+            row("a", "w3", 0.0, alone=True), row("b", "w3", 0.0, alone=True)]
+    table = occlusion_table(rows, info)
+    assert [r[0] for r in table[1:]] == ["crossing"]  # a family without others has no row
+    family, episodes, mean, means, long = table[1]
+    assert episodes == "4" and mean.startswith("2.00 ± ")  # (0.5 + 1.5 + 2 + 4) / 4
+    assert means == "1.00 to 3.00"
+    assert long.startswith("75%")  # 3 of 4 hidden >= 1 s
+    assert occlusion_table(rows[4:], info) == []
