@@ -3,8 +3,14 @@
 from __future__ import annotations
 
 import pytest
+from hypothesis import settings
 
 from vehicle_model.pedestrian import Pause, WalkPlan, Waypoint
+
+# no timing assertions in tests: hypothesis's default 200 ms deadline per example failed a CRC property test
+# on a loaded machine (two test workers beside a benchmark); speed belongs in benchmarks/
+settings.register_profile("ftl", deadline=None)
+settings.load_profile("ftl")
 
 
 @pytest.fixture
