@@ -8,6 +8,7 @@ SPLITS = ("all", "train", "test")
 DATASETS = ("all", "classifier", "regression", "detector")
 #: A log of the extended protocol that serves both networks (a walking pedestrian, commands and visibility).
 BOTH = "both"
-#: The recording protocols: the paper's, the extended one for the learned follower that drives, and the
-#: stereo detector's random poses.
-PROTOCOLS = ("paper", "extended", "detector")
+#: The recording protocols: the paper's, the extended one for the learned follower that drives, the
+#: stereo detector's random poses, and expert-v3 on the walks of the tune-v2 suite (other people, clutter,
+#: every sensing condition).
+PROTOCOLS = ("paper", "extended", "detector", "tune-v2")

@@ -1,4 +1,4 @@
-"""What is recorded: the paper's data protocol, the extended one and the detector's, as lists of :class:`LogPlan`.
+"""What is recorded: the paper's protocol, the extended one, the detector's and tune-v2's, as :class:`LogPlan` lists.
 
 How a plan becomes a drive log is :mod:`eval.learning.recorder`'s job.
 
@@ -26,7 +26,9 @@ The paper does not give its frame rate; here a log's length in frames at
 log's frame count (at least 8 frames).
 
 :func:`extended_protocol` (``ftl record --protocol extended``) documents the
-extended protocol, driven by ``expert-v2`` for a learned follower that drives.
+extended protocol, driven by ``expert-v2`` for a learned follower that drives;
+:func:`tune_v2_protocol` (``--protocol tune-v2``) drives ``expert-v3`` through
+every walk of ``tune-v2/train``.
 """
 
 from __future__ import annotations
@@ -80,6 +82,9 @@ class LogPlan:
         The follower that drives and labels (``expert-v1``: the paper's protocol).
     explore
         Drive with :class:`~eval.learning.recorder.Exploration` noise on the executed commands (the labels stay clean).
+    walk
+        A suite walk to drive through (``tune-v2/train/crossing-3009``) instead of the protocol's own scenes;
+        ``direction`` is then ``"suite"``.
     """
 
     name: str
@@ -93,9 +98,12 @@ class LogPlan:
     seed: int
     driver: str = "expert-v1"
     explore: bool = False
+    walk: str = ""
 
     def scenario(self) -> Scenario:
         """The scenario this log drives through."""
+        if self.walk:
+            return suite_walk_scenario(self.walk)
         duration = self.frames / CONTROL_RATE_HZ
         sensors = {"haze_extinction_per_m": self.haze_per_m}
         if self.dataset == "classifier":
@@ -252,12 +260,65 @@ def extended_protocol(scale: float = 1.0, split: str = "all", dataset: str = "al
     return _select(plans, split, dataset)
 
 
+def suite_walk_scenario(ref: str) -> Scenario:
+    """The scenario of one suite walk (``tune-v2/train/crossing-3009``); a held-out suite's is refused."""
+    import tempfile
+    from pathlib import Path
+
+    from eval.episode.scenarios import load_scenario
+    from eval.episode.suites import get_suite, refuse_held_out, walk_text
+
+    suite_ref, _, name = ref.rpartition("/")
+    suite, _ = get_suite(suite_ref)
+    split = suite_ref.rpartition("/")[2]
+    doc = next((d for d in suite.documents(split) if d["name"] == name), None)
+    if doc is None:
+        raise ConfigError(f"suite {suite_ref} has no walk {name!r}")
+    with tempfile.TemporaryDirectory() as tmp:
+        path = Path(tmp) / f"{name}.yaml"
+        path.write_text(walk_text(doc))
+        scenario = load_scenario(path)
+    refuse_held_out("recording training data", [scenario])
+    return dataclasses.replace(scenario, source=ref)
+
+
+def tune_v2_protocol(scale: float = 1.0, split: str = "all", dataset: str = "all") -> list[LogPlan]:
+    """``expert-v3`` on every walk of ``tune-v2/train``, the paper's classifier logs and its test laps.
+
+    Data that hold what the built-in scenes lack (issue "Perception that generalises"): other people --
+    crossing, alongside, overtaking, standing, a look-alike at a fork -- with ray-cast occlusion on,
+    person-like clutter, every family and sensing condition of the suite; ``expert-v3`` keeps the leader
+    in view first and yields to anyone in its way.  Each walk is one log serving both networks (its whole
+    duration at 15 Hz times ``scale``, at least 8 frames), every second one driven with exploration noise
+    (DART; the labels stay clean), its episode seed the split's seeds in turn.  The classifier logs (train
+    and test) are the paper's, driven by ``expert-v3``; the held-out regression logs are the paper's eight
+    test laps, driven by ``expert-v3``.  Nothing here reads a test suite (``tune-v2/val`` stays for
+    selection).
+    """
+    if not (math.isfinite(scale) and scale > 0):
+        raise ConfigError(f"scale must be > 0, got {scale!r}")
+    from eval.episode.suites import get_suite
+
+    suite, _ = get_suite("tune-v2/train")
+    train = suite.split("train")
+    plans = [dataclasses.replace(p, driver="expert-v3", name=p.name.replace("-classifier-", "-classifier-v3-"))
+             for p in _paper_logs(scale) if p.dataset == "classifier"]
+    for k, doc in enumerate(suite.documents("train")):
+        frames = max(8, round(doc["duration_s"] * CONTROL_RATE_HZ * scale))
+        plans.append(LogPlan(f"train-both-{doc['name']}", "train", BOTH, str(doc.get("pedestrian", "A")), "suite",
+                             0, 0.0, frames, train.seeds[k % len(train.seeds)], "expert-v3", explore=k % 2 == 1,
+                             walk=f"tune-v2/train/{doc['name']}"))
+    plans += [dataclasses.replace(p, driver="expert-v3", name=p.name.replace("-regression-", "-regression-v3-"))
+              for p in _paper_logs(scale) if p.split == "test" and p.dataset == "regression"]
+    return _select(plans, split, dataset)
+
+
 def protocol_logs(protocol: str, scale: float = 1.0, split: str = "all", dataset: str = "all") -> list[LogPlan]:
     """The logs of a named protocol (:data:`eval.learning.PROTOCOLS`)."""
     if protocol not in PROTOCOLS:
         raise ConfigError(f"unknown protocol {protocol!r} (known: {', '.join(PROTOCOLS)})")
-    return {"paper": paper_protocol, "extended": extended_protocol, "detector": detector_protocol}[protocol](
-        scale, split, dataset)
+    return {"paper": paper_protocol, "extended": extended_protocol, "detector": detector_protocol,
+            "tune-v2": tune_v2_protocol}[protocol](scale, split, dataset)
 
 
 #: Frames of one detector-protocol log at scale 1, and logs per pedestrian and split.
