@@ -16,10 +16,10 @@ from tools.ship_parameter_set import ship
 from vehicle_model.errors import ConfigError
 
 ROOT = Path(__file__).resolve().parents[2]
-TUNED_RESULTS = ROOT / "docs" / "leaderboard" / "tuned"
+TUNED_RESULTS = ROOT / "docs" / "leaderboard" / "test-v1" / "tuned"
 
 
-@pytest.mark.parametrize("follower_id", ["pid-gap-v1", "pursuit-kf-v1", "l-psi-v1", "klancar-v1"])
+@pytest.mark.parametrize("follower_id", sorted(p.name for p in TUNED_RESULTS.iterdir()))
 def test_the_shipped_sets_are_the_committed_tuning_results(follower_id):
     assert "tuned-tune-v1" in parameter_sets(follower_id)
     committed = yaml.safe_load((TUNED_RESULTS / follower_id / "tuned.yaml").read_text())
