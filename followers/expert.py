@@ -30,8 +30,28 @@ from vehicle_model.actuators import (
     throttle_for_acceleration,
     throttle_for_speed,
 )
+from vehicle_model.params import ActuatorParams
+from vehicle_model.pedestrian import PedestrianState
 from vehicle_model.sensors import Observation, Sensor, Truth
 from vehicle_model.validation import require_non_negative, require_positive
+
+
+def line_of_sight_rate_mps(ped: PedestrianState, car_yaw: float, speed: float, cam_fwd: float, cam_left: float,
+                           gap: float) -> float:
+    """How fast the camera-to-pedestrian gap opens (negative: closes), m/s.
+
+    The pedestrian's velocity less the car's (``speed`` along its heading ``car_yaw``, rad), along the
+    line of sight to the pedestrian at ``(cam_fwd, cam_left)`` from the camera, ``gap`` m away.
+    """
+    los_x, los_y = cam_fwd / max(gap, 1e-6), cam_left / max(gap, 1e-6)
+    ped_fwd = ped.speed * math.cos(ped.heading - car_yaw)
+    ped_left = ped.speed * math.sin(ped.heading - car_yaw)
+    return (ped_fwd - speed) * los_x + ped_left * los_y
+
+
+def braking_speed_mps(room_m: float, brake_margin: float, actuators: ActuatorParams) -> float:
+    """The highest speed that ``brake_margin`` of the ESC's brake stops within ``room_m`` (none: 0), m/s."""
+    return math.sqrt(2.0 * brake_margin * actuators.brake_decel_mps2 * max(room_m, 0.0))
 
 
 @dataclass(frozen=True)
@@ -270,12 +290,8 @@ class ExpertV2Follower(BaseFollower):
         steering = rc_from_steering_angle(math.atan(self.vehicle.wheelbase_m * curvature), self.actuators)
 
         # Gap rate: the pedestrian's velocity minus the car's, along the line of sight.
-        los_x, los_y = cam_fwd / max(gap, 1e-6), cam_left / max(gap, 1e-6)
-        ped_fwd = ped.speed * math.cos(ped.heading - car.yaw)
-        ped_left = ped.speed * math.sin(ped.heading - car.yaw)
-        gap_rate = (ped_fwd - speed) * los_x + ped_left * los_y
-        closing_cap = math.sqrt(2.0 * s.brake_margin * self.actuators.brake_decel_mps2
-                                * max(gap - s.min_gap_m, 0.0))
+        gap_rate = line_of_sight_rate_mps(ped, car.yaw, speed, cam_fwd, cam_left, gap)
+        closing_cap = braking_speed_mps(gap - s.min_gap_m, s.brake_margin, self.actuators)
         if gap < s.min_gap_m or -gap_rate > closing_cap or speed > min(s.max_speed_mps,
                                                                         ped.speed + s.max_overspeed_mps):
             return saturate(Command(steering, 0.0))

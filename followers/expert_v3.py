@@ -34,6 +34,7 @@ from dataclasses import dataclass
 from typing import ClassVar, cast
 
 from followers.contract import BaseFollower, FollowerSettings
+from followers.expert import braking_speed_mps, line_of_sight_rate_mps
 from vehicle_model.actuators import (
     Command,
     rc_from_steering_angle,
@@ -150,15 +151,10 @@ class ExpertV3Follower(BaseFollower):
         turn_radius = self.vehicle.wheelbase_m / math.tan(self.actuators.max_steer_rad)
         rolling = min(abs(yaw_rate) * turn_radius, s.turn_speed_mps)
 
-        # the leader's velocity relative to the car, along the line of sight (opening positive)
-        los_x, los_y = cam_fwd / max(gap, 1e-6), cam_left / max(gap, 1e-6)
-        ped_fwd = ped.speed * math.cos(ped.heading - car.yaw)
-        ped_left = ped.speed * math.sin(ped.heading - car.yaw)
-        gap_rate = (ped_fwd - speed) * los_x + ped_left * los_y
+        gap_rate = line_of_sight_rate_mps(ped, car.yaw, speed, cam_fwd, cam_left, gap)
         # closing on whoever is in the corridor: at most what the brake stops in the room left over
-        stop_cap = their_speed + math.sqrt(2.0 * s.brake_margin * self.actuators.brake_decel_mps2
-                                           * max(room - s.clearance_m, 0.0))
-        closing_cap = math.sqrt(2.0 * s.brake_margin * self.actuators.brake_decel_mps2 * max(gap - s.min_gap_m, 0.0))
+        stop_cap = their_speed + braking_speed_mps(room - s.clearance_m, s.brake_margin, self.actuators)
+        closing_cap = braking_speed_mps(gap - s.min_gap_m, s.brake_margin, self.actuators)
         self.mode = "yield" if speed >= stop_cap or room < s.clearance_m else "track"
         if (gap < s.min_gap_m or -gap_rate > closing_cap or self.mode == "yield"
                 or speed > min(s.max_speed_mps, ped.speed + s.max_overspeed_mps)):
