@@ -32,7 +32,7 @@ def test_an_unknown_set_is_refused_naming_the_shipped_ones():
     with pytest.raises(ConfigError, match=r"klancar-v1 has no parameter set 'best' \(shipped: tuned-tune-v1\)"):
         parameter_set("klancar-v1", "best")
     with pytest.raises(ConfigError, match=r"shipped: none"):
-        parameter_set("mpc-v1", "tuned-tune-v1")
+        parameter_set("expert-v1", "tuned-tune-v1")  # the experts are never tuned
     with pytest.raises(ConfigError, match="no parameter set"):
         parameter_set_file("klancar-v1", "../pid-gap-v1/tuned-tune-v1")
 
