@@ -16,7 +16,7 @@ set -euo pipefail
 V=${1:?usage: campaign.sh VERSION [DOCS]}
 DOCS=${2:-docs/leaderboard}
 BOARD="$DOCS/test-v$V"
-CHEAP_FIRST="expert-v1 expert-v2 pid-gap-v1 l-psi-v1 pursuit-kf-v1 klancar-v1 pid-gap-v2 l-psi-v2 pursuit-kf-v2
+CHEAP_FIRST="expert-v1 expert-v2 expert-v3 pid-gap-v1 l-psi-v1 pursuit-kf-v1 klancar-v1 pid-gap-v2 l-psi-v2 pursuit-kf-v2
   klancar-v2 l-psi-vision-v1 pursuit-kf-vision-v1 dnn-hierarchy-v2 dnn-hierarchy-v1 mpc-v3 mpc-v2 mpc-st-v1 mpc-v1
   mpc-vision-v1"
 bench() {
