@@ -20,7 +20,6 @@ from __future__ import annotations
 import argparse
 import dataclasses
 import sys
-import tempfile
 from collections import defaultdict
 from pathlib import Path
 
@@ -30,7 +29,7 @@ import followers
 from eval.episode.metrics import compute_metrics
 from eval.episode.procedural import PEOPLE_FAMILY_NAMES, generate_walk
 from eval.episode.runner import run_episode
-from eval.episode.scenarios import Scenario, get_scenario, load_scenario, scenario_ids
+from eval.episode.scenarios import Scenario, get_scenario, load_scenario_text, scenario_ids
 from eval.episode.suites import RESERVED_SEED_MIN
 from eval.sweep.spec import load_spec
 from vehicle_model.errors import FtlError
@@ -46,16 +45,14 @@ def families(follower_ids: list[str], walks: int, first_seed: int) -> list[str]:
         raise SystemExit(f"--first-seed: generation seeds must lie in [0, {RESERVED_SEED_MIN}) (from there on "
                          "they are held out)")
     counts: dict[tuple[str, str], list[tuple[int, int, int, int]]] = defaultdict(list)
-    with tempfile.TemporaryDirectory() as tmp:
-        for family in PEOPLE_FAMILY_NAMES:
-            for k in range(walks):
-                path = Path(tmp) / f"{family}-{first_seed + k}.yaml"
-                path.write_text(yaml.safe_dump(generate_walk(family, first_seed + k, path.stem)))
-                scenario = load_scenario(path)
-                for follower_id in follower_ids:
-                    m = compute_metrics(run_episode(followers.make(follower_id), scenario, 0))
-                    counts[(family, follower_id)].append((int(m["success"]), int(m["identity_switches"]),
-                                                          int(m["collisions_others"]), int(m["collisions"])))
+    for family in PEOPLE_FAMILY_NAMES:
+        for k in range(walks):
+            name = f"{family}-{first_seed + k}"
+            scenario = load_scenario_text(yaml.safe_dump(generate_walk(family, first_seed + k, name)), f"{name}.yaml")
+            for follower_id in follower_ids:
+                m = compute_metrics(run_episode(followers.make(follower_id), scenario, 0))
+                counts[(family, follower_id)].append((int(m["success"]), int(m["identity_switches"]),
+                                                      int(m["collisions_others"]), int(m["collisions"])))
     lines = ["family      follower             success  switches  collisions(others)  collisions(leader)"]
     for (family, follower_id), rows in sorted(counts.items()):
         lines.append(f"{family:11s} {follower_id:20s} {sum(r[0] for r in rows)}/{len(rows):<6d} "

@@ -262,6 +262,16 @@ def _others(items: Any, where: str) -> tuple[WalkPlan, ...]:
     return tuple(out)
 
 
+def load_scenario_text(text: str, file_name: str) -> Scenario:
+    """A scenario from its YAML text, read as the file ``file_name`` would be (errors name that file)."""
+    import tempfile
+
+    with tempfile.TemporaryDirectory() as tmp:
+        path = Path(tmp) / file_name
+        path.write_text(text)
+        return load_scenario(path)
+
+
 def load_scenario(path: Path) -> Scenario:
     """Read a custom scenario from a YAML file (schema in the README).
 

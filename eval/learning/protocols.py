@@ -262,22 +262,14 @@ def extended_protocol(scale: float = 1.0, split: str = "all", dataset: str = "al
 
 def suite_walk_scenario(ref: str) -> Scenario:
     """The scenario of one suite walk (``tune-v2/train/crossing-3009``); a held-out suite's is refused."""
-    import tempfile
-    from pathlib import Path
-
-    from eval.episode.scenarios import load_scenario
-    from eval.episode.suites import get_suite, refuse_held_out, walk_text
+    from eval.episode.scenarios import load_scenario_text
+    from eval.episode.suites import refuse_held_out, suite_scenarios
 
     suite_ref, _, name = ref.rpartition("/")
-    suite, _ = get_suite(suite_ref)
-    split = suite_ref.rpartition("/")[2]
-    doc = next((d for d in suite.documents(split) if d["name"] == name), None)
-    if doc is None:
+    text = suite_scenarios(suite_ref)[0].get(ref)
+    if text is None:
         raise ConfigError(f"suite {suite_ref} has no walk {name!r}")
-    with tempfile.TemporaryDirectory() as tmp:
-        path = Path(tmp) / f"{name}.yaml"
-        path.write_text(walk_text(doc))
-        scenario = load_scenario(path)
+    scenario = load_scenario_text(text, f"{name}.yaml")
     refuse_held_out("recording training data", [scenario])
     return dataclasses.replace(scenario, source=ref)
 

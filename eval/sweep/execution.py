@@ -68,13 +68,10 @@ def schema(condition_names: list[str]) -> pa.Schema:
 
 def cell_scenario(cell: dict[str, Any]):
     """The cell's scenario with its conditions applied."""
-    from eval.episode.scenarios import get_scenario, load_scenario
+    from eval.episode.scenarios import get_scenario, load_scenario_text
 
     if cell["scenario_text"] is not None:
-        with tempfile.TemporaryDirectory() as tmp:
-            path = Path(tmp) / Path(cell["scenario"]).name
-            path.write_text(cell["scenario_text"])
-            scenario = load_scenario(path)
+        scenario = load_scenario_text(cell["scenario_text"], Path(cell["scenario"]).name)
         scenario = dataclasses.replace(scenario, source=cell["scenario"])
     else:
         scenario = get_scenario(cell["scenario"])

@@ -12,22 +12,14 @@ import pytest
 import followers
 from eval.episode.metrics import collisions, collisions_others, in_view_fraction, success
 from eval.episode.runner import run_episode
-from eval.episode.scenarios import SCENARIOS, get_scenario, load_scenario
-from eval.episode.suites import get_suite, walk_text
+from eval.episode.scenarios import SCENARIOS, get_scenario
+from eval.learning.protocols import suite_walk_scenario
 from vehicle_model.geometry import body_clearance
 from vehicle_model.pedestrian import Pause, WalkPlan, Waypoint
 from vehicle_model.world import World, WorldConfig
 
 MOUNT = WorldConfig().sensors.camera.forward_offset_m
 ROOT = Path(__file__).resolve().parents[2]
-
-
-def _suite_walk(ref: str):
-    suite_id, split, name = ref.split("/")
-    doc = next(d for d in get_suite(suite_id)[0].documents(split) if d["name"] == name)
-    path = Path(tempfile.mkdtemp()) / f"{name}.yaml"
-    path.write_text(walk_text(doc))
-    return load_scenario(path)
 
 
 def _drive(follower_id: str, world: World, steps: int, seed: int = 0) -> list[dict]:
@@ -48,7 +40,7 @@ def _drive(follower_id: str, world: World, steps: int, seed: int = 0) -> list[di
 def test_a_u_turn_that_takes_the_leader_out_of_expert_v2s_view_stays_in_expert_v3s():
     # a tight U-turn of tune-v2/train: expert-v2 steers along the path and loses the leader for a quarter of
     # the episode; expert-v3 asks for the line of sight's rate and keeps rolling so the car can turn
-    scenario = _suite_walk("tune-v2/train/u-turn-3095")
+    scenario = suite_walk_scenario("tune-v2/train/u-turn-3095")
     before = run_episode(followers.make("expert-v2"), scenario, 11)
     after = run_episode(followers.make("expert-v3"), scenario, 11)
     assert in_view_fraction(before) < 0.8 and not success(before)

@@ -5,7 +5,6 @@ from __future__ import annotations
 import copy
 import json
 import math
-import tempfile
 from pathlib import Path
 
 import numpy as np
@@ -21,7 +20,7 @@ from eval.episode.procedural import (
     feasibility_problems,
     generate_walk,
 )
-from eval.episode.scenarios import load_scenario
+from eval.episode.scenarios import load_scenario, load_scenario_text
 from eval.episode.suites import (
     RESERVED_SEED_MIN,
     HeldOutError,
@@ -72,7 +71,7 @@ def test_every_walk_of_every_suite_is_feasible_read_back_from_its_walk_plan():
     for suite, split, doc in ALL_WALKS:
         where = f"{suite.id}/{split}/{doc['name']}"
         assert feasibility_problems(doc) == [], where
-        scenario = load_scenario_text(walk_text(doc), doc["name"])
+        scenario = load_scenario_text(walk_text(doc), f"{doc['name']}.yaml")
         plan = scenario.plan_source()(np.random.default_rng(0))
         assert plan.speeds_mps.max() <= MAX_LEADER_SPEED_MPS + 1e-9, where
         assert (plan.xs_m >= x0 + ARENA_MARGIN_M).all() and (plan.xs_m <= x1 - ARENA_MARGIN_M).all(), where
@@ -81,13 +80,6 @@ def test_every_walk_of_every_suite_is_feasible_read_back_from_its_walk_plan():
         walls = [c for c in scenario.clutter if c.kind == "wall"]
         assert len(walls) == 4, where
         assert scenario.suite == suite.id and scenario.walk_info["split"] == split
-
-
-def load_scenario_text(text: str, name: str):
-    with tempfile.TemporaryDirectory() as folder:
-        path = Path(folder) / f"{name}.yaml"
-        path.write_text(text)
-        return load_scenario(path)
 
 
 def test_every_family_is_in_every_split_and_the_features_it_declares_are_drawn():
