@@ -34,7 +34,7 @@ from eval.episode.suites import suite_scenarios
 from eval.sweep.execution import read_results, run_sweep
 from eval.sweep.plots import plot_success_heatmap
 from eval.sweep.provenance import check_mergeable
-from eval.sweep.report import format_mean_ci, mean_ci, people_table, provenance_lines
+from eval.sweep.report import among_others, format_mean_ci, mean_ci, people_table, provenance_lines
 from eval.sweep.spec import FollowerEntry, SweepSpec, parse_spec
 from eval.sweep.stats import format_rate, pairwise_table, succeeded
 from eval.sweep.tuning import benchmark_params
@@ -125,9 +125,9 @@ def ranking_table(rows: list[dict[str, Any]], labels: list[str],
         ok = [r for r in rs if r["status"] == "ok"]
         same = "no" if any(r.get("deterministic") is False for r in rs) else "yes"
         settings = {(r["follower"], r["params"]) for r in rs}
-        elsewhere = [format_rate([float(succeeded(r)) for r in other if (r["follower"], r["params"]) in settings])
-                     if any((r["follower"], r["params"]) in settings for r in other) else "-"
-                     for other in beside.values()]
+        outcomes = [[float(succeeded(r)) for r in other if (r["follower"], r["params"]) in settings]
+                    for other in beside.values()]
+        elsewhere = [format_rate(o) if o else "-" for o in outcomes]
         table.append([str(rank), label, str(len(rs)), format_rate(success_of(rows, label)), *elsewhere,
                       format_mean_ci(*mean_ci([r["distance_error_rms_m"] for r in ok])),
                       format_mean_ci(*mean_ci([r["collisions"] for r in ok])), same])
@@ -135,18 +135,19 @@ def ranking_table(rows: list[dict[str, Any]], labels: list[str],
 
 
 def occlusion_table(rows: list[dict[str, Any]], info: dict[str, dict]) -> list[list[str]]:
-    """Per walk family with other people: how long the leader was hidden, over every follower's episodes.
+    """Per walk family whose scenes held anyone but the leader: how long the leader was hidden.
 
-    Empty when no walk holds anyone but the leader.  The time depends on where each car drove, so it is
+    The scenes are the people table's (:func:`~eval.sweep.report.among_others`), over every follower's
+    episodes.  Empty when no walk holds anyone but the leader.  The time depends on where each car drove, so it is
     given as the mean over all episodes of the family and the range of the followers' means.
     """
     ok = [r for r in rows if r["status"] == "ok" and math.isfinite(r.get("leader_occluded_s", math.nan))]
-    families = sorted({info[r["scenario"]]["family"] for r in ok
-                       if r["scenario"] in info and r.get("min_distance_anyone_m") != r.get("min_distance_m")})
+    scenes = {r["scenario"] for r in ok if among_others(r)}  # the people table's episodes
+    families = sorted({info[s]["family"] for s in scenes if s in info})
     table = [["family", "episodes", "leader hidden [s], mean ± 95%", "followers' means [s]",
               "episodes with the leader hidden >= 1 s"]]
     for family in families:
-        fam = [r for r in ok if info.get(r["scenario"], {}).get("family") == family]
+        fam = [r for r in ok if r["scenario"] in scenes and info[r["scenario"]]["family"] == family]
         hidden = [r["leader_occluded_s"] for r in fam]
         means = [float(np.mean([r["leader_occluded_s"] for r in fam if r["label"] == label]))
                  for label in sorted({r["label"] for r in fam})]

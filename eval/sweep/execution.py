@@ -310,6 +310,8 @@ def pack_results(out: str | Path) -> int:
     """
     folder = Path(out) / RESULTS_DIR
     parts = sorted(folder.glob("*.parquet"))
+    if not parts:  # nothing finished yet: no file to write
+        return 0
     table = read_results(out)
     if [p.name for p in parts] != [PACKED_RESULTS]:
         with atomic_path(folder / PACKED_RESULTS) as tmp:
@@ -317,7 +319,7 @@ def pack_results(out: str | Path) -> int:
         for part in parts:
             if part.name != PACKED_RESULTS:
                 part.unlink()
-    return len(table) if parts else 0
+    return len(table)
 
 
 @dataclasses.dataclass

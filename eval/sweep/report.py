@@ -126,7 +126,7 @@ def summary_tables(rows: list[dict[str, Any]]) -> dict[str, list[list[str]]]:
     return tables
 
 
-def _among_others(r: dict[str, Any]) -> bool:
+def among_others(r: dict[str, Any]) -> bool:
     """Whether a row's scene held other people, as its metrics show (someone else was nearer, hit or followed)."""
     def value(name: str) -> float:
         v = r.get(name)
@@ -142,7 +142,7 @@ def people_table(ok: list[dict[str, Any]], labels: list[str] | None = None) -> l
     time the leader was occluded and the least distance to anyone; None when
     no episode's scene held anyone but the leader.
     """
-    scenes = {r["scenario"] for r in ok if _among_others(r)}
+    scenes = {r["scenario"] for r in ok if among_others(r)}
     if not scenes:
         return None
     rows = [r for r in ok if r["scenario"] in scenes]

@@ -286,5 +286,8 @@ def test_a_packed_folder_reads_the_same_rows_and_resumes_only_what_failed(tmp_pa
     assert len(rerun) == 2 and all(again[c] == pq.read_table(out / "results" / f"{c}.parquet")["wall_s"][0].as_py()
                                    for c in rerun)  # the later file wins over the packed row
 
+    empty = tmp_path / "empty"
+    (empty / "results").mkdir(parents=True)
+    assert pack_results(empty) == 0 and list((empty / "results").iterdir()) == []  # nothing to pack, no file
     assert tool.main([str(tmp_path)]) == 2
     assert f"{tmp_path} is not a sweep folder (it has no sweep.json)" in capsys.readouterr().err
