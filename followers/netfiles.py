@@ -31,7 +31,8 @@ FORMAT, VERSION = "ftl-dnn", 1
 OPSET = 17
 #: Where each network kind's class lives (``module:Class``).
 NETWORK_CLASSES = {"mcn": "followers.dnn.nets:ClassifierNet", "rn": "followers.dnn.nets:RegressionNet",
-                   "detector": "followers.vision.net:DetectorNet"}
+                   "detector": "followers.vision.net:DetectorNet",
+                   "detector-v2": "followers.vision.people_net:PeopleDetectorNet"}
 NetworkT = TypeVar("NetworkT", bound=nn.Module)
 
 

@@ -60,13 +60,15 @@ def add_parsers(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--out", default=None, help="folder for the pictures (default: beside the log)")
     p.set_defaults(handler=cmd_show)
     p = sub.add_parser("record", help="record drive logs of a data protocol (the paper's, the extended one, "
-                                      "the stereo detector's, or tune-v2's)")
+                                      "the stereo detectors', or tune-v2's)")
     p.add_argument("--protocol", choices=PROTOCOLS, required=True,
                    help="paper: the paper's logs with expert-v1; extended: expert-v2 walks for a follower that "
                         "drives (stops, stop-and-go, short gaps, exits, exploration); detector: random car and "
                         "pedestrian poses over 0.5-9.5 m and the whole view, haze, the pedestrian absent; tune-v2: "
                         "expert-v3 through every walk of tune-v2/train (other people, clutter, every sensing "
-                        "condition), the paper's classifier logs and test laps")
+                        "condition), the paper's classifier logs and test laps; people: detector v2's random views "
+                        "of several people (look-alikes, generated people) among person-like poles, ray-cast "
+                        "visibility")
     p.add_argument("--out", required=True, help="output folder (re-running skips complete logs)")
     p.add_argument("--scale", type=float, default=1.0, help="multiplies every log's frame count (1: the paper's)")
     p.add_argument("--workers", type=int, default=1, help="worker processes (default 1)")

@@ -7,7 +7,7 @@ import argparse
 from followers.dnn.labels import THROTTLE_LABELS
 from followers.dnn.shipped import RELEASES
 from ftl.render import Output
-from vehicle_model.errors import FtlError
+from vehicle_model.errors import ConfigError, FtlError
 from vehicle_model.extras import optional_imports
 
 
@@ -81,32 +81,69 @@ def cmd_train(args: argparse.Namespace, out: Output) -> int:
 
 
 def _detector_for(where: str):
-    """``(raw outputs function, config)`` of a detector network file (torch) or export folder (onnxruntime)."""
+    """``(raw outputs function, config)`` of a detector network file (torch) or export folder (onnxruntime).
+
+    Either version: a detector-v2 file or folder gives a
+    :class:`~followers.vision.people_config.PeopleDetectorConfig`.
+    """
+    import json
     from pathlib import Path
 
     if where != "shipped" and Path(where).is_file():
         with optional_imports(__name__):
             import torch
 
-        from followers.vision.net import load_detector_net
+        from followers.netfiles import load_network
 
-        net = load_detector_net(where)
+        net, _ = load_network(where)
+        if net.KIND not in ("detector", "detector-v2"):
+            raise ConfigError(f"{where} holds a {net.KIND} network, not a detector")
 
         def raw(frames):
             with torch.inference_mode():
                 return net(torch.from_numpy(frames)).numpy()
         return raw, net.config
-    from followers.vision.detector import load_detector
+    from followers.vision.detector import INFO_FILE, load_detector
+    from followers.vision.people_detector import NETWORK_V2, PeopleCameraDetector
 
-    detector = load_detector(where)
+    info = Path(where) / INFO_FILE
+    try:
+        v2 = where != "shipped" and info.is_file() and json.loads(info.read_text()).get("network") == NETWORK_V2
+    except (OSError, json.JSONDecodeError, AttributeError):
+        v2 = False  # the loader names what is wrong with the folder
+    detector = load_detector(where, 1, PeopleCameraDetector) if v2 else load_detector(where)
     return detector.raw, detector.config
+
+
+def _evaluate_people(args: argparse.Namespace, out: Output, raw, config) -> int:
+    """Detector v2's figures on a split of the people protocol."""
+    from eval.learning.people_eval import evaluate_people_detector
+
+    result, files = evaluate_people_detector(raw, config, args.data, args.out, args.threshold)
+    if args.json:
+        out.json(result | {"files": [str(f) for f in files]})
+        return 0
+    out.table(f"detector v2 on {result['frames']:,} frames ({result['people_shown']:,} people shown): recall "
+              f"{100 * result['recall']:.2f}%, precision {100 * result['precision']:.2f}%, frames read exactly "
+              f"{100 * result['exact_frames']:.2f}%, leader picked among look-alikes "
+              f"{100 * result['leader_picked']:.1f}% of {result['leader_pick_frames']:,} frames",
+              [["range [m]", "people", "recall", "range err median", "bearing err median", "within 1σ r / b"]]
+              + [[f"{b['range_m'][0]:g}-{b['range_m'][1]:g}", str(b["people"]), f"{100 * b['recall']:.1f}%",
+                  f"{b['range_error_pct']:.1f}%", f"{b['bearing_error_rad']:.4f}",
+                  f"{100 * b['within_1sigma_range']:.0f}% / {100 * b['within_1sigma_bearing']:.0f}%"]
+                 for b in result["by_range"] if b["people"]], right_from=1)
+    out.line("written: " + ", ".join(str(p) for p in files))
+    return 0
 
 
 def cmd_evaluate_detector(args: argparse.Namespace, out: Output) -> int:
     """The stereo detector's errors by range, detection rates and calibration on a split."""
     from eval.learning.detector_eval import evaluate_detector
+    from followers.vision.people_config import PeopleDetectorConfig
 
     raw, config = _detector_for(args.detector)
+    if isinstance(config, PeopleDetectorConfig):
+        return _evaluate_people(args, out, raw, config)
     result, files = evaluate_detector(raw, config, args.data, args.out, args.threshold)
     if args.json:
         out.json(result | {"files": [str(f) for f in files]})
@@ -201,8 +238,9 @@ def add_parsers(sub: argparse._SubParsersAction) -> None:
     q.add_argument("--json", action="store_true", help="print JSON rows")
     q.set_defaults(handler=cmd_nets_summary)
 
-    p = sub.add_parser("train", help="train the MCN or the RN on recorded drive logs")
-    p.add_argument("network", choices=["mcn", "rn", "detector"])
+    p = sub.add_parser("train", help="train the MCN, the RN or a stereo detector on recorded drive logs")
+    p.add_argument("network", choices=["mcn", "rn", "detector", "detector-v2"],
+                   help="detector-v2 trains on the people protocol's logs (ftl record --protocol people)")
     p.add_argument("--data", required=True, action="append",
                    help="folder written by ftl record (logs + manifest.json); repeat to pool several")
     p.add_argument("--out", required=True, help="run folder: train.csv, checkpoint.pt, mcn.pt/rn.pt")
@@ -214,7 +252,7 @@ def add_parsers(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--learning-rate", type=float, default=None,
                    help="static learning rate (default 0.01 with SGD, 0.001 with Adam)")
     p.add_argument("--optimizer", choices=["sgd", "adam"], default=None,
-                   help="default: SGD (the paper's) for the MCN and RN, Adam for the detector")
+                   help="default: SGD (the paper's) for the MCN and RN, Adam for the detectors")
     p.add_argument("--momentum", type=float, default=0.0, help="SGD momentum (0: plain SGD, the paper's)")
     p.add_argument("--seed", type=int, default=0)
     p.add_argument("--throttle-label", choices=THROTTLE_LABELS, default="rc",

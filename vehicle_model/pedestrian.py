@@ -9,6 +9,8 @@ scene for good (``vanish_at_s``): from then on nothing can see it.
 
 from __future__ import annotations
 
+import dataclasses
+import functools
 import math
 from dataclasses import dataclass
 from typing import Iterable, Sequence
@@ -74,12 +76,90 @@ APPEARANCES: dict[str, Appearance] = {
 LEADER_APPEARANCES_V1 = ("A", "B")
 
 
+#: Prefix of a generated appearance: ``gen-<seed>`` is drawn from its seed (:func:`generated_appearance`).
+GENERATED_PREFIX = "gen-"
+#: Suffix of a look-alike: ``<id>~<seed>`` is the look-alike of ``<id>`` drawn from its seed (:func:`lookalike`).
+LOOKALIKE_MARK = "~"
+#: Heights a generated person is drawn from (uniform), m; their shoulders are this share of the height.
+GENERATED_HEIGHT_M = (1.2, 2.0)
+SHOULDER_SHARE = 0.255
+#: Skin tones a generated person is drawn from, RGB 0-255.
+SKIN_TONES = ((224, 172, 140), (190, 140, 105), (150, 100, 70), (120, 80, 55), (230, 185, 155))
+#: Largest change of each colour channel (0-255) and of the height (m) from a person to their look-alike.
+LOOKALIKE_COLOUR_STEP = 20
+LOOKALIKE_HEIGHT_STEP_M = 0.05
+
+
+def _seeded(text: str, what: str) -> int:
+    if not text.isdigit():
+        raise ConfigError(f"unknown pedestrian {what!r}: a generated id is gen-<seed> and a look-alike "
+                          f"<id>~<seed>, seeds >= 0 (known: {sorted(APPEARANCES)})")
+    return int(text)
+
+
+def generated_appearance(seed: int) -> Appearance:
+    """A person drawn from ``seed``: shirt and trousers uniform over RGB, height uniform in :data:`GENERATED_HEIGHT_M`.
+
+    The same seed always gives the same person (``gen-<seed>``): a drive log
+    or scenario names them by id and every reader re-draws them.  Training
+    and evaluation sets take their people from disjoint seed ranges, so an
+    evaluation can hold people nobody trained on.
+    """
+    rng = np.random.default_rng([seed, 0x9E0])
+    height = float(rng.uniform(*GENERATED_HEIGHT_M))
+    shirt, trousers = (tuple(int(c) for c in rng.integers(0, 256, 3)) for _ in range(2))
+    skin = SKIN_TONES[int(rng.integers(len(SKIN_TONES)))]
+    hair = tuple(int(c) for c in rng.integers(10, 120, 3))
+    return Appearance(f"{GENERATED_PREFIX}{seed}", round(height, 3), round(SHOULDER_SHARE * height, 3),
+                      shirt, trousers, skin, hair)  # type: ignore[arg-type]
+
+
+def lookalike(of: Appearance, seed: int) -> Appearance:
+    """A look-alike of ``of`` drawn from ``seed``: every colour channel and the height moved a little, never equal.
+
+    Each shirt and trouser channel moves by 6 to :data:`LOOKALIKE_COLOUR_STEP`
+    (0-255, clipped) and the height by 0.02 to
+    :data:`LOOKALIKE_HEIGHT_STEP_M` m, each with a random sign: the
+    descriptor (:attr:`Appearance.descriptor`) lies within about 0.1 of the
+    original's, as the named look-alikes' do.
+    """
+    rng = np.random.default_rng([seed, 0x10A])
+
+    def moved(rgb: tuple[int, int, int]) -> tuple[int, int, int]:
+        steps = rng.integers(6, LOOKALIKE_COLOUR_STEP + 1, 3) * rng.choice([-1, 1], 3)
+        out = np.array(rgb) + steps
+        out = np.where((out < 0) | (out > 255), np.array(rgb) - steps, out)  # move the other way at the ends
+        return tuple(int(c) for c in out)  # type: ignore[return-value]
+
+    height = of.height_m + float(rng.uniform(0.02, LOOKALIKE_HEIGHT_STEP_M)) * float(rng.choice([-1.0, 1.0]))
+    return dataclasses.replace(of, id=f"{of.id}{LOOKALIKE_MARK}{seed}", height_m=round(height, 3),
+                               shoulder_width_m=round(of.shoulder_width_m * height / of.height_m, 3),
+                               shirt_rgb=moved(of.shirt_rgb), trousers_rgb=moved(of.trousers_rgb))
+
+
+@functools.lru_cache(maxsize=4096)
 def appearance(pedestrian_id: str) -> Appearance:
-    """The appearance of :data:`APPEARANCES` named ``pedestrian_id`` (``"A"``, ``"C"``, ``"A-lookalike"``, ...)."""
-    try:
+    """The appearance named ``pedestrian_id``.
+
+    ``"A"``, ``"C"``, ``"A-lookalike"``, ... (:data:`APPEARANCES`), a
+    generated person ``"gen-<seed>"`` (:func:`generated_appearance`), or a
+    look-alike of any of these ``"<id>~<seed>"`` (:func:`lookalike`; marks
+    chain: ``"gen-7~1~2"``).
+
+    Raises
+    ------
+    ConfigError
+        Naming an id that is none of these.
+    """
+    if pedestrian_id in APPEARANCES:
         return APPEARANCES[pedestrian_id]
-    except KeyError:
-        raise ConfigError(f"unknown pedestrian {pedestrian_id!r} (known: {sorted(APPEARANCES)})") from None
+    base, mark, seed = pedestrian_id.rpartition(LOOKALIKE_MARK)
+    if mark:
+        return lookalike(appearance(base), _seeded(seed, pedestrian_id))
+    if pedestrian_id.startswith(GENERATED_PREFIX):
+        return generated_appearance(_seeded(pedestrian_id[len(GENERATED_PREFIX):], pedestrian_id))
+    raise ConfigError(f"unknown pedestrian {pedestrian_id!r} (known: {sorted(APPEARANCES)}, gen-<seed>, "
+                      "<id>~<seed>)")
 
 
 @dataclass(frozen=True)

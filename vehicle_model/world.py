@@ -52,7 +52,7 @@ from vehicle_model.sensors import (
     measure_odometry,
 )
 from vehicle_model.validation import require_finite, require_positive
-from vehicle_model.visibility import visible
+from vehicle_model.visibility import visible, visible_fractions
 
 PlanSource = WalkPlan | Callable[[np.random.Generator], WalkPlan]
 Renderer = Callable[["World"], np.ndarray]
@@ -272,6 +272,16 @@ class World:
         car = self.vehicle_truth()
         return in_detector_view(self.config.sensors.camera, car.x, car.y, car.yaw, self.pedestrian,
                                 self.plan.appearance.detection_height_m)
+
+    def visible_fractions(self) -> np.ndarray:
+        """Share of each person's body the camera sees now, ray-cast among people and clutter (the leader first).
+
+        Whatever the sensors' ``occlusion`` setting (the recorders' label of
+        every person; :func:`vehicle_model.visibility.visible_fractions`).
+        """
+        car = self.vehicle_truth()
+        return visible_fractions(self.config.sensors.camera, car.x, car.y, car.yaw,
+                                 list(zip([self.pedestrian, *self.others], self._looks)), self.clutter)
 
     def vehicle_truth(self) -> VehicleTruth:
         """True vehicle state (privileged)."""

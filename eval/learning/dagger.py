@@ -291,7 +291,7 @@ class DaggerRun:
             meta = DriveLogMeta(scenario.id, plan.seed, scenario.pedestrian_id, plan.driver, probe.control_rate_hz,
                                 trajectory.other_ids)
             camera = trajectory.config.sensors.camera.scaled(settings.width_px, settings.height_px)  # the frames'
-            with DriveLogWriter(folder / f"{plan.name}.h5", camera, settings, meta) as writer:
+            with DriveLogWriter(folder / f"{plan.name}.h5", camera, settings, meta, visibility=True) as writer:
                 for frame, row in zip(hook.frames, hook.rows):
                     writer.append(frame, *row)
             if on_episode:

@@ -16,6 +16,9 @@ dataset                shape, dtype    meaning
 ``pedestrian_present`` (N,) bool       the pedestrian is in the scene at all
 ``others_pose``        (N, M, 3) f8    each other person's x, y (m), heading (rad)
 ``others_present``     (N, M) bool     each other person is in the scene
+``visible_fraction``   (N, 1 + M) f4   optional: the share of each person's body the camera
+                                       sees (the leader first; ray-cast,
+                                       :func:`vehicle_model.visibility.visible_fractions`)
 ``status``             (2,) i8         frames written, complete (0/1)
 =====================  ==============  =============================================
 
@@ -25,7 +28,9 @@ leader alone).  Attributes: ``schema``, ``schema_version``, ``camera`` and
 :class:`RenderSettings`), ``scenario_id``, ``seed``, ``pedestrian_id``,
 ``follower_id``, ``control_rate_hz``, ``other_ids`` (JSON list of the
 others' appearance ids).  Schema-1 logs (written before others existed)
-still read, as scenes with no others.
+still read, as scenes with no others.  ``visible_fraction`` is written only
+by recorders that ray-cast every person (the people protocol); readers that
+do not need it ignore it, and a log without it reads with the series absent.
 
 Writing is crash-safe: the file is written as ``NAME.h5.partial`` in HDF5's
 single-writer/multiple-reader mode and flushed every ``flush_every`` frames,
@@ -63,6 +68,8 @@ _SERIES: dict[str, tuple[tuple[int, ...], str]] = {
     "pedestrian_present": ((), "?"),
 }
 _OTHER_SERIES: dict[str, tuple[tuple[int, ...], str]] = {"others_pose": ((3,), "f8"), "others_present": ((), "?")}
+#: The optional per-person series.
+VISIBLE_FRACTION = "visible_fraction"
 META_KEYS = ("scenario_id", "seed", "pedestrian_id", "follower_id", "control_rate_hz")
 
 
@@ -98,10 +105,12 @@ class DriveLogWriter:
         Scenario, seed, pedestrian, follower, rate.
     flush_every
         Frames between flushes (the most a crash can lose).
+    visibility
+        Also write ``visible_fraction`` (every :meth:`append` then gives it).
     """
 
     def __init__(self, path: str | Path, camera: StereoCamera, settings: RenderSettings, meta: DriveLogMeta,
-                 flush_every: int = 32) -> None:
+                 flush_every: int = 32, visibility: bool = False) -> None:
         self.path = Path(path)
         self.partial = self.path.with_name(self.path.name + PARTIAL_SUFFIX)
         self.path.parent.mkdir(parents=True, exist_ok=True)
@@ -125,20 +134,35 @@ class DriveLogWriter:
         for name, (shape, dtype) in _OTHER_SERIES.items():  # chunks must be non-empty even with nobody else
             f.create_dataset(name, (0, self._others, *shape), dtype, maxshape=(None, None, *shape),
                              chunks=(1024, max(self._others, 1), *shape))
+        self._visibility = visibility
+        if visibility:
+            f.create_dataset(VISIBLE_FRACTION, (0, 1 + self._others), "f4", maxshape=(None, 1 + self._others),
+                             chunks=(1024, 1 + self._others))
         f.create_dataset("status", data=np.array([0, 0], dtype=np.int64))
         f.swmr_mode = True
 
     def append(self, frame: np.ndarray, steering: float, throttle: float, visible: bool, t_s: float,
                vehicle_pose: tuple[float, float, float], vehicle_speed: float,
                pedestrian_pose: tuple[float, float, float], pedestrian_present: bool,
-               others: Sequence[tuple[float, float, float, bool]] = ()) -> None:
-        """Add one frame and its labels; ``others`` holds ``(x, y, heading, present)`` of each other person."""
+               others: Sequence[tuple[float, float, float, bool]] = (),
+               visible_fraction: Sequence[float] | None = None) -> None:
+        """Add one frame and its labels.
+
+        ``others`` holds ``(x, y, heading, present)`` of each other person;
+        ``visible_fraction`` (a log opened with ``visibility``) the seen
+        share of each person's body, the leader first.
+        """
         if len(others) != self._others:
             raise ValueError(f"{self.path}: this log holds {self._others} other people, a row gave {len(others)}")
-        self._buffer.append((frame, steering, throttle, visible, t_s, vehicle_pose, vehicle_speed,
-                             pedestrian_pose, pedestrian_present,
-                             np.array([o[:3] for o in others], dtype=np.float64).reshape(self._others, 3),
-                             np.array([o[3] for o in others], dtype=bool)))
+        row = [frame, steering, throttle, visible, t_s, vehicle_pose, vehicle_speed, pedestrian_pose,
+               pedestrian_present, np.array([o[:3] for o in others], dtype=np.float64).reshape(self._others, 3),
+               np.array([o[3] for o in others], dtype=bool)]
+        if self._visibility:
+            if visible_fraction is None or len(visible_fraction) != 1 + self._others:
+                raise ValueError(f"{self.path}: this log holds the visible fraction of {1 + self._others} people, "
+                                 f"a row gave {None if visible_fraction is None else len(visible_fraction)}")
+            row.append(np.asarray(visible_fraction, dtype=np.float32))
+        self._buffer.append(tuple(row))
         if len(self._buffer) >= self.flush_every:
             self.flush()
 
@@ -150,7 +174,8 @@ class DriveLogWriter:
         columns = list(zip(*self._buffer))
         f["frames"].resize(n + k, axis=0)
         f["frames"][n:n + k] = np.stack(columns[0])
-        for name, values in zip([*_SERIES, *_OTHER_SERIES], columns[1:]):
+        names = [*_SERIES, *_OTHER_SERIES] + ([VISIBLE_FRACTION] if self._visibility else [])
+        for name, values in zip(names, columns[1:]):
             f[name].resize(n + k, axis=0)
             f[name][n:n + k] = np.asarray(values)
         self.count = n + k
@@ -285,7 +310,11 @@ def read_drive_log(path: str | Path, *, frames: bool = True) -> DriveLog:
             renderer = json.loads(f.attrs["renderer"])
             renderer["haze_rgb"] = tuple(renderer["haze_rgb"])
             settings = RenderSettings(**renderer)
-            series = {name: f[name][:count] for name in (*_SERIES, *others)}
+            optional = [VISIBLE_FRACTION] if version >= 2 and VISIBLE_FRACTION in f else []
+            if optional and f[VISIBLE_FRACTION].shape[0] < count:
+                raise DriveLogError(f"{path}: dataset {VISIBLE_FRACTION!r} holds {f[VISIBLE_FRACTION].shape[0]} "
+                                    f"rows, the status says {count} were written")
+            series = {name: f[name][:count] for name in (*_SERIES, *others, *optional)}
             if not others:  # a schema-1 log: the leader alone
                 series["others_pose"] = np.zeros((count, 0, 3))
                 series["others_present"] = np.zeros((count, 0), dtype=bool)

@@ -1,4 +1,4 @@
-"""What is recorded: the paper's protocol, the extended one, the detector's and tune-v2's, as :class:`LogPlan` lists.
+"""What is recorded: the paper's protocol, the extended one, the detectors' and tune-v2's, as :class:`LogPlan` lists.
 
 How a plan becomes a drive log is :mod:`eval.learning.recorder`'s job.
 
@@ -28,7 +28,8 @@ log's frame count (at least 8 frames).
 :func:`extended_protocol` (``ftl record --protocol extended``) documents the
 extended protocol, driven by ``expert-v2`` for a learned follower that drives;
 :func:`tune_v2_protocol` (``--protocol tune-v2``) drives ``expert-v3`` through
-every walk of ``tune-v2/train``.
+every walk of ``tune-v2/train``; :func:`people_protocol` (``--protocol people``)
+renders detector v2's views of several people (:mod:`eval.learning.people_data`).
 """
 
 from __future__ import annotations
@@ -44,6 +45,7 @@ from eval.episode.walks import lap_walk, meander, stand_walk
 from eval.learning import BOTH, DATASETS, PROTOCOLS, SPLITS
 from eval.learning.detector_data import DATASET as DETECTOR_DATASET
 from eval.learning.detector_data import HAZE_LEVELS
+from eval.learning.people_data import DATASET as PEOPLE_DATASET
 from vehicle_model.errors import ConfigError
 from vehicle_model.pedestrian import Leg, Pause, WalkPlan, Waypoint
 
@@ -310,7 +312,7 @@ def protocol_logs(protocol: str, scale: float = 1.0, split: str = "all", dataset
     if protocol not in PROTOCOLS:
         raise ConfigError(f"unknown protocol {protocol!r} (known: {', '.join(PROTOCOLS)})")
     return {"paper": paper_protocol, "extended": extended_protocol, "detector": detector_protocol,
-            "tune-v2": tune_v2_protocol}[protocol](scale, split, dataset)
+            "tune-v2": tune_v2_protocol, "people": people_protocol}[protocol](scale, split, dataset)
 
 
 #: Frames of one detector-protocol log at scale 1, and logs per pedestrian and split.
@@ -333,6 +335,27 @@ def detector_protocol(scale: float = 1.0, split: str = "all", dataset: str = "al
                                      "random-poses", 0, max(HAZE_LEVELS), frames, base + 100 * p + k,
                                      driver="none"))
     if dataset not in ("all", DETECTOR_DATASET):
+        return []
+    return [p for p in plans if split in ("all", p.split)]
+
+
+#: Frames of one people-protocol log, and logs per split at scale 1 (``scale`` multiplies the logs).
+PEOPLE_LOG_FRAMES, PEOPLE_LOGS = 512, {"train": 64, "test": 16}
+
+
+def people_protocol(scale: float = 1.0, split: str = "all", dataset: str = "all") -> list[LogPlan]:
+    """Detector v2's logs (:mod:`eval.learning.people_data`): one scene of several people per log.
+
+    At scale 1: 64 logs of 512 frames for training (seeds 5000+), 16 for
+    testing (seeds 6000+, their generated people from a seed range the
+    train split never draws from); ``scale`` multiplies the number of logs.
+    """
+    plans = []
+    for split_name, base in (("train", 5000), ("test", 6000)):
+        for k in range(max(1, round(PEOPLE_LOGS[split_name] * scale))):
+            plans.append(LogPlan(f"people-{split_name}-{k:03d}", split_name, PEOPLE_DATASET, "various", "random-poses",
+                                 0, max(HAZE_LEVELS), PEOPLE_LOG_FRAMES, base + k, driver="none"))
+    if dataset not in ("all", PEOPLE_DATASET):
         return []
     return [p for p in plans if split in ("all", p.split)]
 

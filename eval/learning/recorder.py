@@ -23,6 +23,8 @@ from eval.learning import BOTH
 from eval.learning.detector_data import DATASET as DETECTOR_DATASET
 from eval.learning.detector_data import record_detector_log
 from eval.learning.drive_log import DriveLogError, DriveLogMeta, DriveLogWriter, log_info
+from eval.learning.people_data import DATASET as PEOPLE_DATASET
+from eval.learning.people_data import record_people_log
 from eval.learning.protocols import PAPER_COUNTS, LogPlan
 from vehicle_model.actuators import Command, saturate
 from vehicle_model.atomic import atomic_write_text
@@ -43,11 +45,15 @@ def log_row(world: World, label: Command) -> tuple:
     it (:meth:`~vehicle_model.world.World.leader_seen`): present and inside the
     camera's fields of view and depth range at its detection height, or, with
     the sensors' ray-cast ``occlusion`` on, enough of its body unoccluded.
+    The row ends with every person's ray-cast seen share
+    (:meth:`~vehicle_model.world.World.visible_fractions`, the log's
+    ``visible_fraction``: detector v2's labels), whatever that setting.
     """
     car, ped = world.vehicle_truth(), world.pedestrian
     visible = world.leader_seen()
     return (label.steering, label.throttle, visible, world.t_s, (car.x, car.y, car.yaw), car.speed,
-            (ped.x, ped.y, ped.heading), ped.present, tuple((p.x, p.y, p.heading, p.present) for p in world.others))
+            (ped.x, ped.y, ped.heading), ped.present, tuple((p.x, p.y, p.heading, p.present) for p in world.others),
+            tuple(float(v) for v in world.visible_fractions()))
 
 
 @dataclass(frozen=True)
@@ -135,7 +141,7 @@ def record_drive(path: Path, scenario: Scenario, seed: int, frames: int, setting
     who = follower_id if driver is labeller else f"{driver_id}/{follower_id}"
     meta = DriveLogMeta(scenario.id, seed, scenario.pedestrian_id, who, world.config.control_rate_hz,
                         tuple(p.pedestrian_id for p in world.other_plans))
-    with DriveLogWriter(path, renderer.camera, settings, meta) as writer:
+    with DriveLogWriter(path, renderer.camera, settings, meta, visibility=True) as writer:
         for start in range(0, frames, RENDER_BATCH):
             batch = images[start:start + RENDER_BATCH] if images else renderer.render(specs[start:start + RENDER_BATCH])
             for image, row in zip(batch, rows[start:start + RENDER_BATCH]):
@@ -155,6 +161,9 @@ def _record_one(job: tuple[LogPlan, str, RenderSettings, str | None]) -> str:
     plan, out, settings, driver_id = job
     if plan.dataset == DETECTOR_DATASET:
         record_detector_log(Path(out) / f"{plan.name}.h5", plan.pedestrian_id, plan.seed, plan.frames, settings)
+        return plan.name
+    if plan.dataset == PEOPLE_DATASET:
+        record_people_log(Path(out) / f"{plan.name}.h5", plan.split, plan.seed, plan.frames, settings)
         return plan.name
     record_drive(Path(out) / f"{plan.name}.h5", plan.scenario(), plan.seed, plan.frames, settings,
                  follower_id=plan.driver, driver_id=driver_id, exploration=Exploration() if plan.explore else None)
@@ -215,10 +224,11 @@ def counts_table(manifest: dict) -> list[list[str]]:
                      str(paper[f"{dataset}_train_logs"]), f"{paper[f'{dataset}_train_frames']:,}"])
     for dataset in ("regression", "classifier"):
         rows.append([f"{dataset} test", str(t[f"{dataset}_test_logs"]), f"{t[f'{dataset}_test_frames']:,}", "", ""])
-    for split in ("train", "test"):
-        if t.get(f"{DETECTOR_DATASET}_{split}_logs"):
-            rows.append([f"detector {split}", str(t[f"detector_{split}_logs"]), f"{t[f'detector_{split}_frames']:,}",
-                         "", ""])
+    for dataset in (DETECTOR_DATASET, PEOPLE_DATASET):
+        for split in ("train", "test"):
+            if t.get(f"{dataset}_{split}_logs"):
+                rows.append([f"{dataset} {split}", str(t[f"{dataset}_{split}_logs"]),
+                             f"{t[f'{dataset}_{split}_frames']:,}", "", ""])
     return rows
 
 
@@ -236,9 +246,9 @@ def write_manifest(out: Path, plans: Iterable[LogPlan], settings: RenderSettings
                      "haze_per_m": plan.haze_per_m, "seed": plan.seed, "frames": info["frames"],
                      "visible_frames": info["visible"]})
     totals = {}
-    for dataset in ("classifier", "regression", DETECTOR_DATASET):
+    for dataset in ("classifier", "regression", DETECTOR_DATASET, PEOPLE_DATASET):
         for split in ("train", "test"):
-            kinds = (dataset,) if dataset == DETECTOR_DATASET else (dataset, BOTH)
+            kinds = (dataset,) if dataset in (DETECTOR_DATASET, PEOPLE_DATASET) else (dataset, BOTH)
             chosen = [log for log in logs if log["dataset"] in kinds and log["split"] == split]
             totals[f"{dataset}_{split}_logs"] = len(chosen)
             totals[f"{dataset}_{split}_frames"] = sum(log["frames"] for log in chosen)

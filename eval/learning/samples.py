@@ -23,6 +23,8 @@ from eval.learning import BOTH
 from eval.learning.drive_log import read_drive_log
 from followers.dnn.labels import normalise, throttle_targets
 from followers.vision.labels import detector_targets
+from followers.vision.people_config import PeopleDetectorConfig
+from followers.vision.people_labels import log_strip_targets
 from vehicle_model.errors import ConfigError, DataFileError
 from vehicle_model.extras import optional_imports
 
@@ -75,6 +77,10 @@ class LogSamples:
     detection
         ``(N, 3)`` float32 detector targets: in view, log range, bearing
         (:func:`followers.vision.labels.detector_targets`).
+    people
+        ``(N, K, 10)`` float32 detector-v2 targets of every image strip
+        (:func:`followers.vision.people_labels.strip_targets`), or None
+        when not asked for.
     frame_shape
         ``(6, H, W)``.
     frames
@@ -89,6 +95,7 @@ class LogSamples:
     detection: np.ndarray
     frame_shape: tuple[int, int, int]
     frames: torch.Tensor | None
+    people: np.ndarray | None = None
 
     def __len__(self) -> int:
         return int(self.offsets[-1])
@@ -110,13 +117,16 @@ class LogSamples:
 
 
 def load_samples(folder: str | Path | Sequence[str | Path], dataset: str, split: str, input_hw: tuple[int, int],
-                 *, memory_limit_bytes: int = DEFAULT_MEMORY_LIMIT_BYTES, throttle_label: str = "rc") -> LogSamples:
+                 *, memory_limit_bytes: int = DEFAULT_MEMORY_LIMIT_BYTES, throttle_label: str = "rc",
+                 strips: PeopleDetectorConfig | None = None) -> LogSamples:
     """Labels of a split, and its frames in memory if they fit.
 
     ``folder`` may be several record folders (e.g. the expert's logs and a
     DAgger round's); their logs are concatenated.  ``throttle_label`` says
     how the recorded throttle becomes the RN's target
-    (:func:`followers.dnn.labels.throttle_targets`).
+    (:func:`followers.dnn.labels.throttle_targets`).  ``strips`` (detector
+    v2's sizes) also computes every person's strip targets, from logs that
+    carry the people's ray-cast ``visible_fraction``.
 
     Raises
     ------
@@ -130,7 +140,7 @@ def load_samples(folder: str | Path | Sequence[str | Path], dataset: str, split:
         chosen = manifest_logs(here, dataset, split)
         entries += chosen
         paths += [here / entry["file"] for entry in chosen]
-    targets, visible, detection, lengths = [], [], [], []
+    targets, visible, detection, people, lengths = [], [], [], [], []
     shape: tuple[int, int, int] = (6, *input_hw)
     for path in paths:
         log = read_drive_log(path, frames=False)
@@ -143,6 +153,8 @@ def load_samples(folder: str | Path | Sequence[str | Path], dataset: str, split:
         visible.append(log.pedestrian_visible.astype(np.int64))
         detection.append(detector_targets(log.camera, log.series["vehicle_pose"], log.series["pedestrian_pose"],
                                           log.pedestrian_visible))
+        if strips is not None:
+            people.append(log_strip_targets(log, strips))
         lengths.append(len(log))
     offsets = np.concatenate([[0], np.cumsum(lengths)]).astype(np.int64)
     total_bytes = int(offsets[-1]) * int(np.prod(shape))
@@ -153,7 +165,8 @@ def load_samples(folder: str | Path | Sequence[str | Path], dataset: str, split:
             with h5py.File(path, "r") as f:
                 f["frames"].read_direct(frames[start:stop].numpy(), np.s_[:stop - start])
     return LogSamples(paths, entries, offsets, np.concatenate(targets), np.concatenate(visible),
-                      np.concatenate(detection), shape, frames)
+                      np.concatenate(detection), shape, frames,
+                      np.concatenate(people) if strips is not None else None)
 
 
 class StreamedWindows(torch.utils.data.Dataset):

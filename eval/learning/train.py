@@ -1,4 +1,4 @@
-"""Training the MCN, the RN and the stereo detector on recorded drive logs (``ftl train mcn|rn|detector``).
+"""Training the MCN, the RN and the stereo detectors on recorded drive logs (``ftl train mcn|rn|detector|detector-v2``).
 
 The paper's recipe is the default: SGD with a static learning rate,
 cross-entropy for the MCN (batch 8, 100 epochs, shuffled frames) and the
@@ -9,7 +9,9 @@ detector (not in the paper) trains on every log of the split, its targets
 from the logged poses, with the in-view cross-entropy plus the Gaussian
 negative log-likelihood of range and bearing; Adam by default (the
 likelihood's scale changes as the predicted spread shrinks, which plain SGD
-at one static rate follows badly).
+at one static rate follows badly).  Detector v2 trains the same way on the
+people protocol's logs (:mod:`eval.learning.people_data`), its targets every
+person's image strip (:mod:`followers.vision.people_labels`).
 
 A run writes into its folder ``train.csv`` (one row per finished epoch),
 ``checkpoint.pt`` (weights, optimiser, epoch; replaced atomically after every
@@ -34,6 +36,7 @@ from typing import Callable, Iterator
 import numpy as np
 
 from eval.episode.suites import refuse_held_out
+from eval.learning.people_data import DATASET as PEOPLE
 from eval.learning.samples import DEFAULT_MEMORY_LIMIT_BYTES, DETECTOR, StreamedWindows, gather, load_samples
 from followers.dnn.config import preset
 from followers.dnn.labels import THROTTLE_LABELS
@@ -41,6 +44,8 @@ from followers.dnn.nets import ClassifierNet, RegressionNet
 from followers.netfiles import load_network, save_network
 from followers.vision.config import DetectorConfig
 from followers.vision.net import DetectorNet, detector_loss
+from followers.vision.people_config import PeopleDetectorConfig
+from followers.vision.people_net import PeopleDetectorNet, people_detector_loss
 from vehicle_model.atomic import atomic_path
 from vehicle_model.errors import ConfigError, TrainingError
 from vehicle_model.extras import optional_imports
@@ -51,9 +56,12 @@ with optional_imports(__name__):
 
 PAPER_DEFAULTS = {"mcn": {"batch_size": 8, "epochs": 100}, "rn": {"batch_size": 1, "epochs": 500}}
 #: Defaults per network: the paper's for its two, ours for the detector.
-DEFAULTS = {**PAPER_DEFAULTS, "detector": {"batch_size": 32, "epochs": 12}}
+DEFAULTS = {**PAPER_DEFAULTS, "detector": {"batch_size": 32, "epochs": 12},
+            "detector-v2": {"batch_size": 32, "epochs": 12}}
 #: The data set each network trains on.
-DATASETS = {"mcn": "classifier", "rn": "regression", "detector": DETECTOR}
+DATASETS = {"mcn": "classifier", "rn": "regression", "detector": DETECTOR, "detector-v2": PEOPLE}
+#: The networks that train with Adam by default.
+ADAM_DEFAULT = ("detector", "detector-v2")
 OPTIMIZERS = ("sgd", "adam")
 CSV_FIELDS = ("epoch", "loss", "samples", "seconds", "samples_per_s", "learning_rate")
 
@@ -65,7 +73,7 @@ class TrainSettings:
     Attributes
     ----------
     network
-        ``"mcn"``, ``"rn"`` or ``"detector"``.
+        ``"mcn"``, ``"rn"``, ``"detector"`` or ``"detector-v2"``.
     data
         Folders of ``ftl record`` (drive logs and ``manifest.json``); their
         training logs are pooled.
@@ -119,7 +127,7 @@ class TrainSettings:
         if not self.data:
             raise ConfigError("give at least one data folder")
         if self.network not in DEFAULTS:
-            raise ConfigError(f"network must be mcn, rn or detector, got {self.network!r}")
+            raise ConfigError(f"network must be one of {', '.join(DEFAULTS)}, got {self.network!r}")
         if self.optimizer is not None and self.optimizer not in OPTIMIZERS:
             raise ConfigError(f"optimizer must be one of {', '.join(OPTIMIZERS)}, got {self.optimizer!r}")
         for name, value in (("epochs", self.epochs), ("batch_size", self.batch_size),
@@ -147,7 +155,7 @@ class TrainSettings:
     @property
     def resolved_optimizer(self) -> str:
         """The optimiser: SGD for the paper's networks, Adam for the detector, unless given."""
-        return self.optimizer or ("adam" if self.network == "detector" else "sgd")
+        return self.optimizer or ("adam" if self.network in ADAM_DEFAULT else "sgd")
 
     @property
     def resolved_learning_rate(self) -> float:
@@ -156,13 +164,15 @@ class TrainSettings:
             return self.learning_rate
         return 0.001 if self.resolved_optimizer == "adam" else 0.01
 
-    def build_network(self) -> ClassifierNet | RegressionNet | DetectorNet:
+    def build_network(self) -> ClassifierNet | RegressionNet | DetectorNet | PeopleDetectorNet:
         """A freshly initialised network (seeded)."""
         torch.manual_seed(self.seed)
         mcn, rn = preset(self.size, groups=self.groups)
-        net: ClassifierNet | RegressionNet | DetectorNet
+        net: ClassifierNet | RegressionNet | DetectorNet | PeopleDetectorNet
         if self.network == "detector":
             net = DetectorNet(DetectorConfig(input_hw=mcn.input_hw))
+        elif self.network == "detector-v2":
+            net = PeopleDetectorNet(PeopleDetectorConfig(input_hw=mcn.input_hw))
         else:
             net = ClassifierNet(mcn) if self.network == "mcn" else RegressionNet(rn)
         if self.init:
@@ -181,6 +191,8 @@ def loss_of(net: torch.nn.Module, inputs: torch.Tensor, labels: torch.Tensor) ->
         return torch.nn.functional.cross_entropy(outputs, labels)
     if isinstance(net, DetectorNet):
         return detector_loss(outputs, labels)
+    if isinstance(net, PeopleDetectorNet):
+        return people_detector_loss(outputs, labels)
     return ((outputs - labels) ** 2).sum(dim=-1).mean()
 
 
@@ -209,7 +221,8 @@ class Trainer:
         self.sequence = getattr(config, "sequence_frames", 1)
         self.samples = load_samples(settings.data, DATASETS[settings.network], "train", config.input_hw,
                                     memory_limit_bytes=settings.memory_limit_bytes,
-                                    throttle_label=settings.throttle_label)
+                                    throttle_label=settings.throttle_label,
+                                    strips=config if isinstance(config, PeopleDetectorConfig) else None)
         refuse_held_out(f"training on {', '.join(settings.data)}",
                         seeds=[int(e["seed"]) for e in self.samples.entries if e.get("seed") is not None])
         self.ends = self.samples.window_ends(self.sequence)
@@ -279,7 +292,8 @@ class Trainer:
         if self.settings.samples_per_epoch:
             order = order[:self.settings.samples_per_epoch]
         labels = {"mcn": self.samples.visible, "rn": self.samples.targets,
-                  "detector": self.samples.detection}[self.settings.network]
+                  "detector": self.samples.detection, "detector-v2": self.samples.people}[self.settings.network]
+        assert labels is not None  # the people's targets are loaded for detector v2 (Trainer.__init__)
         size = self.settings.resolved_batch_size
         chunks = [order[i:i + size] for i in range(0, len(order), size)]
         if self.samples.in_memory:

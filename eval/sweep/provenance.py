@@ -216,13 +216,14 @@ def record_run(out: Path, spec: Any) -> dict[str, Any]:
 
     path = out / "provenance.json"
     history = json.loads(path.read_text()) if path.exists() else {"runs": []}
-    entry = dict(run_provenance(), suite=getattr(spec, "suite", "") or None, spec=str(spec.source),
-                 argv=sys.argv[1:], followers={})
+    followers: dict[str, Any] = {}
+    entry: dict[str, Any] = dict(run_provenance(), suite=getattr(spec, "suite", "") or None, spec=str(spec.source),
+                                 argv=sys.argv[1:], followers=followers)
     for follower in spec.followers:
         try:
-            entry["followers"][follower.name] = follower_provenance(follower.id, follower.params)
+            followers[follower.name] = follower_provenance(follower.id, follower.params)
         except Exception as err:  # noqa: BLE001 - a follower that cannot load fails in its cells, not here
-            entry["followers"][follower.name] = {"id": follower.id, "error": f"{type(err).__name__}: {err}"}
+            followers[follower.name] = {"id": follower.id, "error": f"{type(err).__name__}: {err}"}
     history["runs"].append(entry)
     atomic_write_text(path, json.dumps(history, indent=1, default=str) + "\n")
     return entry

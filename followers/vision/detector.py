@@ -12,6 +12,7 @@ import json
 import math
 from dataclasses import dataclass
 from pathlib import Path
+from typing import Any, TypeVar
 
 import numpy as np
 
@@ -47,7 +48,7 @@ def decode_outputs(raw: np.ndarray) -> list[DetectorOutput]:
 
 
 class CameraDetector:
-    """The detector's ONNX graph in one onnxruntime session.
+    """The detector's ONNX graph in one onnxruntime session (a subclass names another network kind).
 
     Parameters
     ----------
@@ -62,6 +63,10 @@ class CameraDetector:
         If the folder lacks its files, or holds another network's export.
     """
 
+    #: The network kind the export folder must name, and its sizes' class.
+    NETWORK: str = NETWORK
+    CONFIG: Any = DetectorConfig
+
     def __init__(self, folder: str | Path, threads: int = 1) -> None:
         import onnxruntime
 
@@ -73,13 +78,13 @@ class CameraDetector:
             info = json.loads((folder / INFO_FILE).read_text())
         except (OSError, json.JSONDecodeError) as err:
             raise DataFileError(f"{folder / INFO_FILE}: unreadable ({err})") from None
-        if not isinstance(info, dict) or info.get("network") != NETWORK:
+        if not isinstance(info, dict) or info.get("network") != self.NETWORK:
             kind = info.get("network", "the DNN hierarchy") if isinstance(info, dict) else "?"
-            raise DataFileError(f"{folder} holds an export of {kind}, not of the detector")
+            raise DataFileError(f"{folder} holds an export of {kind}, not of the {self.NETWORK}")
         if not (folder / ONNX_FILE).is_file():
             raise DataFileError(f"{folder} lacks {ONNX_FILE}: an incomplete detector export")
         try:
-            self.config = DetectorConfig.from_dict(info["config"])
+            self.config = self.CONFIG.from_dict(info["config"])
         except (KeyError, TypeError, ConfigError) as err:
             raise DataFileError(f"{folder / INFO_FILE}: not a detector configuration ({err})") from None
         options = onnxruntime.SessionOptions()
@@ -98,7 +103,7 @@ class CameraDetector:
         return self.config.input_hw
 
     def raw(self, frames: np.ndarray) -> np.ndarray:
-        """The network's ``(B, 5)`` outputs for frames ``(B, 6, H, W)`` uint8.
+        """The network's outputs for frames ``(B, 6, H, W)`` uint8 (v1: ``(B, 5)``).
 
         Raises
         ------
@@ -143,15 +148,21 @@ def shipped_detector_dir() -> Path:
     return Path(__file__).resolve().parent / "weights" / "detector-compact-v1"
 
 
-def load_detector(where: str, threads: int = 1) -> CameraDetector:
-    """``"shipped"`` or an export folder.
+DetectorT = TypeVar("DetectorT", bound=CameraDetector)
+
+
+def load_detector(where: str, threads: int = 1, kind: type[DetectorT] = CameraDetector,  # type: ignore[assignment]
+                  shipped: Path | None = None) -> DetectorT:
+    """``"shipped"`` or an export folder, opened as ``kind`` (v1's :class:`CameraDetector` by default).
+
+    ``shipped`` is the folder ``"shipped"`` names (default v1's).
 
     Raises
     ------
     ConfigError
         For a missing folder.
     """
-    folder = shipped_detector_dir() if where == "shipped" else Path(where)
+    folder = (shipped or shipped_detector_dir()) if where == "shipped" else Path(where)
     if not folder.exists():
         raise ConfigError(f"detector {where!r}: {folder} does not exist")
-    return CameraDetector(folder, threads)
+    return kind(folder, threads)

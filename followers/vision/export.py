@@ -1,16 +1,17 @@
-"""ONNX export of the stereo detector, checked against PyTorch with onnxruntime."""
+"""ONNX export of the stereo detectors (v1 and v2), checked against PyTorch with onnxruntime."""
 
 from __future__ import annotations
 
 import json
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 
-from followers.netfiles import OPSET, export_graph
-from followers.vision.detector import INFO_FILE, NETWORK, ONNX_FILE, CameraDetector
-from followers.vision.net import load_detector_net
-from vehicle_model.errors import ExportError
+from followers.netfiles import OPSET, export_graph, load_network
+from followers.vision.detector import INFO_FILE, ONNX_FILE, CameraDetector
+from followers.vision.people_detector import PeopleCameraDetector
+from vehicle_model.errors import DataFileError, ExportError
 from vehicle_model.extras import optional_imports
 
 with optional_imports(__name__):
@@ -24,7 +25,7 @@ def export_detector(net_path: str | Path, out: str | Path, check_frames: np.ndar
     Parameters
     ----------
     net_path
-        A detector network file (``ftl train detector``).
+        A detector network file (``ftl train detector`` or ``ftl train detector-v2``).
     out
         Output folder.
     check_frames
@@ -36,20 +37,25 @@ def export_detector(net_path: str | Path, out: str | Path, check_frames: np.ndar
     ------
     ExportError
         If onnxruntime disagrees with PyTorch by more than ``tolerance``.
+    DataFileError
+        If the file holds no detector.
     """
-    net = load_detector_net(net_path)
+    runtime = {"detector": CameraDetector, "detector-v2": PeopleCameraDetector}
+    net: Any = load_network(net_path)[0]
+    if net.KIND not in runtime:
+        raise DataFileError(f"{net_path} holds {net.KIND!r}, not a detector (detector, detector-v2)")
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
     h, w = net.config.input_hw
     export_graph(net, (torch.zeros(1, 6, h, w, dtype=torch.uint8),), out / ONNX_FILE, ["frames"], ["outputs"],
                  {"frames": 0, "outputs": 0})
-    info = {"network": NETWORK, "config": net.config.to_dict(), "opset": OPSET, "source": Path(net_path).name}
+    info = {"network": net.KIND, "config": net.config.to_dict(), "opset": OPSET, "source": Path(net_path).name}
     (out / INFO_FILE).write_text(json.dumps(info, indent=2) + "\n")
     if check_frames is None:
         check_frames = np.random.default_rng(0).integers(0, 256, (16, 6, h, w), dtype=np.uint8)
     with torch.inference_mode():
         expected = net(torch.from_numpy(check_frames)).numpy()
-    worst = float(np.abs(CameraDetector(out).raw(check_frames) - expected).max())
+    worst = float(np.abs(runtime[net.KIND](out).raw(check_frames) - expected).max())
     if worst > tolerance:
         raise ExportError(f"onnxruntime differs from PyTorch by {worst:.2e} > {tolerance}")
     info["max_abs_difference"] = worst

@@ -1,4 +1,4 @@
-"""Classical controllers that see through the camera: the ``*-vision-v1`` followers.
+"""Classical controllers that see through the camera: the ``*-vision-v1`` and ``*-vision-v2`` followers.
 
 Each is its classical twin (same tracker, lost-target policy and control
 law, same tunables) whose detections come from the learned stereo detector
@@ -14,6 +14,13 @@ follower brings, so the follower reads the same frames there as here; the
 world (``vehicle_model``) stays free of learned models and of their weights;
 and each follower can carry its own detector (``detector=`` a folder) while
 the simulated detector stays the reference it is compared with.
+
+The ``*-vision-v2`` followers (``pursuit-kf-vision-v2``, ``mpc-vision-v2``,
+``l-psi-vision-v2``) are the multi-person versions (``pursuit-kf-v2``,
+``mpc-v3``, ``l-psi-v2``) on detector v2, which reports every person with
+an appearance descriptor computed from the pixels
+(:mod:`followers.vision.people_detector`); their ``detector`` setting names
+a detector-v2 export folder (``shipped``: ``detector-compact-v2``).
 """
 
 from __future__ import annotations
@@ -22,12 +29,22 @@ import dataclasses
 from dataclasses import dataclass
 from typing import TYPE_CHECKING, Any, ClassVar, Sequence
 
+import numpy as np
+
 from followers.contract import FollowerSettings, batch_frames
 from followers.l_psi import LPsiFollower, LPsiSettings
+from followers.leader_followers import (
+    LPsiV2Follower,
+    LPsiV2Settings,
+    MpcV3Follower,
+    MpcV3Settings,
+    PursuitV2Follower,
+    PursuitV2Settings,
+)
 from followers.mpc import MpcFollower, MpcFollowerSettings
 from followers.pursuit import PursuitFollower, PursuitSettings
 from followers.tunables import Tunable
-from followers.vision.detector import DetectorOutput, detection_of
+from followers.vision.detector import decode_outputs, detection_of
 from vehicle_model.actuators import Command
 from vehicle_model.errors import ConfigError
 from vehicle_model.sensors import Detection, Observation, Sensor
@@ -87,23 +104,40 @@ class CameraPerception:
 
 
 class CameraPerceptionMixin:
-    """Replaces the simulated detector by the learned one on the frame; put before a classical follower."""
+    """Replaces the simulated detector by the learned one on the frame; put before a classical follower.
+
+    v1's: the single-person detector (:class:`~followers.vision.detector.CameraDetector`)
+    gives the observation's ``detection``.  A subclass changes what is
+    loaded (:meth:`_load_detector`) and what one frame's raw outputs become
+    (:meth:`_perceive`).
+    """
 
     sensors: ClassVar[frozenset[Sensor]] = frozenset({Sensor.ODOMETRY, Sensor.STEREO_CAMERA})
     settings: Any
 
     def __init__(self, *args: Any, **kwargs: Any) -> None:
         super().__init__(*args, **kwargs)
-        from followers.vision.detector import load_detector
         from vehicle_model.render import RenderSettings
 
-        s = self.settings
-        self.detector = load_detector(s.detector, s.detector_threads)
+        self.detector = self._load_detector(self.settings)
         #: The detection the latest ``act`` used (the runner records it as the episode's detection).
         self.detection: Detection | None = None
-        self._detected: DetectorOutput | None = None  # the verdict act_batch handed over for the next _act
+        self._detected: np.ndarray | None = None  # the raw outputs act_batch handed over for the next _act
         h, w = self.detector.input_hw
         self.render_settings: RenderSettings | None = RenderSettings(height_px=h, width_px=w)
+
+    @staticmethod
+    def _load_detector(settings: Any) -> Any:
+        from followers.vision.detector import load_detector
+
+        return load_detector(settings.detector, settings.detector_threads)
+
+    def _perceive(self, raw: np.ndarray, obs: Observation) -> Observation:
+        """The observation the law sees, from one frame's raw detector outputs."""
+        s = self.settings
+        self.detection = detection_of(decode_outputs(raw[None])[0], obs.t_s, s.in_view_threshold,
+                                      s.max_relative_range_sigma, s.max_bearing_sigma_rad)
+        return dataclasses.replace(obs, detection=self.detection)
 
     def _reset(self) -> None:
         super()._reset()  # type: ignore[misc]
@@ -121,7 +155,7 @@ class CameraPerceptionMixin:
         """
         if not followers and not observations:
             return []
-        outputs = followers[0].detector.detect(batch_frames(followers, observations))
+        outputs = followers[0].detector.raw(batch_frames(followers, observations))
         commands = []
         for follower, obs, output in zip(followers, observations, outputs):
             follower._detected = output
@@ -133,13 +167,35 @@ class CameraPerceptionMixin:
 
     def _act(self, obs: Observation) -> Command:
         assert obs.stereo_frame is not None  # act() checked the declared camera
+        raw, self._detected = self._detected, None
+        if raw is None:
+            raw = self.detector.raw(obs.stereo_frame[None])[0]
+        return super()._act(self._perceive(raw, obs))  # type: ignore[misc]
+
+
+class PeopleCameraPerceptionMixin(CameraPerceptionMixin):
+    """Detector v2 on the frame gives every person (``detections``, nearest first, and ``detection``, the nearest).
+
+    Put before a multi-person follower (``pursuit-kf-v2``, ``mpc-v3``,
+    ``l-psi-v2``): its tracker reads the people with the network's standard
+    deviations and appearance descriptors, exactly as it reads the
+    simulated detector's.
+    """
+
+    @staticmethod
+    def _load_detector(settings: Any) -> Any:
+        from followers.vision.people_detector import load_people_detector
+
+        return load_people_detector(settings.detector, settings.detector_threads)
+
+    def _perceive(self, raw: np.ndarray, obs: Observation) -> Observation:
+        from followers.vision.people_detector import decode_people, people_detections
+
         s = self.settings
-        output, self._detected = self._detected, None
-        if output is None:
-            output = self.detector.detect(obs.stereo_frame[None])[0]
-        self.detection = detection_of(output, obs.t_s, s.in_view_threshold, s.max_relative_range_sigma,
-                                      s.max_bearing_sigma_rad)
-        return super()._act(dataclasses.replace(obs, detection=self.detection))  # type: ignore[misc]
+        found = people_detections(decode_people(raw, s.in_view_threshold), obs.t_s, s.max_relative_range_sigma,
+                                  s.max_bearing_sigma_rad)
+        self.detection = found[0] if found else None
+        return dataclasses.replace(obs, detections=tuple(found), detection=self.detection)
 
 
 @dataclass(frozen=True)
@@ -185,3 +241,48 @@ class LPsiVisionFollower(CameraPerceptionMixin, LPsiFollower):
     """``l-psi-v1`` on the camera detector."""
 
     settings_type: ClassVar[type[FollowerSettings]] = LPsiVisionSettings
+
+
+@dataclass(frozen=True)
+class PursuitVisionV2Settings(PursuitV2Settings, CameraPerception):
+    """``pursuit-kf-v2``'s tunables and the camera perception's (its ``detector``: a detector-v2 folder)."""
+
+    def __post_init__(self) -> None:
+        super().__post_init__()
+        self.check_perception()
+
+
+@dataclass(frozen=True)
+class MpcVisionV2Settings(MpcV3Settings, CameraPerception):
+    """``mpc-v3``'s tunables and the camera perception's."""
+
+    def __post_init__(self) -> None:
+        super().__post_init__()
+        self.check_perception()
+
+
+@dataclass(frozen=True)
+class LPsiVisionV2Settings(LPsiV2Settings, CameraPerception):
+    """``l-psi-v2``'s tunables and the camera perception's."""
+
+    def __post_init__(self) -> None:
+        super().__post_init__()
+        self.check_perception()
+
+
+class PursuitVisionV2Follower(PeopleCameraPerceptionMixin, PursuitV2Follower):
+    """``pursuit-kf-v2`` on detector v2."""
+
+    settings_type: ClassVar[type[FollowerSettings]] = PursuitVisionV2Settings
+
+
+class MpcVisionV2Follower(PeopleCameraPerceptionMixin, MpcV3Follower):
+    """``mpc-v3`` on detector v2."""
+
+    settings_type: ClassVar[type[FollowerSettings]] = MpcVisionV2Settings
+
+
+class LPsiVisionV2Follower(PeopleCameraPerceptionMixin, LPsiV2Follower):
+    """``l-psi-v2`` on detector v2."""
+
+    settings_type: ClassVar[type[FollowerSettings]] = LPsiVisionV2Settings
