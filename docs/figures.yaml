@@ -33,6 +33,8 @@ constants:
   1.55 m: the height of bystander appearance D
   1.72 m: the height of bystander appearance E
   1.25 m: the height of bystander appearance F
+  512 frames: a people-protocol log's length (eval/learning/protocols.py PEOPLE_LOG_FRAMES)
+  2-5 cm: a look-alike's height change (vehicle_model/pedestrian.py LOOKALIKE_HEIGHT_STEP_M and its floor)
   0.05 m/s: the speed below which the car counts as stopped (vehicle_model/crowd.py)
   0.3 m: the multi-person tracker's hidden-depth margin (followers/leader_tracking.py)
   2 s: the MPCs' prediction horizon and ros_arduino_bridge's link timeout (design values)
