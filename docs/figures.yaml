@@ -26,6 +26,7 @@ pages:
 - followers/dnn/weights/MODEL_CARD.md
 - followers/dnn/weights/MODEL_CARD-v2.md
 - followers/vision/weights/MODEL_CARD.md
+- followers/vision/weights/MODEL_CARD-v2.md
 constants:
   95%: the confidence level of every interval the reports print
   99%: expert-v3's target success on tune-v2, the built-in scenarios and examples/heldout (a target)
@@ -34,6 +35,10 @@ constants:
   1.72 m: the height of bystander appearance E
   1.25 m: the height of bystander appearance F
   512 frames: a people-protocol log's length (eval/learning/protocols.py PEOPLE_LOG_FRAMES)
+  8 px: the width of one of detector v2's 16 strips of the 128 px frame (followers/vision/people_config.py)
+  20 x: the weight of detector v2's descriptor term (followers/vision/people_net.py DESCRIPTOR_WEIGHT)
+  0.12 rad: detector v2's same-person bearing bound in decoding (SAME_PERSON_BEARING_RAD, a setting)
+  5%: detector v2's range-error target (an issue)
   2-5 cm: a look-alike's height change (vehicle_model/pedestrian.py LOOKALIKE_HEIGHT_STEP_M and its floor)
   0.05 m/s: the speed below which the car counts as stopped (vehicle_model/crowd.py)
   0.3 m: the multi-person tracker's hidden-depth margin (followers/leader_tracking.py)
@@ -212,6 +217,33 @@ checked:
     50 ± 33%: docs/heldout/report.md
     12 episodes: docs/heldout/report.md
     100 ± 0%: docs/heldout/report.md
+  followers/vision/weights/MODEL_CARD-v2.md:
+    61%: docs/detector-v2/record.md
+    66%: docs/detector-v2/record.md
+    56%: docs/detector-v2/record.md
+    48%: docs/detector-v2/record.md
+    87%: docs/detector-v2/record.md
+    88%: docs/detector-v2/record.md
+    3 min: docs/detector-v2/record.md
+    27 s: docs/detector-v2/record.md
+    29 s: docs/detector-v2/record.md
+    38 min: docs/detector-v2/record.md
+    32 s: docs/detector-v2/record.md
+    128 logs: docs/detector-v2/record.md
+    65,536 frames: docs/detector-v2/record.md
+    32 logs: docs/detector-v2/record.md
+    16,384 frames: docs/detector-v2/random-poses/people-eval.md
+    1-2 m: docs/detector-v2/laps/people-eval.md
+    78.45%: docs/detector-v2/random-poses/people-eval.md
+    99.69%: docs/detector-v2/laps/people-eval.md
+    4.4%: docs/detector-v2/random-poses/people-eval.md
+    2.7%: docs/detector-v2/laps/people-eval.md
+    64.0%: docs/detector-v2/random-poses/people-eval.md
+    75.2%: docs/detector-v2/random-poses/people-eval.md
+    60.5%: docs/detector-v2/laps/people-eval.md
+    80.7%: docs/detector-v2/laps/people-eval.md
+    58.3%: docs/detector-v2/random-poses/people-eval.md
+    1,584 frames: docs/detector-v2/random-poses/people-eval.md
   followers/vision/weights/MODEL_CARD.md:
     82,516 frames: followers/vision/weights/detector-compact-v1.pt
     1-2 m: docs/detector-v1/laps/detector-eval.md

@@ -256,6 +256,12 @@ def make(follower_id: str, **overrides: Any) -> Follower:
     return follower
 
 
+#: The multi-person tracker's descriptor scales on detector v2's descriptors: about three times the simulated
+#: detector's noise (per component, median |error| 0.04-0.07 against 0.02 on the people protocol's test split,
+#: followers/vision/weights/MODEL_CARD-v2.md), so its sigma, gate and re-identification distance are three
+#: times the simulated-detector defaults (0.05, 0.35, 0.07).
+VISION_V2_PEOPLE = {"descriptor_sigma": 0.15, "descriptor_gate": 1.0, "reid_distance": 0.2}
+
 for _builtin in (
     FollowerSpec("expert-v1", "followers.expert:ExpertFollower",
                  "privileged human-like RC driver that records demonstrations (reads the true state)"),
@@ -310,5 +316,14 @@ for _builtin in (
                  "mpc-v2 keeping the leader among others (multi-person tracker, holds for someone in the way), "
                  "iteration-capped: the same commands on any load",
                  {"problem": {"timing": "iterations"}}),
+    FollowerSpec("pursuit-kf-vision-v2", "followers.vision.follower:PursuitVisionV2Follower",
+                 "pursuit-kf-v2 seeing through the camera: detector v2 (shipped weights) reports every person with "
+                 "an appearance descriptor from the pixels, the multi-person tracker keeps the leader",
+                 {"people": VISION_V2_PEOPLE}),
+    FollowerSpec("mpc-vision-v2", "followers.vision.follower:MpcVisionV2Follower",
+                 "mpc-v3 on detector v2's people from the camera (iteration-capped)",
+                 {"problem": {"timing": "iterations"}, "people": VISION_V2_PEOPLE}),
+    FollowerSpec("l-psi-vision-v2", "followers.vision.follower:LPsiVisionV2Follower",
+                 "l-psi-v2 on detector v2's people from the camera", {"people": VISION_V2_PEOPLE}),
 ):
     register(_builtin)

@@ -125,8 +125,10 @@ def _evaluate_people(args: argparse.Namespace, out: Output, raw, config) -> int:
         return 0
     out.table(f"detector v2 on {result['frames']:,} frames ({result['people_shown']:,} people shown): recall "
               f"{100 * result['recall']:.2f}%, precision {100 * result['precision']:.2f}%, frames read exactly "
-              f"{100 * result['exact_frames']:.2f}%, leader picked among look-alikes "
-              f"{100 * result['leader_picked']:.1f}% of {result['leader_pick_frames']:,} frames",
+              f"{100 * result['exact_frames']:.2f}%, " + (
+                  f"leader picked among look-alikes {100 * result['leader_picked']:.1f}% of "
+                  f"{result['leader_pick_frames']:,} frames" if result["leader_pick_frames"]
+                  else "no frame with the leader beside a look-alike"),
               [["range [m]", "people", "recall", "range err median", "bearing err median", "within 1σ r / b"]]
               + [[f"{b['range_m'][0]:g}-{b['range_m'][1]:g}", str(b["people"]), f"{100 * b['recall']:.1f}%",
                   f"{b['range_error_pct']:.1f}%", f"{b['bearing_error_rad']:.4f}",

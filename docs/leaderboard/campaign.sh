@@ -19,6 +19,8 @@ BOARD="$DOCS/test-v$V"
 CHEAP_FIRST="expert-v1 expert-v2 expert-v3 pid-gap-v1 l-psi-v1 pursuit-kf-v1 klancar-v1 pid-gap-v2 l-psi-v2 pursuit-kf-v2
   klancar-v2 l-psi-vision-v1 pursuit-kf-vision-v1 dnn-hierarchy-v2 dnn-hierarchy-v1 mpc-v3 mpc-v2 mpc-st-v1 mpc-v1
   mpc-vision-v1"
+# followers registered after test-v1's leaderboard was complete are on test-v2 only
+[ "$V" = 1 ] || CHEAP_FIRST="$CHEAP_FIRST pursuit-kf-vision-v2 l-psi-vision-v2 mpc-vision-v2"
 bench() {
     # shellcheck disable=SC2086 - the follower list splits on purpose
     ftl benchmark $CHEAP_FIRST --param-set "tuned-tune-v$V" "$@" --suite "test-v$V" --suite "tune-v$V/val" \

@@ -208,8 +208,10 @@ def report_markdown(r: dict) -> str:
             f"**{r['median_range_error_pct_1_4m']:.1f}%**, median bearing error "
             f"{r['median_bearing_error_rad']:.4f} rad; within 1σ: range {100 * r['within_1sigma_range']:.1f}%, "
             f"bearing {100 * r['within_1sigma_bearing']:.1f}%; median descriptor error "
-            f"{r['median_descriptor_error']:.3f}; leader picked among look-alikes on "
-            f"**{100 * r['leader_picked']:.1f}%** of {r['leader_pick_frames']:,} frames.")
+            f"{r['median_descriptor_error']:.3f}; " + (
+                f"leader picked among look-alikes on **{100 * r['leader_picked']:.1f}%** of "
+                f"{r['leader_pick_frames']:,} frames." if r["leader_pick_frames"]
+                else "no frame shows the leader beside a look-alike."))
     table = markdown_table([["true range [m]", "people", "recall", "range error median", "bearing error median [rad]",
                              "within 1σ range / bearing"]]
                            + [[f"{b['range_m'][0]:g}-{b['range_m'][1]:g}", str(b["people"]),

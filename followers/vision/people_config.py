@@ -3,8 +3,10 @@
 Detector v2 (``detector-v2``) sees several people.  Its trunk is v1's four
 convolutions, the last one strided only in height, so the frame becomes a
 ``(C, 4, K)`` map of :attr:`PeopleDetectorConfig.columns` strips across the
-image; a height flatten and three 1-D convolutions across the strips
-(context from neighbours) give each strip :data:`PEOPLE_OUTPUTS`: the logit
+image; a height flatten, a coordinate channel (where the strip lies across
+the image: convolutions are blind to it and the bearing is absolute) and
+three 1-D convolutions across the strips (context from neighbours) give
+each strip :data:`PEOPLE_OUTPUTS`: the logit
 that a person's detection point projects into the strip, their log range
 and bearing, the log standard deviation of each, and their appearance
 descriptor (shirt and trousers RGB in 0-1 and half the height in m, the

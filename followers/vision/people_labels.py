@@ -6,8 +6,12 @@ the camera sees (the log's ``visible_fraction``) reaches
 not at all is *ignored* (neither taught as seen nor as absent).  Their
 target point is the simulated detector's (the detection height above their
 position): its range and bearing from the mount, and its image column (the
-mean of the two eyes' projections) picks the strip.  Two positives in one
-strip: the nearer is the strip's target (it hides the other's middle).
+mean of the two eyes' projections) picks the strip, and the neighbouring
+strip on the side the point is nearer: both are taught the person, so a
+person on a strip border (straight ahead is the border of the two middle
+strips) lights two strips that agree, which the decoder merges.  Two
+positives in one strip: the nearer is the strip's target (it hides the
+other's middle).
 """
 
 from __future__ import annotations
@@ -79,23 +83,29 @@ def strip_targets(config: PeopleDetectorConfig, fraction: np.ndarray, range_m: n
     n, people = fraction.shape
     out = np.full((n, config.columns, TARGET_WIDTH), np.nan, dtype=np.float32)
     out[:, :, 0] = NEGATIVE
-    strip = np.floor(np.nan_to_num(column_px, nan=-1.0) / config.strip_px).astype(np.int64)
+    position = np.nan_to_num(column_px, nan=-1.0) / config.strip_px
+    strip = np.floor(position).astype(np.int64)
+    # the neighbour on the side of the strip the point is nearer: a point near a border is taught to both
+    neighbour = np.clip(np.where(position - strip < 0.5, strip - 1, strip + 1), 0, config.columns - 1)
     inside = (strip >= 0) & (strip < config.columns)
     seen = fraction >= VISIBLE_FRACTION
     partly = (fraction > 0.0) & ~seen
     rows = np.arange(n)
     for person in range(people):  # partly seen: ignored, unless a positive lands in the same strip (below)
         part = partly[:, person] & inside[:, person]
-        out[rows[part], strip[part, person], 0] = IGNORED
+        for strips in (strip, neighbour):
+            out[rows[part], strips[part, person], 0] = IGNORED
     order = np.argsort(-np.where(seen & inside, range_m, -np.inf), axis=1)  # per frame, farthest first
     for j in range(people):
         p = order[:, j]
         ok = (seen & inside)[rows, p]
-        r, k = rows[ok], strip[rows, p][ok]
-        out[r, k, 0] = POSITIVE
-        out[r, k, 1] = np.log(np.maximum(range_m[r, p[ok]], 1e-3))
-        out[r, k, 2] = bearing[r, p[ok]]
-        out[r, k, 3:] = descriptors[p[ok]]
+        r = rows[ok]
+        for strips in (neighbour, strip):  # its own strip last: it wins over a farther person's neighbour
+            k = strips[rows, p][ok]
+            out[r, k, 0] = POSITIVE
+            out[r, k, 1] = np.log(np.maximum(range_m[r, p[ok]], 1e-3))
+            out[r, k, 2] = bearing[r, p[ok]]
+            out[r, k, 3:] = descriptors[p[ok]]
     return out
 
 

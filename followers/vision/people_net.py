@@ -27,6 +27,7 @@ class PeopleDetectorNet(nn.Module):
 
     KIND = "detector-v2"
     CONFIG = PeopleDetectorConfig
+    where: torch.Tensor  # the coordinate channel, a buffer (1, 1, K)
 
     def __init__(self, config: PeopleDetectorConfig | None = None) -> None:
         super().__init__()
@@ -39,8 +40,11 @@ class PeopleDetectorNet(nn.Module):
             nn.Conv2d(c3, c4, 3, stride=(2, 1), padding=1), nn.ReLU(),
         )
         rows = c.input_hw[0] // 16
+        # where each strip lies across the image, -1 (left) to 1 (right): convolutions alone cannot know it,
+        # and the bearing is absolute (a coordinate channel, as in CoordConv, Liu et al. 2018)
+        self.register_buffer("where", torch.linspace(-1.0, 1.0, c.columns).reshape(1, 1, c.columns))
         self.strips = nn.Sequential(
-            nn.Conv1d(c4 * rows, c.hidden, 3, padding=1), nn.ReLU(),
+            nn.Conv1d(c4 * rows + 1, c.hidden, 3, padding=1), nn.ReLU(),
             nn.Conv1d(c.hidden, c.hidden, 3, padding=1), nn.ReLU(),
             nn.Conv1d(c.hidden, len(PEOPLE_OUTPUTS), 1),
         )
@@ -49,7 +53,8 @@ class PeopleDetectorNet(nn.Module):
         """``(B, K, 12)``: person logit, log range, bearing, two log sigmas (clamped), descriptor."""
         maps = self.features(scale_frames(frames))
         b, ch, rows, cols = maps.shape
-        out = self.strips(maps.reshape(b, ch * rows, cols)).transpose(1, 2)
+        where = self.where.expand(b, 1, cols)
+        out = self.strips(torch.cat([maps.reshape(b, ch * rows, cols), where], dim=1)).transpose(1, 2)
         c = self.config
         sigmas = out[..., 3:5].clamp(c.min_log_sigma, c.max_log_sigma)
         return torch.cat([out[..., :3], sigmas, out[..., 5:]], dim=2)

@@ -81,10 +81,18 @@ def test_a_person_straight_ahead_is_the_middle_strip_with_their_range_bearing_an
     assert rng_m[0, 0] == pytest.approx(3.0) and bearing[0, 0] == pytest.approx(0.0, abs=1e-12)
     assert column[0, 0] == pytest.approx(CAMERA.principal_point[0])  # the two eyes' columns average to cx
     out = strip_targets(CONFIG, np.array([[1.0]]), rng_m, bearing, column, np.array([look.descriptor]))
-    k = _strip_of(CAMERA.principal_point[0])
-    assert out[0, k, 0] == POSITIVE and out[0, k, 1] == pytest.approx(math.log(3.0))
-    assert out[0, k, 3:] == pytest.approx(np.array(look.descriptor, dtype=np.float32))
-    assert (np.delete(out[0, :, 0], k) == NEGATIVE).all()
+    k = _strip_of(CAMERA.principal_point[0])  # cx = 64 px: the border of strips 7 and 8, both taught the person
+    for strip in (k - 1, k):
+        assert out[0, strip, 0] == POSITIVE and out[0, strip, 1] == pytest.approx(math.log(3.0))
+        assert out[0, strip, 3:] == pytest.approx(np.array(look.descriptor, dtype=np.float32))
+    assert (np.delete(out[0, :, 0], [k - 1, k]) == NEGATIVE).all()
+
+
+def test_a_person_inside_a_strip_teaches_it_and_the_neighbour_on_the_nearer_side():
+    out = strip_targets(CONFIG, np.array([[1.0, 1.0]]), np.array([[2.0, 3.0]]), np.array([[0.1, -0.3]]),
+                        np.array([[41.0, 94.5]]), np.zeros((2, DESCRIPTOR_SIZE), np.float32))
+    # 41 px: strip 5 (40-48), 1 px in, so strip 4 too; 94.5 px: strip 11 (88-96), 6.5 px in, so strip 12 too
+    assert set(np.flatnonzero(out[0, :, 0] == POSITIVE)) == {4, 5, 11, 12}
 
 
 def test_a_person_off_axis_lands_in_the_strip_of_the_pinhole_column():
@@ -105,11 +113,12 @@ def test_the_nearer_of_two_people_in_one_strip_is_its_target_and_a_partly_seen_o
     column = np.array([[60.0, 61.0, 20.0]])
     descriptors = np.arange(3 * DESCRIPTOR_SIZE, dtype=np.float32).reshape(3, DESCRIPTOR_SIZE)
     out = strip_targets(CONFIG, fraction, rng_m, bearing, column, descriptors)
-    k = _strip_of(60.0)
-    assert out[0, k, 0] == POSITIVE and out[0, k, 1] == pytest.approx(math.log(2.0))
-    assert out[0, k, 3:] == pytest.approx(descriptors[1])
-    assert out[0, _strip_of(20.0), 0] == IGNORED
-    assert (out[0, :, 0] == POSITIVE).sum() == 1
+    k = _strip_of(60.0)  # 60 and 61 px: strip 7, past its middle, so strip 8 too
+    for strip in (k, k + 1):
+        assert out[0, strip, 0] == POSITIVE and out[0, strip, 1] == pytest.approx(math.log(2.0))
+        assert out[0, strip, 3:] == pytest.approx(descriptors[1])
+    assert out[0, _strip_of(20.0), 0] == IGNORED and out[0, _strip_of(20.0) + 1, 0] == IGNORED
+    assert (out[0, :, 0] == POSITIVE).sum() == 2
 
 
 def test_nobody_seen_is_every_strip_negative():
@@ -146,6 +155,19 @@ def test_the_network_gives_one_row_per_strip_and_sees_each_frame_alone():
         batch, single = net(frames), net(frames[1:2])
     assert batch.shape == (3, CONFIG.columns, len(PEOPLE_OUTPUTS))
     assert torch.allclose(batch[1], single[0], atol=1e-5)
+
+
+def test_a_strip_knows_where_it_lies_across_the_image():
+    # a uniform frame gives every interior strip the same convolutional features: only the coordinate
+    # channel tells the strips apart, and the bearing they report is absolute
+    torch.manual_seed(0)
+    net = PeopleDetectorNet(CONFIG).eval()
+    frame = torch.full((1, 6, 64, 128), 120, dtype=torch.uint8)
+    with torch.inference_mode():
+        out = net(frame)[0]
+        features = net.features(frame.float() / 255.0)
+    assert torch.allclose(features[..., 6], features[..., 9])  # the trunk alone cannot tell strips 6 and 9 apart
+    assert abs(float(out[6, 2] - out[9, 2])) > 1e-4
 
 
 def test_a_config_whose_width_does_not_give_its_strips_is_refused():

@@ -61,3 +61,49 @@ def test_a_batch_whose_act_refuses_an_observation_leaves_no_verdict_behind():
     # the next tick detects on its own frame
     command = follower.act(Observation(0.0, Odometry(0.0, 0.0), None, frame, None))
     assert np.isfinite(command.steering)
+
+
+# -- the *-vision-v2 followers: multi-person versions on detector v2 ------------------------------------------------
+
+def test_a_vision_v2_follower_hands_its_tracker_every_person_detector_v2_decodes():
+    from followers.vision.people_detector import decode_people, people_detections
+    from vehicle_model.sensors import Observation, Odometry
+
+    follower = followers.make("pursuit-kf-vision-v2")
+    follower.reset(0)
+    scenario = get_scenario("lap-ccw-12")
+    world = scenario.make_world(renderer=scenario.renderer(follower.render_settings))
+    obs = world.reset(0, follower.sensors)
+    raw = follower.detector.raw(obs.stereo_frame[None])[0]
+    s = follower.settings
+    expected = people_detections(decode_people(raw, s.in_view_threshold), obs.t_s, s.max_relative_range_sigma,
+                                 s.max_bearing_sigma_rad)
+    follower.act(obs)
+    assert expected, "the leader stands in front of the car at the start"
+    assert follower.detection == expected[0] and follower.detection.descriptor is not None
+    assert isinstance(obs, Observation) and isinstance(obs.odometry, Odometry)
+
+
+def test_vision_v2_followers_batched_give_the_commands_of_one_at_a_time():
+    scenario = get_scenario("lap-ccw-12")
+    group = [followers.make("l-psi-vision-v2") for _ in range(3)]
+    alone = [followers.make("l-psi-vision-v2") for _ in range(3)]
+    worlds = []
+    for k, (a, b) in enumerate(zip(group, alone)):
+        a.reset(k)
+        b.reset(k)
+        world = scenario.make_world(renderer=scenario.renderer(a.render_settings))
+        worlds.append((world, world.reset(k, a.sensors)))
+    for _ in range(5):
+        observations = [obs for _, obs in worlds]
+        batched = type(group[0]).act_batch(group, observations)
+        single = [f.act(obs) for f, obs in zip(alone, observations)]
+        assert batched == single
+        worlds = [(w, w.step(c, group[0].sensors)) for (w, _), c in zip(worlds, batched)]
+
+
+def test_pursuit_on_detector_v2_follows_a_lap():
+    trajectory = run_episode(followers.make("pursuit-kf-vision-v2"), get_scenario("lap-ccw-12"), 0)
+    metrics = compute_metrics(trajectory)
+    assert metrics["success"] and metrics["collisions"] == 0
+    assert trajectory.detected.mean() > 0.8
