@@ -14,10 +14,11 @@ from pathlib import Path
 import numpy as np
 
 from eval.learning.drive_log import read_drive_log
+from eval.learning.people_data import log_people
 from eval.learning.people_eval import match_people
 from eval.learning.samples import manifest_logs
 from followers.vision.people_detector import PeopleCameraDetector, decode_people
-from followers.vision.people_labels import log_people, person_points
+from followers.vision.people_labels import person_points
 from vehicle_model.pedestrian import LOOKALIKE_MARK
 from vehicle_model.visibility import VISIBLE_FRACTION
 

@@ -32,8 +32,12 @@ import numpy as np
 
 from eval.episode.scenarios import DEFAULT_CLUTTER
 from eval.learning.detector_data import BATCH, HAZE_LEVELS, RANGE_M, RATE_HZ, SCENE_X_M, SCENE_Y_M, sample_scene
-from eval.learning.drive_log import DriveLogMeta, DriveLogWriter
+from eval.learning.drive_log import VISIBLE_FRACTION as SERIES
+from eval.learning.drive_log import DriveLog, DriveLogMeta, DriveLogWriter
+from followers.vision.people_config import PeopleDetectorConfig
+from followers.vision.people_labels import person_points, strip_targets
 from vehicle_model.camera import StereoCamera
+from vehicle_model.errors import ConfigError
 from vehicle_model.pedestrian import Appearance, PedestrianState, appearance
 from vehicle_model.render import FrameSpec, RenderSettings, StereoRenderer
 from vehicle_model.scene import Clutter
@@ -69,7 +73,7 @@ def _appearance_seed(rng: np.random.Generator, split: str) -> int:
     return int(rng.integers(low, high))
 
 
-def log_people(rng: np.random.Generator, split: str) -> tuple[str, tuple[str, ...]]:
+def draw_people(rng: np.random.Generator, split: str) -> tuple[str, tuple[str, ...]]:
     """The leader's appearance id and the others' for one log of ``split``."""
     leader = (str(rng.choice(["A", "B"])) if rng.random() < NAMED_LEADER_SHARE
               else f"gen-{_appearance_seed(rng, split)}")
@@ -144,7 +148,7 @@ def sample_frame(rng: np.random.Generator, camera: StereoCamera, decoys: tuple[C
 
 def log_scene(rng: np.random.Generator, split: str) -> tuple[str, tuple[str, ...], tuple[Clutter, ...]]:
     """One log's people (the leader's id, the others') and its person-like poles: the first draws of its stream."""
-    leader_id, other_ids = log_people(rng, split)
+    leader_id, other_ids = draw_people(rng, split)
     return leader_id, other_ids, decoy_poles(rng, [appearance(i) for i in (leader_id, *other_ids)])
 
 
@@ -175,3 +179,27 @@ def record_people_log(path: Path, split: str, seed: int, frames: int, settings: 
                               [(o.x, o.y, o.heading, o.present) for o in others], fractions.tolist())
     return path
 
+
+def log_people(log: DriveLog) -> tuple[np.ndarray, list[Appearance], np.ndarray]:
+    """``(N, P, 2)`` positions, the ``P`` appearances (the leader first) and ``(N, P)`` seen shares of a drive log.
+
+    Raises
+    ------
+    ConfigError
+        For a log without the people's ``visible_fraction`` (not recorded by the people protocol).
+    """
+    if SERIES not in log.series:
+        raise ConfigError(f"{log.path}: no {SERIES} series: detector v2 trains on logs that ray-cast every "
+                          "person (ftl record --protocol people)")
+    s = log.series
+    xy = np.concatenate([s["pedestrian_pose"][:, None, :2], s["others_pose"][..., :2]], axis=1)
+    looks = [appearance(i) for i in (log.meta.pedestrian_id, *log.meta.other_ids)]
+    return xy, looks, np.asarray(s[SERIES], dtype=np.float64)
+
+
+def log_strip_targets(log: DriveLog, config: PeopleDetectorConfig) -> np.ndarray:
+    """:func:`strip_targets` of every frame of a drive log (its camera, poses and seen shares)."""
+    xy, looks, fraction = log_people(log)
+    range_m, bearing, column = person_points(log.camera, log.series["vehicle_pose"], xy, looks)
+    descriptors = np.array([look.descriptor for look in looks], dtype=np.float32)
+    return strip_targets(config, fraction, range_m, bearing, column, descriptors)

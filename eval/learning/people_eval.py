@@ -36,12 +36,12 @@ from scipy.optimize import linear_sum_assignment
 
 from eval.learning.drive_log import read_drive_log
 from eval.learning.people_data import DATASET as PEOPLE
-from eval.learning.people_data import scene_of_log
+from eval.learning.people_data import log_people, scene_of_log
 from eval.learning.samples import DETECTOR, manifest_logs
 from eval.tables import markdown_table
 from followers.vision.people_config import PeopleDetectorConfig
 from followers.vision.people_detector import PersonOutput, decode_people
-from followers.vision.people_labels import log_people, person_points
+from followers.vision.people_labels import person_points
 from vehicle_model.atomic import atomic_write_text
 from vehicle_model.pedestrian import LOOKALIKE_MARK
 from vehicle_model.visibility import VISIBLE_FRACTION

@@ -21,10 +21,10 @@ import numpy as np
 
 from eval.learning import BOTH
 from eval.learning.drive_log import read_drive_log
+from eval.learning.people_data import log_strip_targets
 from followers.dnn.labels import normalise, throttle_targets
 from followers.vision.labels import detector_targets
 from followers.vision.people_config import PeopleDetectorConfig
-from followers.vision.people_labels import log_strip_targets
 from vehicle_model.errors import ConfigError, DataFileError
 from vehicle_model.extras import optional_imports
 

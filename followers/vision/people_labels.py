@@ -16,18 +16,14 @@ other's middle).
 
 from __future__ import annotations
 
-from typing import TYPE_CHECKING, Sequence
+from typing import Sequence
 
 import numpy as np
 
 from followers.vision.people_config import DESCRIPTOR_SIZE, PeopleDetectorConfig
 from vehicle_model.camera import StereoCamera
-from vehicle_model.errors import ConfigError
-from vehicle_model.pedestrian import Appearance, appearance
+from vehicle_model.pedestrian import Appearance
 from vehicle_model.visibility import VISIBLE_FRACTION
-
-if TYPE_CHECKING:  # the logs' module needs h5py; the labels do not
-    from eval.learning.drive_log import DriveLog
 
 #: Strip states in the targets.
 POSITIVE, NEGATIVE, IGNORED = 1.0, 0.0, -1.0
@@ -108,29 +104,3 @@ def strip_targets(config: PeopleDetectorConfig, fraction: np.ndarray, range_m: n
             out[r, k, 3:] = descriptors[p[ok]]
     return out
 
-
-def log_people(log: "DriveLog") -> tuple[np.ndarray, list[Appearance], np.ndarray]:
-    """``(N, P, 2)`` positions, the ``P`` appearances (the leader first) and ``(N, P)`` seen shares of a drive log.
-
-    Raises
-    ------
-    ConfigError
-        For a log without the people's ``visible_fraction`` (not recorded by the people protocol).
-    """
-    from eval.learning.drive_log import VISIBLE_FRACTION as SERIES
-
-    if SERIES not in log.series:
-        raise ConfigError(f"{log.path}: no {SERIES} series: detector v2 trains on logs that ray-cast every "
-                          "person (ftl record --protocol people)")
-    s = log.series
-    xy = np.concatenate([s["pedestrian_pose"][:, None, :2], s["others_pose"][..., :2]], axis=1)
-    looks = [appearance(i) for i in (log.meta.pedestrian_id, *log.meta.other_ids)]
-    return xy, looks, np.asarray(s[SERIES], dtype=np.float64)
-
-
-def log_strip_targets(log: "DriveLog", config: PeopleDetectorConfig) -> np.ndarray:
-    """:func:`strip_targets` of every frame of a drive log (its camera, poses and seen shares)."""
-    xy, looks, fraction = log_people(log)
-    range_m, bearing, column = person_points(log.camera, log.series["vehicle_pose"], xy, looks)
-    descriptors = np.array([look.descriptor for look in looks], dtype=np.float32)
-    return strip_targets(config, fraction, range_m, bearing, column, descriptors)
