@@ -63,8 +63,9 @@ def test_one_cell_gives_the_same_metrics_beside_a_cpu_hog(follower_id, walk):
 
 def test_every_mpc_id_claims_determinism_only_without_its_deadline():
     mpcs = [s.id for s in followers.registered() if s.id.startswith("mpc")]
-    assert len(mpcs) == 5
+    assert len(mpcs) == 6
     for follower_id in mpcs:
-        # the released ids keep mpc-v1's wall-clock deadline; mpc-v3 is registered iteration-capped
-        assert followers.make(follower_id).deterministic is (follower_id == "mpc-v3")
+        # the released ids keep mpc-v1's wall-clock deadline; mpc-v3 and mpc-vision-v2 are registered
+        # iteration-capped
+        assert followers.make(follower_id).deterministic is (follower_id in ("mpc-v3", "mpc-vision-v2"))
         assert followers.make(follower_id, **ITERATIONS).deterministic is True
