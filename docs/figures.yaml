@@ -85,6 +85,7 @@ constants:
   1-4 m: the range bin the detector's targets are quoted at
   0.5-9.5 m: the detector protocol's range of poses (design)
   120 episodes: 12 scenarios x 10 seeds (the benchmark's size, by construction)
+  24 episodes: the demo's eight laps x 3 seeds (by construction)
   1x: the baseline of a ratio column
   1.8 m: the braking distance from 3 m/s at the ESC model's brake deceleration (derived)
   6 x: the stereo frame's channels (left and right RGB), a network input's shape
@@ -212,7 +213,6 @@ checked:
     64 ± 16%: docs/demo/report.md
     36 episodes: docs/demo/report.md
     0 ± 0%: docs/demo/report.md
-    24 episodes: docs/demo/report.md
     10.30 m: docs/demo/report.md
     50 ± 33%: docs/heldout/report.md
     12 episodes: docs/heldout/report.md
