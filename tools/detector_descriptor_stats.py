@@ -13,18 +13,13 @@ from pathlib import Path
 
 import numpy as np
 
-from eval.learning.drive_log import read_drive_log
-from eval.learning.people_data import log_people
-from eval.learning.people_eval import match_people
+from eval.learning.people_data import DATASET as PEOPLE
+from eval.learning.people_eval import log_records
 from eval.learning.samples import manifest_logs
-from followers.vision.people_detector import PeopleCameraDetector, decode_people
-from followers.vision.people_labels import person_points
-from vehicle_model.pedestrian import LOOKALIKE_MARK
-from vehicle_model.visibility import VISIBLE_FRACTION
+from followers.vision.people_detector import PeopleCameraDetector
 
 #: Frames a descriptor mean is taken over (the tracker's re-identification needs six hits).
 MEAN_FRAMES = 6
-BATCH = 128
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -41,28 +36,19 @@ def main(argv: list[str] | None = None) -> int:
     l2: list[float] = []
     same: list[float] = []
     twin: list[float] = []
-    for entry in manifest_logs(data, "people", args.split):
-        log = read_drive_log(data / entry["file"])
-        xy, looks, fraction = log_people(log)
-        range_m, bearing, _ = person_points(log.camera, log.series["vehicle_pose"], xy, looks)
-        raw = np.concatenate([det.raw(log.frames[s:s + BATCH]) for s in range(0, len(log), BATCH)])
-        per_person: dict[int, list[np.ndarray]] = {j: [] for j in range(len(looks))}
-        for n in range(len(log)):
-            found = decode_people(raw[n], args.threshold)
-            shown = np.flatnonzero(fraction[n] >= VISIBLE_FRACTION)
-            for i, c in match_people(range_m[n, shown], bearing[n, shown], found):
-                j = int(shown[i])
-                error = np.array(found[c].descriptor) - np.array(looks[j].descriptor)
-                component.append(np.abs(error))
-                l2.append(float(np.linalg.norm(error)))
-                per_person[j].append(np.array(found[c].descriptor))
-        leader = per_person[0]
+    for entry in manifest_logs(data, PEOPLE, args.split):
+        rows = log_records(det.raw, det.config, data / entry["file"], args.split, args.threshold, True)
+        found = [r for r in rows["person"] if r["found"]]
+        component += [np.abs(r["descriptor_errors"]) for r in found]
+        l2 += [float(np.linalg.norm(r["descriptor_errors"])) for r in found]
+        leader = [np.array(r["descriptor"]) for r in found if r["leader"]]
         if len(leader) >= 2 * MEAN_FRAMES:
             first = np.mean(leader[:MEAN_FRAMES], axis=0)
             same.append(float(np.linalg.norm(first - np.mean(leader[MEAN_FRAMES:2 * MEAN_FRAMES], axis=0))))
-            for j, look in enumerate(looks):
-                if j and look.id.startswith(looks[0].id + LOOKALIKE_MARK) and len(per_person[j]) >= MEAN_FRAMES:
-                    twin.append(float(np.linalg.norm(first - np.mean(per_person[j][:MEAN_FRAMES], axis=0))))
+            for who in sorted({r["person"] for r in found if r["lookalike"]}):
+                theirs = [np.array(r["descriptor"]) for r in found if r["person"] == who]
+                if len(theirs) >= MEAN_FRAMES:
+                    twin.append(float(np.linalg.norm(first - np.mean(theirs[:MEAN_FRAMES], axis=0))))
     if not component:
         raise SystemExit(f"{data}: the detector matched nobody in the {args.split} split")
     errors = np.array(component)

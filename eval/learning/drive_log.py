@@ -28,9 +28,10 @@ leader alone).  Attributes: ``schema``, ``schema_version``, ``camera`` and
 :class:`RenderSettings`), ``scenario_id``, ``seed``, ``pedestrian_id``,
 ``follower_id``, ``control_rate_hz``, ``other_ids`` (JSON list of the
 others' appearance ids).  Schema-1 logs (written before others existed)
-still read, as scenes with no others.  ``visible_fraction`` is written only
-by recorders that ray-cast every person (the people protocol); readers that
-do not need it ignore it, and a log without it reads with the series absent.
+still read, as scenes with no others.  ``visible_fraction`` is written by
+the recorders that ray-cast every person (closed-loop drives, DAgger rounds
+and the people protocol; not the detector protocol); readers that do not
+need it ignore it, and a log without it reads with the series absent.
 
 Writing is crash-safe: the file is written as ``NAME.h5.partial`` in HDF5's
 single-writer/multiple-reader mode and flushed every ``flush_every`` frames,

@@ -31,7 +31,16 @@ from pathlib import Path
 import numpy as np
 
 from eval.episode.scenarios import DEFAULT_CLUTTER
-from eval.learning.detector_data import BATCH, HAZE_LEVELS, RANGE_M, RATE_HZ, SCENE_X_M, SCENE_Y_M, sample_scene
+from eval.learning.detector_data import (
+    BATCH,
+    BEARING_RAD,
+    HAZE_LEVELS,
+    RANGE_M,
+    RATE_HZ,
+    SCENE_X_M,
+    SCENE_Y_M,
+    sample_scene,
+)
 from eval.learning.drive_log import VISIBLE_FRACTION as SERIES
 from eval.learning.drive_log import DriveLog, DriveLogMeta, DriveLogWriter
 from followers.vision.people_config import PeopleDetectorConfig
@@ -111,7 +120,7 @@ def _walker(rng: np.random.Generator, x: float, y: float, present: bool) -> Pede
 
 def _in_front(rng: np.random.Generator, mx: float, my: float, yaw: float) -> tuple[float, float]:
     r = math.exp(rng.uniform(math.log(RANGE_M[0]), math.log(RANGE_M[1])))
-    b = rng.uniform(-0.95, 0.95)
+    b = rng.uniform(-BEARING_RAD, BEARING_RAD)
     return mx + r * math.cos(yaw + b), my + r * math.sin(yaw + b)
 
 
@@ -129,6 +138,7 @@ def sample_frame(rng: np.random.Generator, camera: StereoCamera, decoys: tuple[C
     others = []
     for _ in range(OTHERS):
         present = rng.random() < OTHER_PRESENT_SHARE
+        # this first draw is always replaced below; it stays because the recorded logs' stream includes it
         x, y = _in_front(rng, mx, my, pose[2])
         for _ in range(PLACEMENT_TRIES):
             if leader.present and rng.random() < BESIDE_LEADER_SHARE:
@@ -152,14 +162,19 @@ def log_scene(rng: np.random.Generator, split: str) -> tuple[str, tuple[str, ...
     return leader_id, other_ids, decoy_poles(rng, [appearance(i) for i in (leader_id, *other_ids)])
 
 
+def _log_stream(seed: int) -> np.random.Generator:
+    """The random stream of the log recorded with ``seed`` (its scene first, then its frames)."""
+    return np.random.default_rng([seed, 23])
+
+
 def scene_of_log(seed: int, split: str) -> tuple[str, tuple[str, ...], tuple[Clutter, ...]]:
     """:func:`log_scene` of the log recorded with ``seed`` (what an evaluation needs to know of its poles)."""
-    return log_scene(np.random.default_rng([seed, 23]), split)
+    return log_scene(_log_stream(seed), split)
 
 
 def record_people_log(path: Path, split: str, seed: int, frames: int, settings: RenderSettings) -> Path:
     """Render and write one log of the people protocol (deterministic in ``seed``)."""
-    rng = np.random.default_rng([seed, 23])
+    rng = _log_stream(seed)
     leader_id, other_ids, decoys = log_scene(rng, split)
     looks = [appearance(i) for i in (leader_id, *other_ids)]
     clutter = (*DEFAULT_CLUTTER, *decoys)

@@ -74,9 +74,16 @@ def match_people(truth_range: np.ndarray, truth_bearing: np.ndarray, found: list
     return [(int(r), int(c)) for r, c in zip(rows, cols) if cost[r, c] < 1e6]
 
 
-def _log_rows(raw: RawDetector, config: PeopleDetectorConfig, path: Path, split: str, threshold: float,
-              people_protocol: bool) -> dict[str, list]:
-    """Per-person and per-frame records of one log (its person-like poles known for the people protocol's)."""
+def log_records(raw: RawDetector, config: PeopleDetectorConfig, path: Path, split: str, threshold: float,
+                people_protocol: bool) -> dict[str, list]:
+    """Per-person and per-frame records of one log (its person-like poles known for the people protocol's).
+
+    ``person``: one record per shown person and frame, in frame order (who,
+    whether the leader or a look-alike of theirs, found or not, and for a
+    found one the errors and the network's descriptor); ``frame``: counts
+    per frame; ``pick``: per frame with the leader and a look-alike both
+    found, whether the descriptor nearest the captured one was the leader's.
+    """
     log = read_drive_log(path)
     xy, looks, fraction = log_people(log)
     pose = log.series["vehicle_pose"]
@@ -102,13 +109,15 @@ def _log_rows(raw: RawDetector, config: PeopleDetectorConfig, path: Path, split:
         for p in np.flatnonzero(shown[n]):
             c = by_person.get(int(p))
             q = found[n][c] if c is not None else None
-            out["person"].append({"range_m": float(rng_m[n, p]), "found": q is not None, "leader": p == 0,
-                                  **({} if q is None else {
-                                      "range_error": q.range_m - float(rng_m[n, p]),
-                                      "bearing_error": q.bearing_rad - float(bearing[n, p]),
-                                      "range_sigma": q.range_sigma_m, "bearing_sigma": q.bearing_sigma_rad,
-                                      "descriptor_error": float(np.abs(np.subtract(q.descriptor,
-                                                                                   looks[p].descriptor)).max())})})
+            record: dict[str, Any] = {"range_m": float(rng_m[n, p]), "found": q is not None, "person": int(p),
+                                      "leader": p == 0, "lookalike": int(p) in lookalikes}
+            if q is not None:
+                errors = np.subtract(q.descriptor, looks[p].descriptor)
+                record.update(range_error=q.range_m - float(rng_m[n, p]),
+                              bearing_error=q.bearing_rad - float(bearing[n, p]), range_sigma=q.range_sigma_m,
+                              bearing_sigma=q.bearing_sigma_rad, descriptor=q.descriptor,
+                              descriptor_errors=errors, descriptor_error=float(np.abs(errors).max()))
+            out["person"].append(record)
         matched = set(by_person.values())
         false = [c for c in range(len(found[n])) if c not in matched]
         on_pole = sum(1 for c in false if len(poles) and bool(np.any(
@@ -136,7 +145,7 @@ def _median(values: list[float]) -> float:
 
 
 def score_people(rows: dict[str, list]) -> dict[str, Any]:
-    """Every figure of the evaluation from the pooled records of :func:`_log_rows`."""
+    """Every figure of the evaluation from the pooled records of :func:`log_records`."""
     people, frames = rows["person"], rows["frame"]
     found = [p for p in people if p["found"]]
     shown = sum(f["shown"] for f in frames)
@@ -188,8 +197,8 @@ def evaluate_people_detector(raw: RawDetector, config: PeopleDetectorConfig, dat
     rows: dict[str, list] = {"person": [], "frame": [], "pick": []}
     for entry in manifest_logs(data, DETECTOR, split):
         people_protocol = entry.get("dataset") == PEOPLE
-        for key, values in _log_rows(raw, config, Path(data) / entry["file"], split, threshold,
-                                     people_protocol).items():
+        for key, values in log_records(raw, config, Path(data) / entry["file"], split, threshold,
+                                       people_protocol).items():
             rows[key] += values
     result = {"threshold": threshold, "split": split, "data": str(data), **score_people(rows)}
     out = Path(out)
