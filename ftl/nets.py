@@ -86,8 +86,9 @@ def _detector_for(where: str):
     Either version: a detector-v2 file or folder gives a
     :class:`~followers.vision.people_config.PeopleDetectorConfig`.
     """
-    import json
     from pathlib import Path
+
+    from followers.vision.people_detector import RUNTIMES, load_any_detector
 
     if where != "shipped" and Path(where).is_file():
         with optional_imports(__name__):
@@ -96,22 +97,14 @@ def _detector_for(where: str):
         from followers.netfiles import load_network
 
         net, _ = load_network(where)
-        if net.KIND not in ("detector", "detector-v2"):
+        if net.KIND not in RUNTIMES:
             raise ConfigError(f"{where} holds a {net.KIND} network, not a detector")
 
         def raw(frames):
             with torch.inference_mode():
                 return net(torch.from_numpy(frames)).numpy()
         return raw, net.config
-    from followers.vision.detector import INFO_FILE, load_detector
-    from followers.vision.people_detector import NETWORK_V2, PeopleCameraDetector
-
-    info = Path(where) / INFO_FILE
-    try:
-        v2 = where != "shipped" and info.is_file() and json.loads(info.read_text()).get("network") == NETWORK_V2
-    except (OSError, json.JSONDecodeError, AttributeError):
-        v2 = False  # the loader names what is wrong with the folder
-    detector = load_detector(where, 1, PeopleCameraDetector) if v2 else load_detector(where)
+    detector = load_any_detector(where)
     return detector.raw, detector.config
 
 

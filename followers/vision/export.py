@@ -9,8 +9,8 @@ from typing import Any
 import numpy as np
 
 from followers.netfiles import OPSET, export_graph, load_network
-from followers.vision.detector import INFO_FILE, ONNX_FILE, CameraDetector
-from followers.vision.people_detector import PeopleCameraDetector
+from followers.vision.detector import INFO_FILE, ONNX_FILE
+from followers.vision.people_detector import RUNTIMES
 from vehicle_model.errors import DataFileError, ExportError
 from vehicle_model.extras import optional_imports
 
@@ -40,10 +40,9 @@ def export_detector(net_path: str | Path, out: str | Path, check_frames: np.ndar
     DataFileError
         If the file holds no detector.
     """
-    runtime = {"detector": CameraDetector, "detector-v2": PeopleCameraDetector}
     net: Any = load_network(net_path)[0]
-    if net.KIND not in runtime:
-        raise DataFileError(f"{net_path} holds {net.KIND!r}, not a detector (detector, detector-v2)")
+    if net.KIND not in RUNTIMES:
+        raise DataFileError(f"{net_path} holds {net.KIND!r}, not a detector ({', '.join(RUNTIMES)})")
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
     h, w = net.config.input_hw
@@ -55,7 +54,7 @@ def export_detector(net_path: str | Path, out: str | Path, check_frames: np.ndar
         check_frames = np.random.default_rng(0).integers(0, 256, (16, 6, h, w), dtype=np.uint8)
     with torch.inference_mode():
         expected = net(torch.from_numpy(check_frames)).numpy()
-    worst = float(np.abs(runtime[net.KIND](out).raw(check_frames) - expected).max())
+    worst = float(np.abs(RUNTIMES[net.KIND](out).raw(check_frames) - expected).max())
     if worst > tolerance:
         raise ExportError(f"onnxruntime differs from PyTorch by {worst:.2e} > {tolerance}")
     info["max_abs_difference"] = worst

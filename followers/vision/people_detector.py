@@ -12,13 +12,14 @@ rows with their standard deviations and the network's appearance descriptor.
 
 from __future__ import annotations
 
+import json
 import math
 from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
 
-from followers.vision.detector import CameraDetector, load_detector
+from followers.vision.detector import INFO_FILE, CameraDetector, load_detector
 from followers.vision.people_config import DESCRIPTOR_SIZE, PEOPLE_OUTPUTS, PeopleDetectorConfig
 from vehicle_model.sensors import Detection
 
@@ -108,3 +109,24 @@ def shipped_people_detector_dir() -> Path:
 def load_people_detector(where: str, threads: int = 1) -> PeopleCameraDetector:
     """``"shipped"`` or an export folder of detector v2 (:func:`followers.vision.detector.load_detector`)."""
     return load_detector(where, threads, PeopleCameraDetector, shipped_people_detector_dir())
+
+
+#: The run-time class of each detector kind an export folder's ``export.json`` may name.
+RUNTIMES: dict[str, type[CameraDetector]] = {"detector": CameraDetector, NETWORK_V2: PeopleCameraDetector}
+
+
+def load_any_detector(where: str, threads: int = 1) -> CameraDetector:
+    """``"shipped"`` (v1) or an export folder of either detector, opened as the kind its ``export.json`` names.
+
+    A folder whose ``export.json`` is missing or unreadable opens as v1, whose
+    loader names what is wrong with it.
+    """
+    info = Path(where) / INFO_FILE
+    kind = "detector"
+    if where != "shipped" and info.is_file():
+        try:
+            named = json.loads(info.read_text()).get("network")
+        except (OSError, json.JSONDecodeError, AttributeError):
+            named = None
+        kind = named if named in RUNTIMES else kind
+    return load_detector(where, threads, RUNTIMES[kind])
