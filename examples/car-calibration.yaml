@@ -12,3 +12,4 @@ arming_s: 1.0                # neutral held after the board is ready, so the ESC
 steering_slew_rc_per_s: 1000 # the servo's own rate (5 rad/s over 0.5 rad of travel)
 throttle_rise_rc_per_s: 300
 throttle_fall_rc_per_s: 600
+encoder_m_per_edge: 0.02     # wheel circumference / encoder edges per turn, m (null: no encoder fitted)

@@ -1,4 +1,4 @@
-"""The car's calibration: RC units <-> servo and ESC pulse widths, the ESC's arming, the output's slew limits.
+"""The car's calibration: pulse widths, the ESC's arming, the output's slew limits, the wheel encoder.
 
 This is the one place where the paper's RC units meet pulse widths.  A
 vehicle's calibration is a YAML file of the :class:`Calibration` fields
@@ -8,6 +8,7 @@ the board's accepted range is refused by name.
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -48,6 +49,11 @@ class Calibration:
     throttle_rise_rc_per_s, throttle_fall_rc_per_s
         Largest increase and decrease of the throttle sent, RC/s (an
         emergency stop is never slew-limited).
+    encoder_m_per_edge
+        Distance the car travels per rising edge of its wheel encoder, m
+        (wheel circumference / edges per wheel turn); None: no encoder
+        fitted (the followers' odometry is then the camera source's, zero on
+        a real camera).  The default is the reference car's (docs/onboard.md).
     """
 
     steering_center_us: int = 1500
@@ -60,6 +66,7 @@ class Calibration:
     steering_slew_rc_per_s: float = field(default_factory=lambda: servo_slew_rc_per_s(ActuatorParams()))
     throttle_rise_rc_per_s: float = 300.0
     throttle_fall_rc_per_s: float = 600.0
+    encoder_m_per_edge: float | None = 0.02
 
     def __post_init__(self) -> None:
         lo, hi = PULSE_RANGE_US
@@ -72,6 +79,11 @@ class Calibration:
             raise ConfigError("calibration: the full-throttle and full-lock pulses must differ from neutral")
         require_non_negative(self, "arming_s")
         require_positive(self, "steering_slew_rc_per_s", "throttle_rise_rc_per_s", "throttle_fall_rc_per_s")
+        edge = self.encoder_m_per_edge
+        if edge is not None and (isinstance(edge, bool) or not isinstance(edge, (int, float)) or not edge > 0
+                                 or not math.isfinite(edge)):
+            raise ConfigError(f"calibration: encoder_m_per_edge = {edge!r} is not a positive distance in m "
+                              "(null: no encoder fitted)")
 
     # -- RC -> pulses ----------------------------------------------------
     def steering_us(self, steering_rc: float) -> int:

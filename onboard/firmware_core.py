@@ -66,6 +66,7 @@ def library() -> ctypes.CDLL:
         lib.ftl_core_init.argtypes = [ctypes.c_void_p, ctypes.c_uint32, ctypes.c_uint8]
         lib.ftl_core_rx.argtypes = [ctypes.c_void_p, ctypes.c_uint8, ctypes.c_uint32]
         lib.ftl_core_tick.argtypes = [ctypes.c_void_p, ctypes.c_uint32]
+        lib.ftl_core_encoder_edge.argtypes = [ctypes.c_void_p, ctypes.c_uint32]
         lib.ftl_core_take_sync.argtypes = [ctypes.c_void_p]
         lib.ftl_core_ready.argtypes = [ctypes.c_void_p]
         lib.ftl_core_ready.restype = ctypes.c_size_t
@@ -98,6 +99,10 @@ class BoardCore:
     def tick(self, now_ms: int) -> None:
         """Apply the failsafe timeout at ``now_ms``."""
         self._lib.ftl_core_tick(self._state, now_ms & 0xFFFFFFFF)
+
+    def encoder_edge(self, now_us: int) -> None:
+        """One wheel-encoder edge at ``now_us`` (the clock of ``now_ms``, in us), as the board's interrupt counts it."""
+        self._lib.ftl_core_encoder_edge(self._state, now_us & 0xFFFFFFFF)
 
     def ready(self) -> bytes:
         """The board's READY frame."""

@@ -71,6 +71,8 @@ class LinkStats:
         READYs of a board that restarted (power, watchdog, reset line): it held no session.
     arm_failures
         Arm requests that telemetry did not confirm within ``ARM_TIMEOUT_S``.
+    odo_edges, odo_period_us
+        The board's wheel-encoder count and last edge period, us (-1: no telemetry yet).
     """
 
     frames_sent: int = 0
@@ -86,6 +88,8 @@ class LinkStats:
     resyncs: int = 0
     board_resets: int = 0
     arm_failures: int = 0
+    odo_edges: int = -1
+    odo_period_us: int = -1
 
 
 class ByteStream(Protocol):
@@ -311,6 +315,7 @@ class SerialLink:
             s.board_frames_ok, s.board_frames_rejected = t.frames_ok, t.frames_rejected
             s.board_ms_since_valid, s.board_seq = t.ms_since_valid, t.seq
             s.applied_steering_us, s.applied_throttle_us = t.steering_us, t.throttle_us
+            s.odo_edges, s.odo_period_us = t.odo_edges, t.odo_period_us
         return t
 
     def close(self) -> None:

@@ -1,4 +1,4 @@
-"""The car link's wire format, host side: COBS framing, CRC-16, the four messages (protocol version 2).
+"""The car link's wire format, host side: COBS framing, CRC-16, the four messages (protocol version 3).
 
 The board side is the C core in ``firmware/ftl_car/ftl_protocol.c``; its
 header documents the format.  A frame is ``COBS(body || crc16_be(body))``
@@ -13,7 +13,7 @@ import binascii
 import struct
 from dataclasses import dataclass
 
-PROTOCOL_VERSION = 2
+PROTOCOL_VERSION = 3
 MSG_CMD, MSG_SYNC, MSG_READY, MSG_TELEM = 0x01, 0x02, 0x80, 0x81
 #: Test builds of the firmware only: a frame that hangs the board's loop (the watchdog test).
 MSG_TEST_HANG = 0x7F
@@ -34,7 +34,7 @@ MAX_ENCODED = 32
 _CMD = struct.Struct("<BHHHHB")
 _SYNC = struct.Struct("<BHH")
 _READY = struct.Struct("<BBHHHHHBH")
-_TELEM = struct.Struct("<BHHHIIHBHB")
+_TELEM = struct.Struct("<BHHHIIHBHBII")
 
 
 def crc16(data: bytes) -> int:
@@ -145,6 +145,11 @@ class Telemetry:
         The session the board holds (0: none yet).
     rejected_in_row
         Frames the board rejected since its last valid one (at most 255).
+    odo_edges
+        Wheel-encoder edges since the board started (wraps at 2^32): the distance, in edges.
+    odo_period_us
+        Microseconds between the last two edges: the speed (0: fewer than two edges, or the wheel has stood
+        still for the board's ``FTL_ODO_STALE_MS``).
     """
 
     seq: int
@@ -156,6 +161,8 @@ class Telemetry:
     state: int
     session: int = 0
     rejected_in_row: int = 0
+    odo_edges: int = 0
+    odo_period_us: int = 0
 
     @property
     def state_name(self) -> str:

@@ -10,7 +10,11 @@ mistyped field).  A log's ``/meta`` record carries :data:`SCHEMA_VERSION`;
 logs written before it existed (version 1: the same fields, no version) and
 version-2 logs (``/link`` without the board's applied pulses, its sequence
 number and the link's resync, reset and arm counts, which read as -1 or 0)
-are read, and a log of any other version is refused, naming it.
+and version-3 logs (written before the board reported its encoder: ``/link``
+reads ``odo_edges`` and ``odo_period_us`` as -1, ``/observation`` reads its
+odometry as the ``source``'s and ``distance_m`` as NaN) are read, and a log
+of any other version is refused, naming it.  Each record class lists the
+fields a version added (``ADDED``) with the value older logs read as.
 """
 
 from __future__ import annotations
@@ -26,9 +30,9 @@ from vehicle_model.pedestrian import PedestrianState
 from vehicle_model.sensors import VehicleTruth
 
 #: Version of the records' layout, written into every log's ``/meta`` record.
-SCHEMA_VERSION = 3
+SCHEMA_VERSION = 4
 #: Versions :func:`check_version` reads (1: logs written before the version was recorded).
-READABLE_VERSIONS = (1, 2, 3)
+READABLE_VERSIONS = (1, 2, 3, 4)
 RecordT = TypeVar("RecordT", bound="Record")
 
 
@@ -48,6 +52,8 @@ class Record:
     TITLE: ClassVar[str] = ""
     #: The zenoh key below ``ftl/<car>/`` a laptop watches (None: log only); ``{field}`` is filled in.
     ZENOH_KEY: ClassVar[str | None] = None
+    #: Fields each schema version added, with the value a log of an older version reads them as.
+    ADDED: ClassVar[dict[int, dict[str, Any]]] = {}
 
     tick: int
     t_s: float
@@ -136,10 +142,18 @@ def _build(cls: Any, message: Any, where: str) -> Any:
 
 @dataclass(frozen=True)
 class ObservationRecord(Record):
-    """A summary of the observation the tick used (frames are not logged)."""
+    """A summary of the observation the tick gave the follower (frames are not logged).
+
+    ``odometry`` says where its speed and yaw rate came from: ``encoder`` (the
+    board's wheel encoder, :mod:`onboard.odometry`) or ``source`` (the camera
+    source's: the simulated car's sensors, a replay, zero from a real camera);
+    ``distance_m`` is the encoder's distance since the run started (NaN
+    without one).
+    """
 
     TOPIC: ClassVar[str] = "/observation"
     TITLE: ClassVar[str] = "observation summary"
+    ADDED: ClassVar[dict[int, dict[str, Any]]] = {4: {"odometry": "source", "distance_m": float("nan")}}
     car_step: int
     sim_t_s: float
     speed_mps: float
@@ -148,6 +162,8 @@ class ObservationRecord(Record):
     range_m: float
     bearing_rad: float
     frame: bool
+    odometry: str
+    distance_m: float
 
 
 @dataclass(frozen=True)
@@ -226,15 +242,16 @@ class LinkRecord(Record):
     puts out (us), so a log shows whether what the board applied is what was
     sent; ``resyncs``, ``board_resets`` and ``arm_failures`` count SYNCs after
     the first, READYs the board sent unasked and arm requests telemetry did not
-    confirm.
+    confirm; ``odo_edges`` and ``odo_period_us`` are the board's encoder count
+    and last edge period (-1: no telemetry yet).
     """
 
     TOPIC: ClassVar[str] = "/link"
     TITLE: ClassVar[str] = "link statistics"
-    #: Fields version-2 logs lack, with the value they read as.
-    ADDED_IN_3: ClassVar[dict[str, int]] = {"board_seq": -1, "seq_sent": -1, "applied_steering_us": -1,
-                                            "applied_throttle_us": -1, "resyncs": 0, "board_resets": 0,
-                                            "arm_failures": 0}
+    ADDED: ClassVar[dict[int, dict[str, Any]]] = {
+        3: {"board_seq": -1, "seq_sent": -1, "applied_steering_us": -1, "applied_throttle_us": -1, "resyncs": 0,
+            "board_resets": 0, "arm_failures": 0},
+        4: {"odo_edges": -1, "odo_period_us": -1}}
     frames_sent: int
     frames_received: int
     frames_rejected: int
@@ -249,6 +266,8 @@ class LinkRecord(Record):
     resyncs: int
     board_resets: int
     arm_failures: int
+    odo_edges: int
+    odo_period_us: int
 
 
 @dataclass(frozen=True)
@@ -329,7 +348,10 @@ def parse(topic: str, message: dict[str, Any], version: int, where: str) -> Reco
         raise DataFileError(f"{where}: unknown topic {topic!r}")
     if version == 1 and topic == MetaRecord.TOPIC:
         message = {"scenario": "", **message, "schema_version": 1}
-    if version < 3 and topic == LinkRecord.TOPIC and isinstance(message, dict):
-        message = {**LinkRecord.ADDED_IN_3, **message}
-    return RECORDS[topic].from_json(message)
+    record = RECORDS[topic]
+    if isinstance(message, dict):
+        for added_in, fields in record.ADDED.items():
+            if version < added_in:
+                message = {**fields, **message}
+    return record.from_json(message)
 

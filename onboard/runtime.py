@@ -2,7 +2,8 @@
 
 One tick (all stages timed):
 
-1. *sense*: the newest observation from the source (camera, simulated car, replay);
+1. *sense*: the newest observation from the source (camera, simulated car, replay), its odometry
+   replaced by the board's wheel encoder's where the calibration declares one (:mod:`onboard.odometry`);
 2. *act*: the active follower's worker process answers it (waited for up to
    ``act_budget`` of the period; a command older than
    ``max_command_age_ticks`` counts as missing); a shadow follower, if a swap
@@ -48,6 +49,7 @@ the loop only as typed messages over a pipe.
 from __future__ import annotations
 
 import collections
+import dataclasses
 import math
 import threading
 from dataclasses import dataclass, field
@@ -58,6 +60,7 @@ from onboard.calibration import Calibration
 from onboard.clock import MONOTONIC, Clock
 from onboard.link import SerialLink
 from onboard.mux import NEUTRAL, CommandMux, SlewLimiter
+from onboard.odometry import WheelOdometry
 from onboard.rate import Ratekeeper
 from onboard.records import (
     CommandRecord,
@@ -78,7 +81,7 @@ from onboard.sources import ObservationSource
 from onboard.worker import FollowerProcess, FollowerWorker, Result, WorkerFactory
 from vehicle_model.actuators import Command
 from vehicle_model.errors import ConfigError, FtlError
-from vehicle_model.sensors import Observation
+from vehicle_model.sensors import Observation, Odometry
 
 #: The runtime's modes: who drives, or why nobody does (``disarmed``: the board waits for an ARM; ``link-lost``:
 #: its telemetry is stale).
@@ -263,6 +266,8 @@ class Onboard:
         self.period_s = 1.0 / self.settings.rate_hz
         self.mux = CommandMux()
         self.slew = SlewLimiter(self.calibration, self.period_s)
+        #: The board's encoder odometry (None: the calibration declares no encoder; the source's is used).
+        self.odometry = WheelOdometry(self.calibration) if self.calibration.encoder_m_per_edge is not None else None
         self.safe = safe_follower or StopAndHold()
         self.history: collections.deque[Observation] = collections.deque(maxlen=self.settings.prime_ticks)
         self.stats = Stats()
@@ -514,6 +519,12 @@ class Onboard:
         self._serve_requests()
         message = self.source.poll()
         obs = message.observation if message is not None else None
+        if message is not None and obs is not None and self.odometry is not None:
+            telemetry = self.link.telemetry
+            # the newest telemetry (its age shows in the mode: link-lost past STALE_S); none yet: standing
+            odometry = self.odometry.update(telemetry) if telemetry is not None else Odometry(0.0, 0.0)
+            obs = dataclasses.replace(obs, odometry=odometry)
+            message = dataclasses.replace(message, observation=obs)
         if obs is not None:
             self.history.append(obs)
         t_sense = self.clock.now()
@@ -587,13 +598,15 @@ class Onboard:
                     board_ms_since_valid=ls.board_ms_since_valid, board_state=ls.board_state, board_seq=ls.board_seq,
                     seq_sent=self.link.seq, applied_steering_us=ls.applied_steering_us,
                     applied_throttle_us=ls.applied_throttle_us, resyncs=ls.resyncs, board_resets=ls.board_resets,
-                    arm_failures=ls.arm_failures)
+                    arm_failures=ls.arm_failures, odo_edges=ls.odo_edges, odo_period_us=ls.odo_period_us)
         if obs is not None:
             det = obs.detection
             self._emit(ObservationRecord, car_step=message.k, sim_t_s=obs.t_s, speed_mps=obs.odometry.speed_mps,
                         yaw_rate_radps=obs.odometry.yaw_rate_radps, detected=det is not None,
                         range_m=det.range_m if det else math.nan, bearing_rad=det.bearing_rad if det else math.nan,
-                        frame=obs.stereo_frame is not None)
+                        frame=obs.stereo_frame is not None,
+                        odometry="source" if self.odometry is None else "encoder",
+                        distance_m=math.nan if self.odometry is None else self.odometry.distance_m)
             if obs.truth is not None:
                 self._emit(TruthRecord, vehicle=obs.truth.vehicle, pedestrian=obs.truth.pedestrian)
         if self.log is not None:

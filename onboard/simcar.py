@@ -16,6 +16,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import math
 import os
 import select
 import signal
@@ -60,6 +61,41 @@ def _end_with(parent_pid: int) -> None:
         os._exit(0)
 
 
+class EncoderWheel:
+    """The simulated car's wheel encoder: the times its rising edges come at, from the car's speed.
+
+    Parameters
+    ----------
+    metres_per_edge
+        Distance per edge, m.
+    """
+
+    def __init__(self, metres_per_edge: float) -> None:
+        self.metres_per_edge = metres_per_edge
+        self._to_next = metres_per_edge  # m left to the next edge
+
+    def edges(self, t0_s: float, dt_s: float, v0_mps: float, v1_mps: float) -> list[float]:
+        """Edge times (s) while the speed goes linearly from ``v0_mps`` at ``t0_s`` to ``v1_mps`` ``dt_s`` later.
+
+        One channel cannot tell the direction: backwards gives edges too.
+        """
+        v0, v1 = abs(v0_mps), abs(v1_mps)
+        a = (v1 - v0) / dt_s
+        times, travelled = [], 0.0
+        total = 0.5 * (v0 + v1) * dt_s
+        while travelled + self._to_next <= total:
+            travelled += self._to_next
+            self._to_next = self.metres_per_edge
+            # solve v0 t + a t^2 / 2 = travelled for t in [0, dt]
+            if abs(a) < 1e-12:
+                t = travelled / v0
+            else:
+                t = (-v0 + math.sqrt(max(v0 * v0 + 2.0 * a * travelled, 0.0))) / a
+            times.append(t0_s + min(max(t, 0.0), dt_s))
+        self._to_next -= total - travelled
+        return times
+
+
 def run_car(scenario_name: str, seed: int, height_px: int, width_px: int, calibration: Calibration,
             socket_path: Path, announce: bool = True, duration_s: float | None = None,
             parent_pid: int | None = None) -> None:
@@ -89,6 +125,8 @@ def run_car(scenario_name: str, seed: int, height_px: int, width_px: int, calibr
     def now_ms() -> int:
         return int((time.monotonic() - start) * 1000.0)
 
+    wheel = EncoderWheel(calibration.encoder_m_per_edge) if calibration.encoder_m_per_edge is not None else None
+    speed = obs.truth.vehicle.speed if obs.truth is not None else 0.0
     client: socket.socket | None = None
     unsent = b""  # the part of the newest frame the camera's reader has not taken yet
     k, applied = 0, (calibration.steering_center_us, calibration.throttle_neutral_us, 0, 0xFFFF)
@@ -136,6 +174,12 @@ def run_car(scenario_name: str, seed: int, height_px: int, width_px: int, calibr
         state = board.telemetry(now_ms())
         applied = (state.steering_us, state.throttle_us, state.state, state.ms_since_valid)
         obs = world.step(calibration.command(*applied[:3]), SENSORS)
+        if wheel is not None and obs.truth is not None:
+            # the period just simulated, its edges stamped when they happened: the board has them at its end, as
+            # it has the step's pulses (the world steps at the period's end)
+            for edge_s in wheel.edges(k * period, period, speed, obs.truth.vehicle.speed):
+                board.encoder_edge(int(edge_s * 1e6))
+            speed = obs.truth.vehicle.speed
         k += 1
 
 

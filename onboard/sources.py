@@ -109,9 +109,10 @@ class ZedSource:
     """A ZED stereo camera over UVC (OpenCV ``VideoCapture``).
 
     The UVC mode gives images only: no detections (until a learned detector
-    runs on the frames) and no odometry (reported as zero speed and yaw
-    rate), so on the real car today only camera followers have all they
-    read.
+    runs on the frames) and no odometry (zero speed and yaw rate here; the
+    runtime replaces it with the board's wheel encoder's where the car's
+    calibration declares one), so on the real car only camera followers have
+    all they read.
 
     Parameters
     ----------

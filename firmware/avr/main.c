@@ -4,7 +4,9 @@
  *
  * Steering servo on OC1A (PB5, Arduino pin 11), ESC on OC1B (PB6, pin 12):
  * Timer1 fast PWM with ICR1 as TOP, 0.5 us ticks, 20 ms period (50 Hz).
- * Timer0 gives a 1 ms clock for the failsafe.  UART0 at 115200 baud.
+ * Timer0 gives a 1 ms clock for the failsafe (and, with its counter, a 4 us one for the encoder).
+ * UART0 at 115200 baud.  The wheel encoder's output on INT4 (PE4, Arduino pin 2; pulled up, as a
+ * hall sensor's open collector needs): every rising edge is counted by the core, stamped in us.
  *
  * The hardware watchdog (WATCHDOG_TIMEOUT, 120 ms) resets a loop that stops
  * running; start-up reads and clears the reset flags and disables the watchdog
@@ -46,6 +48,9 @@ static uint8_t reset_cause(uint8_t flags) {
 }
 
 static volatile uint32_t millis_count;
+/* Shared with the encoder's interrupt, which writes only its odometry fields; the loop reads those (telemetry,
+ * the standstill check) with interrupts off. */
+static ftl_core core;
 static volatile uint8_t rx_ring[64];
 static volatile uint8_t rx_head, rx_tail;
 
@@ -69,6 +74,19 @@ static uint32_t now_ms(void) {
     return t;
 }
 
+/* Microseconds on the millisecond clock's time line (millis * 1000 + Timer0's count, 4 us a count); called with
+ * interrupts off. */
+static uint32_t micros_locked(void) {
+    uint32_t ms = millis_count;
+    uint8_t count = TCNT0;
+    if ((TIFR0 & _BV(OCF0A)) && count < 249u) {
+        ms++; /* the counter wrapped, its interrupt not yet served */
+    }
+    return ms * 1000u + (uint32_t)count * 4u;
+}
+
+ISR(INT4_vect) { ftl_core_encoder_edge(&core, micros_locked()); }
+
 static void uart_send(const uint8_t *data, size_t len) {
     for (size_t i = 0; i < len; ++i) {
         while (!(UCSR0A & _BV(UDRE0))) {
@@ -77,9 +95,9 @@ static void uart_send(const uint8_t *data, size_t len) {
     }
 }
 
-static void apply_pulses(const ftl_core *core) {
-    OCR1A = (uint16_t)(core->steering_us * 2u);
-    OCR1B = (uint16_t)(core->throttle_us * 2u);
+static void apply_pulses(void) {
+    OCR1A = (uint16_t)(core.steering_us * 2u);
+    OCR1B = (uint16_t)(core.throttle_us * 2u);
 }
 
 int main(void) {
@@ -93,15 +111,20 @@ int main(void) {
     TCCR0B = _BV(CS01) | _BV(CS00);
     OCR0A = (uint8_t)(F_CPU / 64UL / 1000UL - 1UL);
     TIMSK0 = _BV(OCIE0A);
+    /* encoder: INT4 on PE4, input with pull-up, rising edges */
+    DDRE &= (uint8_t)~_BV(PE4);
+    PORTE |= _BV(PE4);
+    EICRB = (uint8_t)((EICRB & (uint8_t)~(_BV(ISC41) | _BV(ISC40))) | _BV(ISC41) | _BV(ISC40));
+    EIFR = _BV(INTF4);
+    EIMSK |= _BV(INT4);
     /* Timer1: fast PWM, TOP = ICR1, clear on compare, prescaler 8 */
     DDRB |= _BV(PB5) | _BV(PB6);
     TCCR1A = _BV(COM1A1) | _BV(COM1B1) | _BV(WGM11);
     TCCR1B = _BV(WGM13) | _BV(WGM12) | _BV(CS11);
     ICR1 = (uint16_t)(F_CPU / 8UL / 50UL - 1UL);
 
-    ftl_core core;
     ftl_core_init(&core, 0, reset_cause(reset_flags));
-    apply_pulses(&core);
+    apply_pulses();
     sei();
 
     uint8_t out[FTL_TX_MAX];
@@ -129,10 +152,14 @@ int main(void) {
             /* a hung loop: only the watchdog gets the board out of here */
         }
 #endif
+        cli();
         ftl_core_tick(&core, now);
-        apply_pulses(&core);
+        sei();
+        apply_pulses();
         if (answered || (uint32_t)(now - last_telemetry) >= TELEMETRY_PERIOD_MS) {
+            cli();
             length = ftl_core_telemetry(&core, now, out);
+            sei();
             uart_send(out, length);
             last_telemetry = now;
         }

@@ -6,7 +6,8 @@
 // library: its interrupt-driven pulses jitter while Serial is busy).  The protocol and the failsafe are
 // ftl_protocol.c, shared by every build.  The hardware watchdog (120 ms) resets a hung loop; the Mega's
 // bootloader clears the reset flags, so READY reports FTL_RESET_UNKNOWN here (the bare build reports the
-// cause), and after any reset the board stays DISARMED until the host's ARM.
+// cause), and after any reset the board stays DISARMED until the host's ARM.  The wheel encoder's output
+// goes to pin 2 (INT4, pulled up): each rising edge is counted by the core, stamped with micros().
 #include <avr/wdt.h>
 
 #include "ftl_protocol.h"
@@ -15,6 +16,10 @@ static ftl_core core;
 static uint8_t out[FTL_TX_MAX];
 static unsigned long last_telemetry = 0;
 static const unsigned long TELEMETRY_PERIOD_MS = 100;
+
+static const uint8_t ENCODER_PIN = 2;
+
+static void on_encoder_edge() { ftl_core_encoder_edge(&core, (uint32_t)micros()); }
 
 static void apply_pulses() {
   OCR1A = (uint16_t)(core.steering_us * 2u);  // 0.5 us per timer tick
@@ -30,6 +35,8 @@ void setup() {
   ICR1 = (uint16_t)(F_CPU / 8UL / 50UL - 1UL);
   ftl_core_init(&core, millis(), FTL_RESET_UNKNOWN);
   apply_pulses();
+  pinMode(ENCODER_PIN, INPUT_PULLUP);
+  attachInterrupt(digitalPinToInterrupt(ENCODER_PIN), on_encoder_edge, RISING);
   Serial.begin(115200);
   Serial.write(out, ftl_core_ready(&core, out));
   wdt_enable(WDTO_120MS);
@@ -47,10 +54,15 @@ void loop() {
       answered = true;
     }
   }
+  noInterrupts();  // the encoder's interrupt writes the odometry fields these read
   ftl_core_tick(&core, now);
+  interrupts();
   apply_pulses();
   if (answered || now - last_telemetry >= TELEMETRY_PERIOD_MS) {
-    Serial.write(out, ftl_core_telemetry(&core, now, out));
+    noInterrupts();
+    size_t length = ftl_core_telemetry(&core, now, out);
+    interrupts();
+    Serial.write(out, length);
     last_telemetry = now;
   }
 }

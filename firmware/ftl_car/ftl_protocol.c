@@ -229,7 +229,22 @@ int ftl_core_rx(ftl_core *core, uint8_t byte, uint32_t now_ms) {
     return completed;
 }
 
+void ftl_core_encoder_edge(ftl_core *core, uint32_t now_us) {
+    if (core->odo_started != 0u) {
+        core->odo_period_us = now_us - core->odo_last_edge_us;
+    }
+    core->odo_started = 1u;
+    core->odo_edges++;
+    core->odo_last_edge_us = now_us;
+}
+
 void ftl_core_tick(ftl_core *core, uint32_t now_ms) {
+    /* the wheel stood still for FTL_ODO_STALE_MS: speed 0 (checked every loop, long before the us clock wraps;
+     * an edge stamped after now_ms, as the us clock runs ahead of the ms one within a ms, is not old) */
+    uint32_t since_us = (uint32_t)(now_ms * 1000u) - core->odo_last_edge_us;
+    if ((since_us < 0x80000000u) && (since_us > (FTL_ODO_STALE_MS * 1000u))) {
+        core->odo_period_us = 0u;
+    }
     if ((core->state == FTL_STATE_RUNNING) && ((uint32_t)(now_ms - core->last_valid_ms) > FTL_FAILSAFE_MS)) {
         core->state = FTL_STATE_FAILSAFE;
         go_neutral(core);
@@ -274,6 +289,8 @@ size_t ftl_core_telemetry(const ftl_core *core, uint32_t now_ms, uint8_t *out) {
     body[17] = core->state;
     put_u16(&body[18], core->session);
     body[20] = core->rejected_in_row;
+    put_u32(&body[21], core->odo_edges);
+    put_u32(&body[25], core->odo_period_us);
     return frame(body, sizeof body, out);
 }
 

@@ -17,7 +17,15 @@
  *                 reset_cause u8, session u16                                      (15 bytes)
  *     TELEM 0x81  seq u16 (of the last CMD applied), steering_us u16, throttle_us u16,
  *                 frames_ok u32, frames_rejected u32, ms_since_valid u16,
- *                 state u8, session u16, rejected_in_row u8                        (21 bytes)
+ *                 state u8, session u16, rejected_in_row u8,
+ *                 odo_edges u32, odo_period_us u32                                 (29 bytes)
+ *
+ * Odometry.  A wheel encoder (a hall sensor or an optical encoder's one channel) raises an
+ * interrupt per edge; ftl_core_encoder_edge counts it.  TELEM reports the edges since the board
+ * started (odo_edges, wrapping at 2^32: the distance, in edges) and the microseconds between the
+ * last two (odo_period_us: the speed; 0 before the second edge, and once the last edge is older
+ * than FTL_ODO_STALE_MS: the wheel stopped).  The host turns them into metres and m/s with the
+ * calibration's metres per edge.  One channel has no direction: the car drives forward only.
  *
  * Sessions and sequence numbers.  The host draws a session number (not 0) at
  * start and sends SYNC with it; every CMD carries it, and a CMD of another
@@ -53,7 +61,7 @@
 extern "C" {
 #endif
 
-#define FTL_PROTOCOL_VERSION 2u
+#define FTL_PROTOCOL_VERSION 3u
 
 #define FTL_MSG_CMD 0x01u
 #define FTL_MSG_SYNC 0x02u
@@ -65,7 +73,7 @@ extern "C" {
 #define FTL_CMD_LEN 10u
 #define FTL_SYNC_LEN 5u
 #define FTL_READY_LEN 15u
-#define FTL_TELEM_LEN 21u
+#define FTL_TELEM_LEN 29u
 
 #define FTL_FLAG_ESTOP 0x01u
 #define FTL_FLAG_ARM 0x02u
@@ -107,11 +115,15 @@ extern "C" {
 #ifndef FTL_FAILSAFE_MS
 #define FTL_FAILSAFE_MS 250u
 #endif
+/* An encoder edge older than this means the wheel stands still (TELEM's odo_period_us is 0), ms. */
+#ifndef FTL_ODO_STALE_MS
+#define FTL_ODO_STALE_MS 250u
+#endif
 
 /* Longest encoded frame accepted (delimiter excluded); longer -> rejected. */
 #define FTL_RX_MAX 32u
 /* Largest encoded frame the board sends, delimiter included: body, CRC, one COBS byte, the delimiter. */
-#define FTL_TX_MAX 32u
+#define FTL_TX_MAX 33u
 
 typedef struct {
     uint8_t rx[FTL_RX_MAX];
@@ -130,6 +142,10 @@ typedef struct {
     uint32_t frames_rejected;
     uint32_t last_valid_ms;
     uint8_t ever_valid;
+    uint32_t odo_edges;       /* encoder edges since init (wraps) */
+    uint32_t odo_last_edge_us; /* the last edge's time, us */
+    uint32_t odo_period_us;   /* between the last two edges, us (0: fewer than two, or stood still) */
+    uint8_t odo_started;      /* an edge has come */
 #ifdef FTL_TEST_HOOKS
     uint8_t test_hang;
 #endif
@@ -145,7 +161,10 @@ size_t ftl_cobs_decode(const uint8_t *in, size_t len, uint8_t *out, size_t cap);
 void ftl_core_init(ftl_core *core, uint32_t now_ms, uint8_t reset_cause);
 /* Feed one received byte; returns 1 when it completed a frame (valid or not). */
 int ftl_core_rx(ftl_core *core, uint8_t byte, uint32_t now_ms);
-/* Apply the failsafe timeout; call every loop. */
+/* One encoder edge at now_us (the clock of now_ms, in us: now_ms * 1000 mod 2^32 must be the same time).
+ * On the AVR builds an interrupt calls it; the caller keeps telemetry from running at the same time. */
+void ftl_core_encoder_edge(ftl_core *core, uint32_t now_us);
+/* Apply the failsafe timeout and the encoder's standstill; call every loop. */
 void ftl_core_tick(ftl_core *core, uint32_t now_ms);
 /* Frames to send, delimiter included; out holds FTL_TX_MAX bytes. */
 size_t ftl_core_ready(const ftl_core *core, uint8_t *out);

@@ -1,4 +1,4 @@
-"""The ATmega2560 build in simavr, its UART on a pty, driven by the Python link: PWM widths and the failsafe."""
+"""The ATmega2560 build in simavr, its UART on a pty, driven by the Python link: PWM, the failsafe, the encoder."""
 
 from __future__ import annotations
 
@@ -23,11 +23,13 @@ pytestmark = pytest.mark.skipif(bool(MISSING), reason=f"AVR toolchain/simulator 
                                 " apt-get install gcc-avr avr-libc simavr libsimavr-dev libelf-dev")
 
 
-def start_board(build: Path, image: str):
+def start_board(build: Path, image: str, metres_per_edge: float = 0.02):
     """Run ``image`` in simavr; its pty and the events it reports: ``(t_ms, "pwm", channel, width)`` and
-    ``(t_ms, "rx", 0, 0)`` (a frame delimiter received), every time emulated."""
-    process = subprocess.Popen([str(build / "ftl_simavr"), str(build / image)], stdout=subprocess.PIPE,
-                               stderr=subprocess.DEVNULL, text=True, bufsize=1)
+    ``(t_ms, "rx", 0, 0)`` (a frame delimiter received), every time emulated.  The process's stdin takes
+    ``wheel <m/s>`` lines (the encoder)."""
+    process = subprocess.Popen([str(build / "ftl_simavr"), str(build / image), str(metres_per_edge)],
+                               stdin=subprocess.PIPE, stdout=subprocess.PIPE, stderr=subprocess.DEVNULL, text=True,
+                               bufsize=1)
     events: list[tuple[float, str, int, int]] = []
     port = None
     for line in process.stdout:
@@ -58,7 +60,7 @@ def build(tmp_path_factory):
 @pytest.fixture()
 def emulated_board(build):
     process, port, events = start_board(build, "ftl_car.elf")
-    yield port, events
+    yield port, events, process
     process.kill()
     process.wait()
 
@@ -76,7 +78,7 @@ def pulses(events, channel: int) -> list[tuple[float, int]]:
 
 
 def test_the_emulated_board_applies_commands_and_fails_safe_250_ms_of_its_time_after_the_last(emulated_board):
-    port, events = emulated_board
+    port, events, _ = emulated_board
     link = SerialLink(port, Calibration(arming_s=0.0))
     assert link.ready.version == protocol.PROTOCOL_VERSION and link.ready.reset_cause_name == "power-on"
     cal = Calibration()
@@ -103,7 +105,7 @@ def test_the_emulated_board_applies_commands_and_fails_safe_250_ms_of_its_time_a
 
 
 def test_the_emulated_board_rejects_corrupted_frames(emulated_board):
-    port, _ = emulated_board
+    port, _, _ = emulated_board
     link = SerialLink(port, Calibration(arming_s=0.0))
     link.arm()
     link.send(Command(0.0, 10.0))
@@ -150,4 +152,37 @@ def test_the_hardware_watchdog_resets_a_hung_loop_into_disarmed(emulated_test_bo
         time.sleep(1 / 15)
         link.poll()
     assert link.board_state == "running" and link.telemetry.throttle_us == cal.throttle_us(30.0)
+    link.close()
+
+
+def telemetry_after(link: SerialLink, wait_s: float) -> protocol.Telemetry:
+    """The board's newest telemetry after ``wait_s`` of polling (it sends one every 100 ms of its time)."""
+    deadline = time.monotonic() + wait_s
+    while time.monotonic() < deadline:
+        link.poll()
+        time.sleep(0.02)
+    link.poll()
+    assert link.telemetry is not None
+    return link.telemetry
+
+
+def test_the_emulated_board_counts_encoder_edges_on_int4_and_reports_their_period(emulated_board):
+    port, _, process = emulated_board
+    link = SerialLink(port, Calibration(arming_s=0.0))
+    assert (link.telemetry is None or link.telemetry.odo_edges == 0)
+    process.stdin.write("wheel 1.0\n")  # 0.02 m per edge: an edge every 20 ms of emulated time
+    process.stdin.flush()
+    t = telemetry_after(link, 1.0)
+    # the runner's square wave has a whole number of cycles per half period; the board's clock counts 4 us
+    assert abs(t.odo_period_us - 20_000) <= 8 and t.odo_edges >= 20
+    process.stdin.write("wheel 2.5\n")
+    process.stdin.flush()
+    t = telemetry_after(link, 0.6)
+    assert abs(t.odo_period_us - 8_000) <= 8
+    process.stdin.write("wheel 0\n")
+    process.stdin.flush()
+    still = telemetry_after(link, 0.6)  # more than the board's 250 ms standstill time
+    later = telemetry_after(link, 0.3)
+    assert still.odo_period_us == 0 and later.odo_period_us == 0
+    assert later.odo_edges == still.odo_edges > t.odo_edges  # the distance stays
     link.close()

@@ -52,10 +52,45 @@ def armed(session: int = SESSION, seq: int = 0, now_ms: int = 0) -> BoardCore:
 def test_the_boards_ready_and_telemetry_decode_in_python():
     board = BoardCore(0)
     ready = p.decode(p.unframe(board.ready()[:-1]))
-    assert ready == p.Ready(2, 1500, 1500, 1000, 900, 2100, p.RESET_POWER_ON, 0)
-    assert board.telemetry(5) == p.Telemetry(0, 1500, 1500, 0, 0, 0xFFFF, p.STATE_DISARMED, 0, 0)
+    assert ready == p.Ready(3, 1500, 1500, 1000, 900, 2100, p.RESET_POWER_ON, 0)
+    assert board.telemetry(5) == p.Telemetry(0, 1500, 1500, 0, 0, 0xFFFF, p.STATE_DISARMED, 0, 0, 0, 0)
     assert BoardCore(0, p.RESET_WATCHDOG).telemetry(0).state_name == "disarmed"
     assert p.decode(p.unframe(BoardCore(0, p.RESET_WATCHDOG).ready()[:-1])).reset_cause_name == "watchdog"
+
+
+def test_the_encoder_count_and_period_reach_the_telemetry_and_a_still_wheel_reads_zero_after_250_ms():
+    board = BoardCore(0)
+    board.encoder_edge(1_000)
+    assert (board.telemetry(1).odo_edges, board.telemetry(1).odo_period_us) == (1, 0)  # one edge: no period yet
+    for k in range(1, 11):  # 20 ms apart: 0.02 m per edge would be 1 m/s
+        board.encoder_edge(1_000 + 20_000 * k)
+    t = board.telemetry(201)
+    assert (t.odo_edges, t.odo_period_us) == (11, 20_000)
+    board.tick(201 + 250)  # the last edge at 201 ms: 250 ms later is not yet "still"
+    assert board.telemetry(451).odo_period_us == 20_000
+    board.tick(452)
+    t = board.telemetry(452)
+    assert (t.odo_edges, t.odo_period_us) == (11, 0)  # stood still; the distance stays
+    board.encoder_edge(500_000)  # moving again: the first period spans the standstill
+    board.encoder_edge(510_000)
+    assert board.telemetry(510).odo_period_us == 10_000
+
+
+def test_an_edge_stamped_inside_the_current_millisecond_is_not_taken_for_an_old_one():
+    board = BoardCore(0)
+    board.encoder_edge(99_100)
+    board.encoder_edge(99_600)  # the us clock is 0.6 ms past the ms clock's 99
+    board.tick(99)
+    assert board.telemetry(99).odo_period_us == 500
+
+
+def test_the_encoder_period_survives_the_microsecond_clock_wrapping():
+    board = BoardCore(0)
+    board.encoder_edge(0xFFFF_FF00)
+    board.encoder_edge(0x0000_0100)  # 512 us later, across the wrap
+    now_ms = 0x0000_0100 // 1000
+    board.tick(now_ms)
+    assert board.telemetry(now_ms).odo_period_us == 0x200
 
 
 @given(st.integers(1, 0xFFFF), st.integers(0, 0xFFFF), st.integers(900, 2100), st.integers(900, 2100))

@@ -5,6 +5,7 @@ schema version existed still read."""
 from __future__ import annotations
 
 import json
+import math
 from pathlib import Path
 
 import jsonschema
@@ -23,6 +24,8 @@ DATA = Path(__file__).resolve().parents[1] / "data"
 V1_LOG = DATA / "onboard-run-v1.mcap"
 #: The same with version 2 (before /link carried the board's applied pulses and sequence number).
 V2_LOG = DATA / "onboard-run-v2.mcap"
+#: The same with version 3 (before the board reported its wheel encoder).
+V3_LOG = DATA / "onboard-run-v3.mcap"
 
 
 def test_every_schema_is_closed_and_requires_every_field():
@@ -94,6 +97,18 @@ def test_a_version_2_log_reads_with_the_link_fields_it_lacks_as_unknown():
     link = records["/link"][-1]
     assert (link.board_seq, link.applied_throttle_us, link.resyncs) == (-1, -1, 0)
     assert link.frames_sent == messages["/link"][-1]["frames_sent"] > 20
+    assert compute_metrics(trajectory_from_run(records))["collisions"] == 0
+
+
+def test_a_version_3_log_reads_without_an_encoder():
+    messages = read_messages(V3_LOG)
+    assert messages["/meta"][0]["schema_version"] == 3 and "odo_edges" not in messages["/link"][0]
+    assert "odometry" not in messages["/observation"][0]
+    records = read_run(V3_LOG)
+    assert (records["/link"][-1].odo_edges, records["/link"][-1].odo_period_us) == (-1, -1)
+    observation = records["/observation"][-1]
+    assert observation.odometry == "source" and math.isnan(observation.distance_m)
+    assert observation.speed_mps == messages["/observation"][-1]["speed_mps"] > 0
     assert compute_metrics(trajectory_from_run(records))["collisions"] == 0
 
 

@@ -11,6 +11,7 @@ import sys
 import threading
 import time
 
+import numpy as np
 import pytest
 
 from eval.episode.metrics import compute_metrics
@@ -335,3 +336,19 @@ def test_the_live_view_serves_the_run_records_on_a_websocket_port():
         view(ModeRecord(tick=0, t_s=0.0, mode="follow", follower="x", follower_mode="y"))
     finally:
         view.close()
+
+
+def test_the_followers_odometry_is_the_boards_encoder_and_matches_the_simulated_cars_truth():
+    onboard, _ = run_onboard("pursuit-kf-v1", 8.0)
+    observations, truths = onboard.memory["/observation"], onboard.memory["/truth"]
+    assert observations and {o.odometry for o in observations} == {"encoder"}
+    # the tick's odometry is the telemetry that answered the previous tick's command: compare with the truth then
+    truth_at = {t.tick: t.vehicle for t in truths}
+    moving = [(o.speed_mps - v.speed, o.yaw_rate_radps - v.yaw_rate) for o in observations
+              if (v := truth_at.get(o.tick - 1)) is not None and v.speed > 0.3]
+    assert len(moving) > 40
+    speed_error, yaw_error = np.abs(np.array(moving)).T
+    assert np.median(speed_error) < 0.12 and np.median(yaw_error) < 0.08  # m/s, rad/s (kinematic, no servo lag)
+    xy = np.array([(t.vehicle.x, t.vehicle.y) for t in truths])
+    path_m = float(np.sum(np.hypot(*np.diff(xy, axis=0).T)))
+    assert path_m > 3.0 and abs(observations[-1].distance_m - path_m) < 0.05 * path_m
