@@ -6,11 +6,14 @@ Key expressions, for a car named ``<car>``:
 * ``ftl/<car>/state``, ``ftl/<car>/cmd``, ``ftl/<car>/follower/<id>/shadow``,
   ``ftl/<car>/events/swap``, ``ftl/<car>/events/watchdog``: published each
   tick or event (JSON);
-* ``ftl/<car>/ctl/swap``, ``ftl/<car>/ctl/estop``, ``ftl/<car>/ctl/status``:
+* ``ftl/<car>/ctl/swap``, ``ftl/<car>/ctl/estop``, ``ftl/<car>/ctl/status``,
+  ``ftl/<car>/ctl/operator`` (a teleop client's ``claim`` or ``leave``):
   queryables answering JSON ``{"ok": ..., ...}``; the loop serves them at its
   next tick boundary;
-* ``ftl/<car>/heartbeat`` (the operator's deadman, from the first one on)
-  and ``ftl/<car>/teleop`` (``{"steering": ..., "throttle": ...}``).
+* ``ftl/<car>/heartbeat`` (the operator's deadman, from the first one on;
+  ``{"client": ...}``) and ``ftl/<car>/teleop`` (``{"steering": ...,
+  "throttle": ..., "client": ...}``); while a client holds the claim, only
+  its messages count.
 
 Zenoh's own session lease (10 s) is far too slow for a deadman, so the
 heartbeat is the application's: lost for ``deadman_s`` -> e-stop.
@@ -21,6 +24,7 @@ default).
 from __future__ import annotations
 
 import json
+import math
 import threading
 import time
 from typing import Any
@@ -71,9 +75,8 @@ class CarControl:
         prefix = f"ftl/{self.car}"
         self.token = self.session.liveliness().declare_token(f"{prefix}/alive")
         self._declared = [self.session.declare_queryable(f"{prefix}/ctl/{kind}", self._serving(kind))
-                          for kind in ("swap", "estop", "status")]
-        self._declared.append(self.session.declare_subscriber(f"{prefix}/heartbeat",
-                                                              lambda sample: onboard.heartbeat()))
+                          for kind in ("swap", "estop", "status", "operator")]
+        self._declared.append(self.session.declare_subscriber(f"{prefix}/heartbeat", self._on_heartbeat))
         self._declared.append(self.session.declare_subscriber(f"{prefix}/teleop", self._on_teleop))
         self._publishers: dict[str, Any] = {}
         onboard.add_sink(self.publish)
@@ -99,12 +102,26 @@ class CarControl:
             query.reply(query.key_expr, json.dumps(reply))
         return serve
 
+    @staticmethod
+    def _client_of(body: Any) -> str | None:
+        client = body.get("client") if isinstance(body, dict) else None
+        return client if isinstance(client, str) else None
+
+    def _on_heartbeat(self, sample: Any) -> None:
+        try:
+            body = json.loads(sample.payload.to_bytes())
+        except ValueError:
+            body = None  # a bare heartbeat (b"1") names no client
+        self.onboard.heartbeat(self._client_of(body))
+
     def _on_teleop(self, sample: Any) -> None:
         try:
             body = json.loads(sample.payload.to_bytes())
-            self.onboard.teleop(Command(float(body["steering"]), float(body["throttle"])))
+            command = Command(float(body["steering"]), float(body["throttle"]))
         except (ValueError, KeyError, TypeError):
             return  # a malformed teleop message is ignored (the mux then times teleop out)
+        if math.isfinite(command.steering) and math.isfinite(command.throttle):
+            self.onboard.teleop(command, self._client_of(body))
 
     def publish(self, record: Record) -> None:
         """Publish one of the runtime's records, if it is one a laptop watches (its ``ZENOH_KEY``)."""
@@ -161,15 +178,18 @@ class ControlClient:
                 return json.loads(reply.ok.payload.to_bytes())
         raise LinkError(f"car {self.car!r} did not answer ctl/{kind} within {QUERY_TIMEOUT_S:g} s")
 
-    def heartbeat(self) -> None:
-        """Send one operator heartbeat."""
+    def heartbeat(self, client: str | None = None) -> None:
+        """Send one operator heartbeat (of teleop client ``client``, or naming none)."""
         if self._heartbeat is None:
             self._heartbeat = self.session.declare_publisher(f"ftl/{self.car}/heartbeat")
-        self._heartbeat.put(b"1")
+        self._heartbeat.put(b"1" if client is None else json.dumps({"client": client}))
 
-    def teleop(self, steering: float, throttle: float) -> None:
-        """Send one teleop command (RC units)."""
-        self.session.put(f"ftl/{self.car}/teleop", json.dumps({"steering": steering, "throttle": throttle}))
+    def teleop(self, steering: float, throttle: float, client: str | None = None) -> None:
+        """Send one teleop command (RC units; of teleop client ``client``, or naming none)."""
+        body: dict[str, Any] = {"steering": steering, "throttle": throttle}
+        if client is not None:
+            body["client"] = client
+        self.session.put(f"ftl/{self.car}/teleop", json.dumps(body))
 
     def close(self) -> None:
         """Close the session."""

@@ -25,6 +25,13 @@ from a loss, so the runtime does not re-base on it.)  With a link
 that auto-arms (the simulated car) the runtime arms the board at start; on a
 real car the operator arms it (:meth:`Onboard.release`).
 
+One operator at a time: a teleop client claims the car (``operator``
+request, ``claim``); while its heartbeat is fresh another's claim is refused
+and teleop or heartbeats from any other client are ignored (counted); a
+claim whose heartbeat was lost for ``deadman_s`` lapses (its deadman has
+tripped by then).  Heartbeats and teleop that name no client (``ftl estop``
+era scripts) count only while nobody holds the claim.
+
 A swap builds the new follower in its own process off the loop, primes it
 with the recent observations, runs it in shadow for ``shadow_ticks`` and hands
 over at a tick boundary; a follower that fails to build, raises or returns
@@ -39,7 +46,8 @@ them, but for three doors other threads use through methods: zenoh's
 callback threads call :meth:`Onboard.submit_request` (a queue the loop
 drains at the start of a tick, answering through the given callback),
 :meth:`Onboard.heartbeat` and :meth:`Onboard.teleop` (each one assignment of
-an immutable value, read by the loop); sinks are added with
+an immutable value, read by the loop; they read :attr:`Onboard.operator`,
+which only the loop writes); sinks are added with
 :meth:`Onboard.add_sink` before :meth:`Onboard.run` and are then called on
 the loop's thread with each :class:`~onboard.records.Record`.  The
 followers live in their worker processes (:mod:`onboard.worker`) and reach
@@ -287,6 +295,8 @@ class Onboard:
         if keep_records:
             self.sinks.append(lambda record: self.memory[record.TOPIC].append(record))
         self.heartbeat_at: float | None = None
+        #: The teleop client holding the car (None: nobody); written on the loop's thread only.
+        self.operator: str | None = None
         self._misses = 0
         #: The active follower's worker; None after a watchdog trip (the safe follower drives: ``fallback``).
         self.active: FollowerWorker | None = self._build(follower_id, params or {})
@@ -441,22 +451,59 @@ class Onboard:
         """
         self.requests.append((kind, body, answer))
 
-    def heartbeat(self) -> None:
-        """The operator's heartbeat arrived (the deadman is armed from the first one)."""
-        self.heartbeat_at = self.clock.now()
+    def _from_operator(self, client: str | None) -> bool:
+        """Whether a heartbeat or teleop message of ``client`` counts (the claim's holder, or anyone if none)."""
+        operator = self.operator
+        if operator is None or client == operator:
+            return True
+        self.stats.counts["ignored_operator_messages"] += 1
+        return False
 
-    def teleop(self, command: Command) -> None:
+    def heartbeat(self, client: str | None = None) -> None:
+        """The operator's heartbeat arrived (the deadman is armed from the first one)."""
+        if self._from_operator(client):
+            self.heartbeat_at = self.clock.now()
+
+    def teleop(self, command: Command, client: str | None = None) -> None:
         """A teleop command (wins over the follower while fresh)."""
-        self.mux.set("teleop", command, self.clock.now())
+        if self._from_operator(client):
+            self.mux.set("teleop", command, self.clock.now())
+
+    def _operator_request(self, body: dict[str, Any]) -> dict[str, Any]:
+        """``claim`` the car for teleop client ``body["client"]``, or ``leave`` it."""
+        client, action = body.get("client"), body.get("action")
+        if not isinstance(client, str) or not client:
+            raise ConfigError("operator: the request names no client")
+        if action == "leave":
+            if self.operator == client:
+                self.operator = None  # its deadman stays armed: it trips deadman_s after the last heartbeat
+            return {"ok": True, "operator": self.operator}
+        if action != "claim":
+            raise ConfigError(f"operator: unknown action {action!r} (claim or leave)")
+        lapsed = self.heartbeat_at is None or self.clock.now() - self.heartbeat_at > self.settings.deadman_s
+        if self.operator not in (None, client) and not lapsed:
+            raise ConfigError(f"another teleop client ({self.operator}) is connected to car {self.settings.car!r}; "
+                              "close it first")
+        self.operator = client
+        self.heartbeat_at = self.clock.now()  # the claim arms its deadman: heartbeats must follow
+        return {"ok": True, "operator": client}
 
     def status(self) -> dict[str, Any]:
         """What the car is doing now."""
         s = self.link.stats
+        age = None if self.link.telemetry_at is None else round(self.clock.now() - self.link.telemetry_at, 3)
+        observation = self.latest.get(ObservationRecord.TOPIC)
         return {"car": self.settings.car, "tick": self.k, "mode": self.tick_mode, "follower": self.active_id,
                 "swap": None if self.swap is None else {"to": self.swap.to, "phase": self.swap.phase},
                 "queued_swaps": [to for to, _ in self.queued_swaps],
                 "estop": self.mux.estop_cause, "board_state": s.board_state, "arm_pending": self.link.arm_pending,
-                "deadline_misses": self.rate.deadline_misses if hasattr(self, "rate") else 0}
+                "deadline_misses": self.rate.deadline_misses if hasattr(self, "rate") else 0,
+                "operator": self.operator,
+                "speed_mps": observation.speed_mps if isinstance(observation, ObservationRecord) else None,
+                "link": {"telemetry_age_s": age, "frames_rejected": s.frames_rejected,
+                         "board_frames_rejected": s.board_frames_rejected,
+                         "board_ms_since_valid": s.board_ms_since_valid, "resyncs": s.resyncs,
+                         "board_resets": s.board_resets, "arm_failures": s.arm_failures}}
 
     def _serve_requests(self) -> None:
         while self.requests:
@@ -471,6 +518,8 @@ class Onboard:
                     else:
                         self.estop(str(body.get("cause", "operator")))
                     answer({"ok": True, "estop": self.mux.estop_cause, "arm_pending": self.link.arm_pending})
+                elif kind == "operator":
+                    answer(self._operator_request(body))
                 else:
                     answer({"ok": True, **self.status()})
             except FtlError as err:

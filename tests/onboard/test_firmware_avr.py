@@ -14,6 +14,7 @@ from onboard import protocol
 from onboard.calibration import Calibration
 from onboard.firmware_core import FIRMWARE_DIR
 from onboard.link import SerialLink
+from onboard.odometry import WheelOdometry
 from vehicle_model.actuators import Command
 
 MISSING = [tool for tool in ("avr-gcc", "avr-objcopy", "make") if shutil.which(tool) is None]
@@ -175,6 +176,7 @@ def test_the_emulated_board_counts_encoder_edges_on_int4_and_reports_their_perio
     t = telemetry_after(link, 1.0)
     # the runner's square wave has a whole number of cycles per half period; the board's clock counts 4 us
     assert abs(t.odo_period_us - 20_000) <= 8 and t.odo_edges >= 20
+    assert WheelOdometry(Calibration(encoder_m_per_edge=0.02)).update(t).speed_mps == pytest.approx(1.0, abs=1e-3)
     process.stdin.write("wheel 2.5\n")
     process.stdin.flush()
     t = telemetry_after(link, 0.6)
