@@ -3,7 +3,7 @@
 One module per command group (``episode``: list, run; ``data``: record,
 show; ``nets``: nets summary, train, evaluate, export; ``dagger``; ``sweep``: sweep,
 report, demo; ``suite``: suite list, show, export; ``tune``; ``benchmark``;
-``onboard``; ``teleop``; ``paper``) and one renderer (:mod:`ftl.render`); it sits above
+``onboard``; ``teleop``; ``calibrate``; ``paper``) and one renderer (:mod:`ftl.render`); it sits above
 every package it drives (``python -m ftl`` runs it).  User mistakes
 (unknown ids, bad files, bad values) print one line to stderr and exit with
 status 2; nothing already written is touched.  A reader that closes the pipe
@@ -18,7 +18,7 @@ import sys
 from importlib import metadata
 from typing import Sequence
 
-from ftl import benchmark, dagger, data, episode, nets, onboard, paper, suite, sweep, teleop, tune
+from ftl import benchmark, calibrate, dagger, data, episode, nets, onboard, paper, suite, sweep, teleop, tune
 from ftl.render import Output
 from vehicle_model.errors import FtlError
 
@@ -36,7 +36,7 @@ def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(prog="ftl", description="follow-the-leader: compare follower strategies")
     parser.add_argument("--version", action="version", version=f"%(prog)s {version()}")
     sub = parser.add_subparsers(dest="command", required=True)
-    for group in (episode, data, nets, dagger, sweep, suite, tune, benchmark, onboard, teleop, paper):
+    for group in (episode, data, nets, dagger, sweep, suite, tune, benchmark, onboard, teleop, calibrate, paper):
         group.add_parsers(sub)
     return parser
 

@@ -8,6 +8,7 @@ the board's accepted range is refused by name.
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -130,9 +131,46 @@ class Calibration:
             if board != ours:
                 raise ConfigError(f"{where}: the board's {name} pulse is {board} us but the calibration says "
                                   f"{ours} us (rebuild the firmware or fix the calibration)")
-        if ready.version != protocol.PROTOCOL_VERSION:
-            raise ConfigError(f"{where}: the board speaks protocol {ready.version}, this host "
-                              f"{protocol.PROTOCOL_VERSION}")
+        require_protocol(ready, where)
+
+
+def require_protocol(ready: protocol.Ready, where: str) -> None:
+    """Refuse a board of another protocol version.
+
+    Raises
+    ------
+    ConfigError
+        Naming both versions and ``where`` (the port).
+    """
+    if ready.version != protocol.PROTOCOL_VERSION:
+        raise ConfigError(f"{where}: the board speaks protocol {ready.version}, this host {protocol.PROTOCOL_VERSION}")
+
+
+def calibration_yaml(calibration: Calibration, header: str = "") -> str:
+    """A calibration as the YAML :func:`load_calibration` reads (every field, in the class's order)."""
+    import yaml
+
+    lines = [f"# {line}".rstrip() for line in header.splitlines()]
+    body = yaml.safe_dump(dataclasses.asdict(calibration), sort_keys=False, default_flow_style=False)
+    return "\n".join(lines + [body])
+
+
+def save_calibration(path: str | Path, calibration: Calibration, header: str = "") -> Path:
+    """Write ``calibration`` to ``path`` atomically (a crash leaves the old file whole), checked by reading it back.
+
+    Raises
+    ------
+    ConfigError
+        If what would be written does not read back as ``calibration`` (nothing is replaced then).
+    """
+    from vehicle_model.atomic import atomic_write_text
+    from vehicle_model.schema import parse_yaml
+
+    text = calibration_yaml(calibration, header)
+    again = replace_strict(Calibration(), parse_yaml(text) or {}, str(path))
+    if again != calibration:
+        raise ConfigError(f"{path}: the calibration does not read back as written; nothing was replaced")
+    return atomic_write_text(path, text)
 
 
 def load_calibration(path: str | Path | None) -> Calibration:

@@ -27,7 +27,7 @@ from dataclasses import dataclass
 from typing import Protocol
 
 from onboard import protocol
-from onboard.calibration import Calibration
+from onboard.calibration import Calibration, require_protocol
 from onboard.clock import MONOTONIC, Clock
 from vehicle_model.actuators import Command
 from vehicle_model.errors import ConfigError, LinkError
@@ -138,6 +138,9 @@ class SerialLink:
         car and benchmarks only: on a car the operator arms).
     session
         The session number (1-65535; None: drawn at random).
+    check_board
+        Refuse a board whose own safe pulses differ from the calibration's (False: ``ftl calibrate``, which
+        takes the board's; its protocol version is checked either way).
 
     Raises
     ------
@@ -149,7 +152,8 @@ class SerialLink:
 
     def __init__(self, port: str, calibration: Calibration, baud: int = 115200,
                  ready_timeout_s: float = READY_TIMEOUT_S, *, clock: Clock = MONOTONIC,
-                 stream: ByteStream | None = None, auto_arm: bool = False, session: int | None = None) -> None:
+                 stream: ByteStream | None = None, auto_arm: bool = False, session: int | None = None,
+                 check_board: bool = True) -> None:
         self.port, self.calibration, self.clock, self.auto_arm = port, calibration, clock, auto_arm
         if stream is not None:
             self.serial: ByteStream = stream
@@ -175,7 +179,10 @@ class SerialLink:
         self._frames_since_sync = RESYNC_SPACING
         try:
             self.ready = self._wait_ready(ready_timeout_s)
-            calibration.check_board(self.ready, port)
+            if check_board:
+                calibration.check_board(self.ready, port)
+            else:
+                require_protocol(self.ready, port)
         except (LinkError, ConfigError):
             self.serial.close()
             raise
@@ -261,6 +268,10 @@ class SerialLink:
             throttle_us = self.calibration.throttle_neutral_us
         if self._arm_since is not None and not flags & protocol.FLAG_ESTOP:
             flags |= protocol.FLAG_ARM
+        return self.send_pulses(steering_us, throttle_us, flags)
+
+    def send_pulses(self, steering_us: int, throttle_us: int, flags: int) -> tuple[int, int, int]:
+        """Send one frame of raw pulses (us) and flags, as they are (``ftl calibrate``); what was sent."""
         self.seq = (self.seq + 1) & 0xFFFF
         self._write(protocol.command_frame(self.session, self.seq, steering_us, throttle_us, flags))
         self.stats.frames_sent += 1

@@ -17,10 +17,14 @@ PROTOCOL_VERSION = 3
 MSG_CMD, MSG_SYNC, MSG_READY, MSG_TELEM = 0x01, 0x02, 0x80, 0x81
 #: Test builds of the firmware only: a frame that hangs the board's loop (the watchdog test).
 MSG_TEST_HANG = 0x7F
-FLAG_ESTOP, FLAG_ARM = 0x01, 0x02
-STATE_FAILSAFE, STATE_RUNNING, STATE_ESTOP, STATE_DISARMED = 0, 1, 2, 3
+FLAG_ESTOP, FLAG_ARM, FLAG_CALIBRATE = 0x01, 0x02, 0x04
+STATE_FAILSAFE, STATE_RUNNING, STATE_ESTOP, STATE_DISARMED, STATE_CALIBRATE = 0, 1, 2, 3, 4
 STATE_NAMES = {STATE_FAILSAFE: "failsafe", STATE_RUNNING: "running", STATE_ESTOP: "estop",
-               STATE_DISARMED: "disarmed"}
+               STATE_DISARMED: "disarmed", STATE_CALIBRATE: "calibrate"}
+#: Pulses the board's calibration mode accepts (FTL_CAL_PULSE_MIN_US / MAX_US), us, and its throttle cap
+#: (FTL_CAL_THROTTLE_MAX_US: the firmware's neutral + 150 us).
+CAL_PULSE_RANGE_US = (1000, 2000)
+CAL_THROTTLE_MAX_US = 1650
 RESET_POWER_ON, RESET_WATCHDOG, RESET_EXTERNAL, RESET_BROWN_OUT, RESET_UNKNOWN = 0, 1, 2, 3, 0xFF
 RESET_CAUSES = {RESET_POWER_ON: "power-on", RESET_WATCHDOG: "watchdog", RESET_EXTERNAL: "external",
                 RESET_BROWN_OUT: "brown-out", RESET_UNKNOWN: "unknown"}

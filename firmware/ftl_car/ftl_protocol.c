@@ -104,7 +104,7 @@ static void go_neutral(ftl_core *core) {
 }
 
 static void apply_state(ftl_core *core, uint16_t steer, uint16_t throttle) {
-    if (core->state == FTL_STATE_RUNNING) {
+    if ((core->state == FTL_STATE_RUNNING) || (core->state == FTL_STATE_CALIBRATE)) {
         core->steering_us = steer;
         core->throttle_us = throttle;
     } else if (core->state == FTL_STATE_ESTOP) {
@@ -124,6 +124,28 @@ void ftl_core_init(ftl_core *core, uint32_t now_ms, uint8_t reset_cause) {
 }
 
 static int pulse_ok(uint16_t us) { return ((us >= FTL_PULSE_MIN_US) && (us <= FTL_PULSE_MAX_US)) ? 1 : 0; }
+
+static int calibration_pulses_ok(uint16_t steer, uint16_t throttle) {
+    return ((steer >= FTL_CAL_PULSE_MIN_US) && (steer <= FTL_CAL_PULSE_MAX_US) && (throttle >= FTL_CAL_PULSE_MIN_US)
+            && (throttle <= FTL_CAL_PULSE_MAX_US) && (throttle <= FTL_CAL_THROTTLE_MAX_US)) ? 1 : 0;
+}
+
+/* The state a valid CMD with these flags leaves the board in. */
+static uint8_t next_state(uint8_t state, uint8_t flags) {
+    uint8_t calibrating = ((flags & FTL_FLAG_CALIBRATE) != 0u) ? 1u : 0u;
+    uint8_t next = state;
+    if ((flags & FTL_FLAG_ESTOP) != 0u) {
+        next = FTL_STATE_ESTOP;
+    } else if ((flags & FTL_FLAG_ARM) != 0u) {
+        next = (calibrating != 0u) ? FTL_STATE_CALIBRATE : FTL_STATE_RUNNING;
+    } else if (((state == FTL_STATE_CALIBRATE) && (calibrating == 0u))
+               || ((state == FTL_STATE_RUNNING) && (calibrating != 0u))) {
+        next = FTL_STATE_DISARMED; /* never from calibration into driving, or back, without a new ARM */
+    } else {
+        /* the state stays: DISARMED, FAILSAFE and ESTOP are latched until ARM */
+    }
+    return next;
+}
 
 /* 1 if the SYNC was valid. */
 static int handle_sync(ftl_core *core, const uint8_t *body) {
@@ -152,20 +174,17 @@ static int handle_command(ftl_core *core, const uint8_t *body, uint32_t now_ms) 
     uint8_t flags = body[9];
     uint16_t ahead = (uint16_t)(seq - core->last_seq);
     int valid = 0;
-    /* another session's frame, a bad pulse, or replayed, older or too far ahead: rejected */
-    if ((core->session != 0u) && (session == core->session) && (pulse_ok(steer) != 0) && (pulse_ok(throttle) != 0)
-        && (ahead != 0u) && (ahead <= FTL_SEQ_WINDOW)) {
+    int pulses_ok = ((flags & FTL_FLAG_CALIBRATE) != 0u) ? calibration_pulses_ok(steer, throttle)
+                                                         : (((pulse_ok(steer) != 0) && (pulse_ok(throttle) != 0)) ? 1 : 0);
+    /* another session's frame, a bad pulse (a calibration frame's stricter ones), or replayed, older or too far
+     * ahead: rejected */
+    if ((core->session != 0u) && (session == core->session) && (pulses_ok != 0) && (ahead != 0u)
+        && (ahead <= FTL_SEQ_WINDOW)) {
         core->last_seq = seq;
         core->applied_seq = seq;
         core->last_valid_ms = now_ms;
         core->ever_valid = 1u;
-        if ((flags & FTL_FLAG_ESTOP) != 0u) {
-            core->state = FTL_STATE_ESTOP;
-        } else if ((flags & FTL_FLAG_ARM) != 0u) {
-            core->state = FTL_STATE_RUNNING;
-        } else {
-            /* the state stays: DISARMED, FAILSAFE and ESTOP are latched until ARM */
-        }
+        core->state = next_state(core->state, flags);
         apply_state(core, steer, throttle);
         valid = 1;
     }
@@ -245,7 +264,8 @@ void ftl_core_tick(ftl_core *core, uint32_t now_ms) {
     if ((since_us < 0x80000000u) && (since_us > (FTL_ODO_STALE_MS * 1000u))) {
         core->odo_period_us = 0u;
     }
-    if ((core->state == FTL_STATE_RUNNING) && ((uint32_t)(now_ms - core->last_valid_ms) > FTL_FAILSAFE_MS)) {
+    if (((core->state == FTL_STATE_RUNNING) || (core->state == FTL_STATE_CALIBRATE))
+        && ((uint32_t)(now_ms - core->last_valid_ms) > FTL_FAILSAFE_MS)) {
         core->state = FTL_STATE_FAILSAFE;
         go_neutral(core);
     }

@@ -45,7 +45,15 @@
  * board holds neutral steering and neutral throttle (the ESC brakes at
  * neutral) in state DISARMED or FAILSAFE, latched: valid CMDs are counted but
  * not applied until one carries FTL_FLAG_ARM (without FTL_FLAG_ESTOP).
- * Failsafe: FTL_FAILSAFE_MS without a valid CMD.  A CMD with FTL_FLAG_ESTOP
+ * Failsafe: FTL_FAILSAFE_MS without a valid CMD.
+ *
+ * Calibration (ftl calibrate, wheels up): a valid CMD carrying FTL_FLAG_ARM and FTL_FLAG_CALIBRATE
+ * puts the board in CALIBRATE, where it applies CMDs that carry FTL_FLAG_CALIBRATE with pulses of
+ * FTL_CAL_PULSE_MIN_US..FTL_CAL_PULSE_MAX_US and a throttle of at most FTL_CAL_THROTTLE_MAX_US (a
+ * slow turn of the wheels); any other pulse in such a CMD is rejected, as a bad frame is.  A CMD
+ * without the flag ends calibration (DISARMED: the host must ARM again), as does one carrying it
+ * without ARM while RUNNING: the board never slips from driving into calibration or back.  The
+ * failsafe and the e-stop work in CALIBRATE as they do in RUNNING.  A CMD with FTL_FLAG_ESTOP
  * -> the ESC's brake pulse, latched the same way.  The AVR builds also run the
  * hardware watchdog, which resets a hung loop (the pins are silent during the
  * reset: the ESC must brake on signal loss) into DISARMED, and report the
@@ -77,12 +85,14 @@ extern "C" {
 
 #define FTL_FLAG_ESTOP 0x01u
 #define FTL_FLAG_ARM 0x02u
+#define FTL_FLAG_CALIBRATE 0x04u
 
 /* Board states reported in TELEM. */
 #define FTL_STATE_FAILSAFE 0u /* no valid CMD for FTL_FAILSAFE_MS: neutral, latched until ARM */
 #define FTL_STATE_RUNNING 1u
 #define FTL_STATE_ESTOP 2u    /* brake, latched until ARM without ESTOP */
 #define FTL_STATE_DISARMED 3u /* power-on, reset, new session: neutral until ARM */
+#define FTL_STATE_CALIBRATE 4u /* ARM + CALIBRATE: calibration pulses only (see above) */
 
 /* Causes of the last reset reported in READY. */
 #define FTL_RESET_POWER_ON 0u
@@ -114,6 +124,12 @@ extern "C" {
 #endif
 #ifndef FTL_FAILSAFE_MS
 #define FTL_FAILSAFE_MS 250u
+#endif
+/* Pulses the calibration mode accepts, us; its throttle is capped (the wheels are up). */
+#define FTL_CAL_PULSE_MIN_US 1000u
+#define FTL_CAL_PULSE_MAX_US 2000u
+#ifndef FTL_CAL_THROTTLE_MAX_US
+#define FTL_CAL_THROTTLE_MAX_US (FTL_THROTTLE_NEUTRAL_US + 150u)
 #endif
 /* An encoder edge older than this means the wheel stands still (TELEM's odo_period_us is 0), ms. */
 #ifndef FTL_ODO_STALE_MS

@@ -188,3 +188,28 @@ def test_the_emulated_board_counts_encoder_edges_on_int4_and_reports_their_perio
     assert still.odo_period_us == 0 and later.odo_period_us == 0
     assert later.odo_edges == still.odo_edges > t.odo_edges  # the distance stays
     link.close()
+
+
+def test_the_emulated_boards_calibration_mode_refuses_pulses_out_of_its_range_on_the_pins(emulated_board):
+    port, events, _ = emulated_board
+    link = SerialLink(port, Calibration(arming_s=0.0))
+    cal = protocol.FLAG_CALIBRATE
+    for _ in range(8):  # in calibration mode, a slow turn of the wheels
+        link.send_pulses(1300, 1600, cal | protocol.FLAG_ARM)
+        time.sleep(1 / 15)
+        link.poll()
+    assert link.board_state == "calibrate"
+    refused_from = max(t for t, kind, _, _ in events if kind == "rx")
+    for steer, throttle in [(1300, protocol.CAL_THROTTLE_MAX_US + 50), (950, 1600), (2050, 1600)] * 3:
+        link.send_pulses(steer, throttle, cal)
+        time.sleep(1 / 15)
+        link.poll()
+    time.sleep(0.1)
+    link.poll()
+    after = [(t, ch, w) for t, kind, ch, w in events if kind == "pwm" and t > refused_from]
+    # what comes out: the last good pulses, then (the failsafe) neutral; never a refused one
+    assert after and {w for _, ch, w in after if ch == 0} <= {1300, 1500} and {w for _, ch, w in after if ch == 1} <= \
+        {1600, 1500}
+    assert link.telemetry.frames_rejected >= 9  # each refused frame counted; then the failsafe
+    assert link.board_state == "failsafe"  # nothing valid for 9 frames: the board neutralised on its own
+    link.close()

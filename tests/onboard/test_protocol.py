@@ -225,3 +225,39 @@ def test_estop_latches_the_brake_until_rearmed():
     assert applied(board, 1005)[2] == "estop"
     board.receive(p.command_frame(SESSION, 5, 1800, 1800, p.FLAG_ARM), 1010)
     assert applied(board, 1010) == (1800, 1800, "running")
+
+
+def test_calibration_mode_is_entered_only_with_arm_and_refuses_pulses_outside_its_range_and_cap():
+    board = BoardCore(0)
+    board.receive(p.sync_frame(SESSION, 0), 0)
+    cal = p.FLAG_CALIBRATE
+    board.receive(p.command_frame(SESSION, 1, 1500, 1600, cal), 1)  # the flag without ARM: counted, not applied
+    assert applied(board, 1) == (1500, 1500, "disarmed")
+    board.receive(p.command_frame(SESSION, 2, 1200, 1600, cal | p.FLAG_ARM), 2)
+    assert applied(board, 2) == (1200, 1600, "calibrate")
+    lo, hi = p.CAL_PULSE_RANGE_US
+    before = board.telemetry(3).frames_rejected
+    for seq, (steer, throttle) in enumerate([(lo - 1, 1500), (hi + 1, 1500), (1500, p.CAL_THROTTLE_MAX_US + 1),
+                                             (1500, lo - 1)], start=3):
+        board.receive(p.command_frame(SESSION, seq, steer, throttle, cal), seq)
+        assert applied(board, seq) == (1200, 1600, "calibrate")  # refused: the last good pulses stay out
+    assert board.telemetry(7).frames_rejected == before + 4
+    board.receive(p.command_frame(SESSION, 4, lo, p.CAL_THROTTLE_MAX_US, cal), 8)  # the edges of the range apply
+    assert applied(board, 8) == (lo, p.CAL_THROTTLE_MAX_US, "calibrate")
+    board.tick(8 + 251)  # the failsafe works as when driving
+    assert applied(board, 8 + 251) == (1500, 1500, "failsafe")
+
+
+def test_calibration_and_driving_never_turn_into_each_other_without_a_new_arm():
+    board = armed()
+    board.receive(p.command_frame(SESSION, 2, 1600, 1600, p.FLAG_CALIBRATE), 1)  # driving -> calibration: no
+    assert applied(board, 1) == (1500, 1500, "disarmed")
+    board.receive(p.command_frame(SESSION, 3, 1600, 1600, p.FLAG_CALIBRATE | p.FLAG_ARM), 2)
+    assert applied(board, 2)[2] == "calibrate"
+    board.receive(p.command_frame(SESSION, 4, 1600, 1600, 0), 3)  # calibration -> driving: no
+    assert applied(board, 3) == (1500, 1500, "disarmed")
+    board.receive(p.command_frame(SESSION, 5, 1600, 1600, p.FLAG_CALIBRATE | p.FLAG_ARM), 4)
+    board.receive(p.command_frame(SESSION, 6, 1600, 1600, p.FLAG_CALIBRATE | p.FLAG_ESTOP), 5)
+    assert applied(board, 5) == (1500, 1000, "estop")  # the e-stop brakes in calibration too
+    board.receive(p.command_frame(SESSION, 7, 950, 2050, p.FLAG_ARM), 6)  # normal mode keeps its wider range
+    assert applied(board, 6) == (950, 2050, "running")
