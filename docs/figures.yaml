@@ -12,6 +12,7 @@
 pages:
 - README.md
 - docs/benchmarks.md
+- docs/car.md
 - docs/data.md
 - docs/dnn.md
 - docs/extending.md
@@ -28,6 +29,16 @@ pages:
 - followers/vision/weights/MODEL_CARD.md
 - followers/vision/weights/MODEL_CARD-v2.md
 constants:
+  50 Hz: the servo and ESC PWM frame rate (firmware/avr/main.c, Timer1)
+  0.5 µs: the PWM's pulse-width step (Timer1 at 2 MHz)
+  1500 µs: the firmware's default neutral pulses (FTL_STEER_NEUTRAL_US, FTL_THROTTLE_NEUTRAL_US)
+  4 µs: the board's encoder clock step (Timer0's count, firmware/avr/main.c)
+  5 s: ftl calibrate's longest ESC arming hold (onboard/calibration_wizard.py MAX_ARMING_S)
+  1000–2000 µs: the pulses the board's calibration mode accepts (FTL_CAL_PULSE_MIN_US / MAX_US)
+  150 µs: the calibration mode's throttle cap above neutral (FTL_CAL_THROTTLE_MAX_US)
+  20 Hz: ftl teleop's heartbeat and teleop rate (onboard/teleop.py)
+  0.15 s: how long a teleop key's command is held after its last event (onboard/teleop.py HOLD_S)
+  512 MB: the run log's default free-disk floor for camera frames (onboard/log_queue.py MIN_FREE_BYTES)
   95%: the confidence level of every interval the reports print
   99%: expert-v3's target success on tune-v2, the built-in scenarios and examples/heldout (a target)
   1.92 m: the height of bystander appearance C (vehicle_model/pedestrian.py)

@@ -6,7 +6,7 @@ import argparse
 import json
 import signal
 from pathlib import Path
-from typing import Any
+from typing import Any, cast
 
 from ftl.render import Output
 from vehicle_model.errors import ConfigError, FtlError
@@ -57,7 +57,10 @@ def cmd_onboard(args: argparse.Namespace, out: Output) -> int:
 
     _check_followers(args)
     calibration = load_calibration(args.calibration)
-    settings = OnboardSettings(car=args.car, shadow_ticks=args.shadow_ticks, seed=args.seed)
+    settings = OnboardSettings(car=args.car, shadow_ticks=args.shadow_ticks, seed=args.seed,
+                               log_images=not args.no_images)
+    if args.log_min_free_mb < 0:
+        raise ConfigError(f"--log-min-free-mb must be >= 0, got {args.log_min_free_mb}")
     if args.duration is not None and args.duration <= 0:
         raise ConfigError(f"--duration must be positive, got {args.duration}")
     log = None
@@ -108,7 +111,9 @@ def cmd_onboard(args: argparse.Namespace, out: Output) -> int:
             meta = {"scenario": ""}
         closers.append(source)
         if args.log is not None:
-            log = RunLog(args.log)
+            from onboard.log_queue import QueuedLog
+
+            log = QueuedLog(RunLog(args.log), min_free_bytes=int(args.log_min_free_mb * 2**20))
         safe = None
         if args.safe_follower:
             from followers.registry import make
@@ -193,12 +198,33 @@ def cmd_status(args: argparse.Namespace, out: Output) -> int:
 
 
 def cmd_import(args: argparse.Namespace, out: Output) -> int:
-    """Turn an onboard run's MCAP log into a trajectory (simulated car only) and print its metrics."""
+    """Turn an onboard run's MCAP log into a trajectory and print its metrics (without ground truth: NaN, named)."""
     from eval.episode.metrics import compute_metrics
-    from onboard.eval_adapter import trajectory_from_run
+    from onboard.eval_adapter import metrics_without_truth, trajectory_from_run
+    from onboard.records import TruthRecord
     from onboard.runlog import read_run
 
-    trajectory = trajectory_from_run(read_run(args.run))
+    topics = read_run(args.run)
+    if args.frames:
+        from onboard.records import CameraFrameRecord
+        from onboard.scene import frame_png
+        from vehicle_model.atomic import atomic_write_bytes
+
+        frames = cast(list[CameraFrameRecord], topics.get(CameraFrameRecord.TOPIC, []))
+        for frame in frames:
+            atomic_write_bytes(Path(args.frames) / f"{frame.tick:06d}.png", frame_png(frame))
+        out.note(f"{len(frames)} camera frames written to {args.frames}/TICK.png")
+    if not topics.get(TruthRecord.TOPIC):  # a real car's run: what needs the truth is NaN, and said so
+        metrics, missing = metrics_without_truth(topics)
+        if args.json:
+            out.json({"trajectory": None, "no_ground_truth": missing, **metrics})
+        else:
+            rows = [[k, str(v)] for k, v in metrics.items()]
+            out.table(f"{args.run} (no ground truth)", [["metric", "value"], *rows])
+            out.line(f"no ground truth in this log (a real car's run): {', '.join(missing)} are NaN; no trajectory "
+                     "written")
+        return 0
+    trajectory = trajectory_from_run(topics)
     target = Path(args.out) if args.out else Path(args.run).with_suffix(".npz")
     trajectory.save(target)
     metrics = compute_metrics(trajectory)
@@ -232,6 +258,9 @@ def add_parsers(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--shadow-ticks", type=int, default=15, help="ticks a new follower runs in shadow (default 15)")
     p.add_argument("--duration", type=float, help="seconds to run (default: until SIGINT/SIGTERM)")
     p.add_argument("--log", help="MCAP run log (new file; rotated as RUN.1.mcap, ...)")
+    p.add_argument("--no-images", action="store_true", help="log and serve no camera frames")
+    p.add_argument("--log-min-free-mb", type=float, default=512.0,
+                   help="below this much free disk, camera frames are not logged (default 512 MB)")
     p.add_argument("--calibration", help="the car's calibration YAML (default: the built-in one)")
     p.add_argument("--car", default="sim", help="the car's name in zenoh key expressions (default sim)")
     p.add_argument("--control", default=DEFAULT_ENDPOINT, help=f"zenoh endpoint to listen on ({DEFAULT_ENDPOINT})")
@@ -259,5 +288,6 @@ def add_parsers(sub: argparse._SubParsersAction) -> None:
     p = sub.add_parser("import-onboard", help="an onboard run's MCAP log as a trajectory, with its metrics")
     p.add_argument("run", help="RUN.mcap (its rotated segments are read too)")
     p.add_argument("--out", help="trajectory file (default RUN.npz)")
+    p.add_argument("--frames", metavar="DIR", help="also write every logged camera frame as DIR/TICK.png")
     p.add_argument("--json", action="store_true")
     p.set_defaults(handler=cmd_import)

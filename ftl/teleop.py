@@ -8,9 +8,9 @@ from typing import Any
 from ftl.render import Output
 
 KEYS = {"up": "forward", "w": "forward", "down": "stop", "s": "stop", "left": "left", "a": "left",
-        "right": "right", "d": "right", "plus": "faster", "equals_sign": "faster", "minus": "slower"}
+        "right": "right", "d": "right", "plus": "faster", "equals_sign": "faster", "minus": "slower", "m": "manual"}
 HELP = ("arrows / WASD drive (a key's command fades 0.3 s after its last event) | +/- throttle level | "
-        "space e-stop | R re-arm the board | q quit (the car e-stops)")
+        "m manual (the follower held off) | space e-stop | R re-arm the board | q quit (the car e-stops)")
 
 
 def _status_lines(session: Any) -> list[str]:
@@ -26,7 +26,8 @@ def _status_lines(session: Any) -> list[str]:
         f"{link.get('frames_rejected', '?')}/{link.get('board_frames_rejected', '?')}   resyncs "
         f"{link.get('resyncs', '?')}   board resets {link.get('board_resets', '?')}",
         f"speed    {'?' if speed is None else f'{speed:.2f}'} m/s   deadline misses {s.get('deadline_misses', '?')}",
-        f"sending  steering {steering:+.0f} RC   throttle {throttle:.0f} RC   (throttle key: {level:.0f} RC)",
+        f"sending  steering {steering:+.0f} RC   throttle {throttle:.0f} RC   (throttle key: {level:.0f} RC)   "
+        f"{'MANUAL: the follower is held off' if session.manual else 'the follower drives between keys'}",
     ]
     if view.status_error:
         lines.append(f"STATUS   {view.status_error}")
@@ -75,7 +76,8 @@ def cmd_teleop(args: argparse.Namespace, out: Output) -> int:
     """Drive a running car from this terminal, holding its deadman while open."""
     from onboard.teleop import TeleopSession
 
-    session = TeleopSession(args.car, args.connect, steering_rc=args.steering, throttle_rc=args.throttle)
+    session = TeleopSession(args.car, args.connect, steering_rc=args.steering, throttle_rc=args.throttle,
+                            manual=args.manual)
     try:
         run_app(session)
     finally:
@@ -92,4 +94,6 @@ def add_parsers(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--connect", default=DEFAULT_ENDPOINT, help=f"the car's zenoh endpoint ({DEFAULT_ENDPOINT})")
     p.add_argument("--steering", type=float, default=60.0, help="a steering key's command, RC (default 60)")
     p.add_argument("--throttle", type=float, default=20.0, help="the throttle key's command, RC (default 20)")
+    p.add_argument("--manual", action="store_true",
+                   help="start manual: teleop (zero without a key) all the time, the follower held off (key m)")
     p.set_defaults(handler=cmd_teleop)

@@ -11,7 +11,10 @@ through here:
   The conversion reads only the run's records (the MCAP log's topics, or the
   same records kept in memory), so ``ftl import-onboard RUN.mcap`` and the
   summary printed at the end of the run give the same metrics.  It needs
-  ground truth (``/truth``), which only the simulated car has.
+  ground truth (``/truth``), which only the simulated car has;
+* :func:`metrics_without_truth`: a real car's run (no ground truth): every
+  metric that needs the truth is NaN, and named so; those of the follower's
+  own commands and compute times are measured.
 """
 
 from __future__ import annotations
@@ -23,7 +26,7 @@ from typing import Any, TypeVar, cast
 
 import numpy as np
 
-from eval.episode.metrics import compute_metrics
+from eval.episode.metrics import METRICS, compute_metrics
 from eval.episode.scenarios import get_scenario
 from eval.episode.trajectory import COLUMNS, Trajectory
 from onboard.aggregates import Series
@@ -56,6 +59,41 @@ def scenario_world(scenario_id: str, height_px: int, width_px: int) -> World:
 
 def _by_tick(records: list[RecordT]) -> dict[int, RecordT]:
     return {r.tick: r for r in records}
+
+
+#: The metrics a run without ground truth still has: they read only what the runtime sent and the follower's
+#: compute times.
+TRUTH_FREE_METRICS = ("steering_rate_rms", "emergency_stop", "compute_ms_p50", "compute_ms_p99", "deadline_misses")
+
+
+def metrics_without_truth(topics: dict[str, list[Record]]) -> tuple[dict[str, Any], list[str]]:
+    """Every metric of a run with no ground truth, and the names of those that are NaN for want of it.
+
+    The steering rate is of the command sent (``/command``), the e-stop whether the follower's own command
+    asked for one, the compute times and deadline misses the follower's (``/follower/command``), as the
+    simulated car's trajectory has them.
+
+    Raises
+    ------
+    DataFileError
+        If the run has no metadata (not an onboard run).
+    """
+    if not topics.get(MetaRecord.TOPIC):
+        raise DataFileError("the run log has no /meta record (not an onboard run?)")
+    period = 1.0 / cast(MetaRecord, topics[MetaRecord.TOPIC][0]).rate_hz
+    sent = cast(list[CommandRecord], topics.get(CommandRecord.TOPIC, []))
+    own = cast(list[FollowerCommandRecord], topics.get(FollowerCommandRecord.TOPIC, []))
+    steering = np.array([c.steering for c in sent])
+    compute = np.array([c.compute_s for c in own])
+    measured: dict[str, Any] = {
+        "steering_rate_rms": float(np.sqrt(np.mean((np.diff(steering) / period) ** 2))) if len(sent) > 1 else math.nan,
+        "emergency_stop": any(c.emergency_stop for c in own),
+        "compute_ms_p50": float(np.percentile(compute, 50) * 1e3) if len(own) else math.nan,
+        "compute_ms_p99": float(np.percentile(compute, 99) * 1e3) if len(own) else math.nan,
+        "deadline_misses": int((compute > period).sum()),
+    }
+    missing = [name for name in METRICS if name not in measured]
+    return {name: measured.get(name, math.nan) for name in METRICS}, missing
 
 
 def trajectory_from_run(topics: dict[str, list[Record]]) -> Trajectory:
@@ -140,6 +178,7 @@ def summary(onboard: Onboard) -> dict[str, Any]:
         "board_resets": link.get("board_resets", 0),
         "arm_failures": link.get("arm_failures", 0),
         "board_state": link.get("board_state", "unknown"),
+        "log_dropped": dict(getattr(onboard.log, "dropped", {})),
     }
     if onboard.scenario and onboard.memory.get(TruthRecord.TOPIC):
         metrics = compute_metrics(trajectory_from_run(onboard.memory))

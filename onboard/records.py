@@ -54,6 +54,8 @@ class Record:
     ZENOH_KEY: ClassVar[str | None] = None
     #: Fields each schema version added, with the value a log of an older version reads them as.
     ADDED: ClassVar[dict[int, dict[str, Any]]] = {}
+    #: An event (never dropped by a loaded log, :mod:`onboard.log_queue`) rather than a per-tick record.
+    EVENT: ClassVar[bool] = False
 
     tick: int
     t_s: float
@@ -289,6 +291,7 @@ class SwapEvent(Record):
 
     TOPIC: ClassVar[str] = "/events/swap"
     TITLE: ClassVar[str] = "a swap: requested, refused or handed over"
+    EVENT: ClassVar[bool] = True
     ZENOH_KEY: ClassVar[str | None] = "events/swap"
     event: str
     to: str
@@ -301,10 +304,23 @@ class WatchdogEvent(Record):
 
     TOPIC: ClassVar[str] = "/events/watchdog"
     TITLE: ClassVar[str] = "a watchdog trip"
+    EVENT: ClassVar[bool] = True
     ZENOH_KEY: ClassVar[str | None] = "events/watchdog"
     follower: str
     cause: str
     fallback: str
+
+
+@dataclass(frozen=True)
+class EstopEvent(Record):
+    """The e-stop latched (with its cause) or released."""
+
+    TOPIC: ClassVar[str] = "/events/estop"
+    TITLE: ClassVar[str] = "the e-stop latched or released"
+    EVENT: ClassVar[bool] = True
+    ZENOH_KEY: ClassVar[str | None] = "events/estop"
+    event: str
+    cause: str
 
 
 @dataclass(frozen=True)
@@ -313,6 +329,7 @@ class MetaRecord(Record):
 
     TOPIC: ClassVar[str] = "/meta"
     TITLE: ClassVar[str] = "what ran"
+    EVENT: ClassVar[bool] = True
     car: str
     rate_hz: float
     seed: int
@@ -321,10 +338,43 @@ class MetaRecord(Record):
     schema_version: int = SCHEMA_VERSION
 
 
-#: Every record type, by its MCAP topic.
+@dataclass(frozen=True)
+class ScenePerson:
+    """A person in the scene, in the camera mount's frame (m); ``role``: ``leader``, ``other`` or ``detected``."""
+
+    forward_m: float
+    left_m: float
+    role: str
+
+
+@dataclass(frozen=True)
+class CameraFrameRecord(Record):
+    """The left eye of the tick's stereo frame, compressed (``jpeg`` or ``png``); foxglove.CompressedImage."""
+
+    TOPIC: ClassVar[str] = "/camera/left"
+    TITLE: ClassVar[str] = "foxglove.CompressedImage"
+    data: bytes
+    format: str
+
+
+@dataclass(frozen=True)
+class SceneRecord(Record):
+    """The car, every person and the follower's leader track (``(forward, left)``, m; mount frame); SceneUpdate."""
+
+    TOPIC: ClassVar[str] = "/scene"
+    TITLE: ClassVar[str] = "foxglove.SceneUpdate"
+    people: tuple[ScenePerson, ...]
+    track: tuple[tuple[float, float], ...]
+
+
+#: Every record type logged as JSON, by its MCAP topic.
 RECORDS: dict[str, type[Record]] = {cls.TOPIC: cls for cls in (
     ObservationRecord, TruthRecord, FollowerCommandRecord, CommandRecord, ModeRecord, TimingRecord, LinkRecord,
-    ShadowRecord, SwapEvent, WatchdogEvent, MetaRecord)}
+    ShadowRecord, SwapEvent, WatchdogEvent, EstopEvent, MetaRecord)}
+#: The records logged and served in Foxglove's well-known schemas (protobuf; :mod:`onboard.scene` converts them),
+#: by topic, with the schema version that added them.
+FOXGLOVE_RECORDS: dict[str, type[Record]] = {cls.TOPIC: cls for cls in (CameraFrameRecord, SceneRecord)}
+FOXGLOVE_ADDED_IN = {CameraFrameRecord.TOPIC: 4, SceneRecord.TOPIC: 4}
 
 
 def check_version(meta: dict[str, Any], where: str) -> int:

@@ -6,7 +6,10 @@ file's ``ftl`` metadata record and every ``/meta`` message carry the
 records' schema version.  Chunks are closed every ``flush_s`` (1 s) and
 the file is rotated every ``rotate_s`` (``RUN.mcap``, ``RUN.1.mcap``, ...),
 so a crash loses at most about a second and a long drive is never one huge
-file.  Foxglove opens the files as they are; :func:`read_run` reads a run's
+file.  The camera's frames and the 3D scene are channels of Foxglove's
+well-known schemas (protobuf, :mod:`onboard.scene`; the message's
+``sequence`` is its tick, its ``publish_time`` the run's time in ns).
+Foxglove opens the files as they are; :func:`read_run` reads a run's
 segments back as typed records (a segment cut short by a crash up to its last
 whole chunk), refusing a log of a schema version it does not know.
 """
@@ -18,7 +21,7 @@ import time
 from pathlib import Path
 from typing import Any, Iterator
 
-from onboard.records import RECORDS, SCHEMA_VERSION, MetaRecord, Record, check_version, parse
+from onboard.records import FOXGLOVE_RECORDS, RECORDS, SCHEMA_VERSION, MetaRecord, Record, check_version, parse
 from vehicle_model.errors import DataFileError
 from vehicle_model.extras import optional_imports
 
@@ -62,12 +65,25 @@ class RunLog:
             schema = cls.json_schema()
             schema_id = self._writer.register_schema(cls.TITLE, "jsonschema", json.dumps(schema).encode())
             self._channels[topic] = self._writer.register_channel(topic, "json", schema_id)
+        from onboard.scene import schema_of
+
+        for topic, cls in FOXGLOVE_RECORDS.items():
+            fox = schema_of(cls)
+            schema_id = self._writer.register_schema(fox.name, fox.encoding, fox.data)
+            self._channels[topic] = self._writer.register_channel(topic, "protobuf", schema_id)
         now = time.monotonic()
         self._opened, self._flushed = now, now
 
     def write(self, record: Record) -> None:
         """Log one record on its topic."""
         stamp = time.time_ns()
+        if record.TOPIC in FOXGLOVE_RECORDS:
+            from onboard.scene import to_foxglove
+
+            data = to_foxglove(record, stamp).encode()  # type: ignore[arg-type]
+            self._writer.add_message(self._channels[record.TOPIC], stamp, data, int(record.t_s * 1e9),
+                                     sequence=record.tick & 0xFFFFFFFF)
+            return
         data = json.dumps(record.to_json(), allow_nan=True).encode()
         self._writer.add_message(self._channels[record.TOPIC], stamp, data, stamp)
 
@@ -90,27 +106,45 @@ class RunLog:
         self._close_segment()
 
 
-def _segment_messages(path: Path) -> Iterator[tuple[str, dict[str, Any]]]:
+def _segment_messages(path: Path) -> Iterator[tuple[str, Any]]:
+    """A segment's messages: JSON ones as dicts, the Foxglove ones as ``(tick, t_s, decoded protobuf)``."""
     with optional_imports(__name__):
         from mcap.exceptions import McapError
-        from mcap.records import Channel, Message
+        from mcap.records import Channel, Message, Schema
         from mcap.stream_reader import StreamReader
+        from mcap_protobuf.decoder import DecoderFactory
 
     topics: dict[int, str] = {}
+    channel_schema: dict[int, int] = {}
+    schemas: dict[int, Schema] = {}
+    decoders: dict[int, Any] = {}
+    factory = DecoderFactory()
     with open(path, "rb") as stream:
         try:
             # record by record, front to back: a crashed segment has no summary to seek with
             for record in StreamReader(stream, skip_magic=False).records:
-                if isinstance(record, Channel):
-                    topics[record.id] = record.topic
+                if isinstance(record, Schema):
+                    schemas[record.id] = record
+                elif isinstance(record, Channel):
+                    topics[record.id], channel_schema[record.id] = record.topic, record.schema_id
+                    if record.message_encoding == "protobuf":
+                        decoders[record.id] = factory.decoder_for("protobuf", schemas[record.schema_id])
                 elif isinstance(record, Message):
-                    yield topics[record.channel_id], json.loads(record.data)
+                    decoder = decoders.get(record.channel_id)
+                    if decoder is None:
+                        yield topics[record.channel_id], json.loads(record.data)
+                    else:
+                        yield topics[record.channel_id], (record.sequence, record.publish_time / 1e9,
+                                                          decoder(record.data))
         except (McapError, EOFError, ValueError, KeyError, OSError):
             return  # a segment cut short by a crash: everything up to its last whole chunk
 
 
-def read_messages(path: str | Path) -> dict[str, list[dict[str, Any]]]:
+def read_messages(path: str | Path) -> dict[str, list[Any]]:
     """Every message of a run (all its segments) as logged, by topic, in the order written.
+
+    JSON messages come as dicts; those of the Foxglove channels as ``(tick, t_s, message)`` with the
+    protobuf message decoded.
 
     Raises
     ------
@@ -123,7 +157,7 @@ def read_messages(path: str | Path) -> dict[str, list[dict[str, Any]]]:
     with open(path, "rb") as stream:
         if stream.read(8) != b"\x89MCAP0\r\n":
             raise DataFileError(f"{path}: not an MCAP file")
-    topics: dict[str, list[dict[str, Any]]] = {topic: [] for topic in RECORDS}
+    topics: dict[str, list[Any]] = {topic: [] for topic in (*RECORDS, *FOXGLOVE_RECORDS)}
     index = 0
     while segment_path(path, index).exists():
         for topic, message in _segment_messages(segment_path(path, index)):
@@ -141,7 +175,11 @@ def read_run(path: str | Path) -> dict[str, list[Record]]:
         If ``path`` does not exist, is not an MCAP file, is of an unknown schema version, or holds a
         message that is not a valid record of its topic (the topic and field are named).
     """
+    from onboard.scene import decode
+
     messages = read_messages(path)
     meta = messages.get(MetaRecord.TOPIC) or [{}]
     version = check_version(meta[0], str(path))
-    return {topic: [parse(topic, m, version, f"{path}: {topic}") for m in found] for topic, found in messages.items()}
+    return {topic: [decode(FOXGLOVE_RECORDS[topic], m, tick, t_s) for tick, t_s, m in found]
+            if topic in FOXGLOVE_RECORDS else [parse(topic, m, version, f"{path}: {topic}") for m in found]
+            for topic, found in messages.items()}

@@ -67,17 +67,21 @@ from onboard.aggregates import Series
 from onboard.calibration import Calibration
 from onboard.clock import MONOTONIC, Clock
 from onboard.link import SerialLink
+from onboard.log_queue import QueuedLog
 from onboard.mux import NEUTRAL, CommandMux, SlewLimiter
 from onboard.odometry import WheelOdometry
 from onboard.rate import Ratekeeper
 from onboard.records import (
+    CameraFrameRecord,
     CommandRecord,
+    EstopEvent,
     FollowerCommandRecord,
     LinkRecord,
     MetaRecord,
     ModeRecord,
     ObservationRecord,
     Record,
+    SceneRecord,
     ShadowRecord,
     SwapEvent,
     TimingRecord,
@@ -85,6 +89,7 @@ from onboard.records import (
     WatchdogEvent,
 )
 from onboard.runlog import RunLog
+from onboard.scene import compress_left_eye, people_of
 from onboard.sources import ObservationSource
 from onboard.worker import FollowerProcess, FollowerWorker, Result, WorkerFactory
 from vehicle_model.actuators import Command
@@ -124,6 +129,8 @@ class OnboardSettings:
         Threads per follower worker (numba, torch, BLAS, onnxruntime).
     max_queued_swaps
         Swap requests that may wait while a swap is under way (more are refused).
+    log_images
+        Log and serve the camera's left eye (JPEG) where a log or a live view takes it.
     """
 
     car: str = "sim"
@@ -137,6 +144,7 @@ class OnboardSettings:
     seed: int = 0
     worker_threads: int = 1
     max_queued_swaps: int = 8
+    log_images: bool = True
 
     def __post_init__(self) -> None:
         for name in ("rate_hz", "shadow_ticks", "prime_ticks", "watchdog_misses", "deadman_s", "max_queued_swaps"):
@@ -235,7 +243,8 @@ class Onboard:
     settings
         Loop settings.
     log
-        The run's MCAP log (None: no log).
+        The run's MCAP log (None: no log): a :class:`~onboard.runlog.RunLog`, or one behind its own thread
+        (:class:`~onboard.log_queue.QueuedLog`, as ``ftl onboard`` runs it).
     meta
         What the run is about, logged first (``scenario`` for a simulated car).
     frame_size
@@ -258,7 +267,7 @@ class Onboard:
 
     def __init__(self, source: ObservationSource, link: SerialLink, follower_id: str, *,
                  params: dict[str, Any] | None = None, calibration: Calibration | None = None,
-                 settings: OnboardSettings | None = None, log: RunLog | None = None,
+                 settings: OnboardSettings | None = None, log: RunLog | QueuedLog | None = None,
                  safe_follower: Any = None, meta: dict[str, Any] | None = None,
                  frame_size: tuple[int, int] | None = None, clock: Clock = MONOTONIC,
                  worker_factory: WorkerFactory = FollowerProcess, keep_records: bool = False) -> None:
@@ -287,13 +296,17 @@ class Onboard:
         #: Every record goes to each sink ``sink(record)``: the MCAP log, zenoh, the run's memory (add with
         #: :meth:`add_sink`).
         self.sinks: list[Callable[[Record], None]] = [] if log is None else [log.write]
+        #: Whether a sink takes camera frames (the log, a live view: an object with ``wants_images``).
+        self.images = log is not None
         #: The newest record of each topic.
         self.latest: dict[str, Record] = {}
         self.sinks.append(lambda record: self.latest.__setitem__(record.TOPIC, record))
         #: Every record by topic, if ``keep_records``.
         self.memory: dict[str, list[Record]] = collections.defaultdict(list)
-        if keep_records:
-            self.sinks.append(lambda record: self.memory[record.TOPIC].append(record))
+        if keep_records:  # not the camera's frames: they would grow it by a frame a tick
+            self.sinks.append(lambda record: None if isinstance(record, CameraFrameRecord) else
+                              self.memory[record.TOPIC].append(record))
+        self._estop_seen: str | None = None
         self.heartbeat_at: float | None = None
         #: The teleop client holding the car (None: nobody); written on the loop's thread only.
         self.operator: str | None = None
@@ -443,6 +456,7 @@ class Onboard:
     def add_sink(self, sink: Callable[[Record], None]) -> None:
         """Have ``sink(record)`` called with every record from now on (on the loop's thread)."""
         self.sinks.append(sink)
+        self.images |= bool(getattr(sink, "wants_images", False))
 
     def submit_request(self, kind: str, body: dict[str, Any], answer: Callable[[dict[str, Any]], None]) -> None:
         """Queue a control request (``swap``, ``estop``, ``status``) for the loop; ``answer`` gets its reply.
@@ -585,6 +599,11 @@ class Onboard:
         if self.heartbeat_at is not None and t_act - self.heartbeat_at > self.settings.deadman_s:
             self.mux.estop("deadman: operator heartbeat lost")
         command, source = self.mux.output(t_act)
+        if self.mux.estop_cause != self._estop_seen:
+            cause = self.mux.estop_cause
+            self._emit(EstopEvent, event="latched" if cause is not None else "released",
+                       cause=cause if cause is not None else (self._estop_seen or ""))
+            self._estop_seen = cause
         board = self.link.board_state
         if board in ("disarmed", "failsafe", "estop", "unknown"):
             self.slew.last = NEUTRAL  # the board puts out neutral (or brakes): a command starts from rest
@@ -658,6 +677,9 @@ class Onboard:
                         distance_m=math.nan if self.odometry is None else self.odometry.distance_m)
             if obs.truth is not None:
                 self._emit(TruthRecord, vehicle=obs.truth.vehicle, pedestrian=obs.truth.pedestrian)
+            self._emit(SceneRecord, people=people_of(obs), track=result.track if result is not None else ())
+            if self.images and self.settings.log_images and obs.stereo_frame is not None:
+                self._emit(CameraFrameRecord, data=compress_left_eye(obs.stereo_frame), format="jpeg")
         if self.log is not None:
             self.log.end_tick()
 

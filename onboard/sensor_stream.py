@@ -1,10 +1,11 @@
 """The simulated car's camera stream: one message per camera frame over a Unix socket.
 
 A message is a 4-byte big-endian length and a JSON header (time, odometry,
-detection, the applied pulses and, because the car is simulated, the true
-state), then a 4-byte length and the ``(6, H, W)`` frame's bytes (length 0:
-no frame).  The true state is ground truth for the log only; followers see
-it only if they declare the privileged truth, as in the simulator.
+the nearest detection and every one, the applied pulses and, because the car
+is simulated, the true state of the car and of every person), then a
+4-byte length and the ``(6, H, W)`` frame's bytes (length 0: no frame).  The
+true state is ground truth for the log only; followers see it only if they
+declare the privileged truth, as in the simulator.
 """
 
 from __future__ import annotations
@@ -50,9 +51,12 @@ def encode(message: SensorMessage) -> bytes:
     header: dict[str, Any] = {
         "k": message.k, "t_s": obs.t_s, "odometry": [obs.odometry.speed_mps, obs.odometry.yaw_rate_radps],
         "detection": None if det is None else [det.range_m, det.bearing_rad, det.stamp_s],
+        "detections": [asdict(d) for d in obs.detections],
+        "designated_bearing_rad": obs.designated_bearing_rad,
         "applied": list(message.applied),
         "truth": None if obs.truth is None else {"vehicle": asdict(obs.truth.vehicle),
-                                                 "pedestrian": asdict(obs.truth.pedestrian)},
+                                                 "pedestrian": asdict(obs.truth.pedestrian),
+                                                 "others": [asdict(p) for p in obs.truth.others]},
         "frame_shape": None if obs.stereo_frame is None else list(obs.stereo_frame.shape),
     }
     head = json.dumps(header).encode()
@@ -64,12 +68,16 @@ def decode(head: bytes, frame: bytes) -> SensorMessage:
     """A message from its header and frame bytes."""
     h = json.loads(head)
     det = None if h["detection"] is None else Detection(*h["detection"])
+    detections = tuple(Detection(**{**d, "descriptor": None if d["descriptor"] is None else tuple(d["descriptor"])})
+                       for d in h["detections"])
     truth = None if h["truth"] is None else Truth(VehicleTruth(**h["truth"]["vehicle"]),
-                                                  PedestrianState(**h["truth"]["pedestrian"]))
+                                                  PedestrianState(**h["truth"]["pedestrian"]),
+                                                  tuple(PedestrianState(**p) for p in h["truth"]["others"]))
     image = None
     if h["frame_shape"] is not None:
         image = np.frombuffer(frame, np.uint8).reshape(h["frame_shape"])
-    obs = Observation(h["t_s"], Odometry(*h["odometry"]), det, image, truth)
+    obs = Observation(h["t_s"], Odometry(*h["odometry"]), det, image, truth, detections,
+                      h["designated_bearing_rad"])
     return SensorMessage(int(h["k"]), obs, tuple(h["applied"]))
 
 

@@ -7,11 +7,13 @@ polls ``ctl/status`` for what the screen shows.  Terminals send no key-release
 events, only a key's presses and its auto-repeats: :class:`KeyCommand` holds a
 key's command for ``HOLD_S`` after its last event and ramps it to zero by
 ``DECAY_S``; then teleop stops being sent and the car's mux hands back to the
-follower 0.2 s later.  Closing the session sends an e-stop (cause ``deadman:
-teleop closed``) and leaves; losing it (a killed terminal) stops the heartbeat,
-and the car's deadman trips ``deadman_s`` later.  The board is re-armed only by
-:meth:`TeleopSession.arm` (an operator's key), and the session reports it armed
-only once the car's status, from the board's telemetry, says it runs.
+follower 0.2 s later, unless the session is ``manual``: then teleop (zero
+without a key) is sent all the time and the follower never drives.  Closing
+the session sends an e-stop (cause ``deadman: teleop closed``) and leaves;
+losing it (a killed terminal) stops the heartbeat, and the car's deadman
+trips ``deadman_s`` later.  The board is re-armed only by
+:meth:`TeleopSession.arm` (an operator's key), and the session reports it
+armed only once the car's status, from the board's telemetry, says it runs.
 """
 
 from __future__ import annotations
@@ -97,6 +99,8 @@ class TeleopSession:
         Heartbeat and teleop rate, Hz (the car's deadman: 0.5 s).
     steering_rc, throttle_rc
         The command a steering key and the throttle key give, RC.
+    manual
+        Hold the follower off: teleop, zero without a key, is sent all the time (the first drives of a car).
 
     Raises
     ------
@@ -107,10 +111,10 @@ class TeleopSession:
     """
 
     def __init__(self, car: str = "sim", endpoint: str = DEFAULT_ENDPOINT, rate_hz: float = 20.0,
-                 steering_rc: float = 60.0, throttle_rc: float = 20.0) -> None:
+                 steering_rc: float = 60.0, throttle_rc: float = 20.0, manual: bool = False) -> None:
         self.client = ControlClient(car, endpoint)
         self.id, self.period_s = client_id(), 1.0 / rate_hz
-        self.steering_rc, self.throttle_rc = steering_rc, throttle_rc
+        self.steering_rc, self.throttle_rc, self.manual = steering_rc, throttle_rc, manual
         self.keys = KeyCommand()
         self.view = TeleopView()
         self._lock = threading.Lock()
@@ -131,7 +135,7 @@ class TeleopSession:
 
     # -- keys (the UI's thread) -------------------------------------------------
     def key(self, name: str) -> None:
-        """One key event: ``left``, ``right``, ``forward``, ``stop``, ``faster``, ``slower``."""
+        """One key event: ``left``, ``right``, ``forward``, ``stop``, ``faster``, ``slower``, ``manual``."""
         now = time.monotonic()
         with self._lock:
             if name in ("left", "right"):
@@ -140,6 +144,8 @@ class TeleopSession:
                 self.keys.drive(self.throttle_rc, now)
             elif name == "stop":
                 self.keys.drive(0.0, now)
+            elif name == "manual":
+                self.manual = not self.manual
             elif name in ("faster", "slower"):
                 self.throttle_rc = min(max(self.throttle_rc + (5.0 if name == "faster" else -5.0), 0.0),
                                        THROTTLE_RANGE_RC[1])
@@ -165,7 +171,7 @@ class TeleopSession:
         while not self._stop.is_set():
             now = time.monotonic()
             with self._lock:
-                live = self.keys.live(now)
+                live = self.keys.live(now) or self.manual
                 steering, throttle = self.keys.value(now)
             try:
                 self.client.heartbeat(self.id)

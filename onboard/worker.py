@@ -39,12 +39,37 @@ class FollowerInfo:
 
 @dataclass(frozen=True)
 class Result:
-    """A follower's answer to tick ``k``'s observation."""
+    """A follower's answer to tick ``k``'s observation, and its track of the leader for the live view.
+
+    ``track``: the follower's recent estimates of the leader's position in the camera mount's frame
+    (``(forward, left)``, m, oldest first; empty for a follower that keeps none, :func:`leader_track`).
+    """
 
     k: int
     command: Command
     mode: str
     compute_s: float
+    track: tuple[tuple[float, float], ...] = ()
+
+
+#: At most this many points of a follower's track go to the live view.
+TRACK_POINTS = 32
+
+
+def leader_track(follower: Any) -> tuple[tuple[float, float], ...]:
+    """A tracker-based follower's recent leader estimates in the camera mount's frame (``(forward, left)``, m).
+
+    Read from its tracker's history and dead reckoning where it has them (the classical followers' and their
+    vision twins'), for drawing only: nothing here feeds back to any follower.  Empty for the others (the DNN
+    followers keep no track).
+    """
+    tracker = getattr(follower, "tracker", None)
+    path, odometry, camera = (getattr(tracker, name, None) for name in ("path", "odometry", "camera"))
+    if not callable(path) or odometry is None or camera is None:
+        return ()
+    points = path()[-TRACK_POINTS:, 1:]
+    return tuple((float(f), float(left)) for f, left in
+                 zip(*camera.relative(odometry.x, odometry.y, odometry.yaw, points[:, 0], points[:, 1])))
 
 
 @dataclass(frozen=True)
@@ -193,9 +218,11 @@ def answer(follower: Any, follower_id: str, sensors: frozenset[Sensor],
 
 def observation_for(sensors: frozenset[Sensor], obs: Observation) -> Observation:
     """``obs`` holding only what a follower declares (the world gives only that)."""
-    return Observation(obs.t_s, obs.odometry, obs.detection if Sensor.DETECTOR in sensors else None,
+    detector = Sensor.DETECTOR in sensors
+    return Observation(obs.t_s, obs.odometry, obs.detection if detector else None,
                        obs.stereo_frame if Sensor.STEREO_CAMERA in sensors else None,
-                       obs.truth if Sensor.PRIVILEGED_TRUTH in sensors else None)
+                       obs.truth if Sensor.PRIVILEGED_TRUTH in sensors else None,
+                       obs.detections if detector else (), obs.designated_bearing_rad)
 
 
 def _finite(command: Command) -> bool:
@@ -228,7 +255,7 @@ def _serve(conn: Any, follower_id: str, params: dict[str, Any], seed: int, threa
         k = message.k
         try:
             command, compute_s = answer(follower, follower_id, sensors, message.observations)
-            conn.send(Result(k, command, follower.mode, compute_s))
+            conn.send(Result(k, command, follower.mode, compute_s, leader_track(follower)))
         except BaseException as err:  # noqa: B036
             conn.send(Failed(k, f"{type(err).__name__}: {err}\n{traceback.format_exc(limit=3)}"))
 
@@ -368,7 +395,7 @@ class InProcessWorker(ResultStore):
         result, error = None, None
         try:
             command, _ = answer(self.follower, self.follower_id, self.info.sensors, observations)
-            result = Result(k, command, self.follower.mode, min(delay, 1e9))
+            result = Result(k, command, self.follower.mode, min(delay, 1e9), leader_track(self.follower))
         except Exception as err:  # noqa: BLE001 - reported to the loop, as a process reports it
             error = f"{type(err).__name__}: {err}"
         self._pending = (self.clock.now() + delay, result, error)

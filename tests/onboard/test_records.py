@@ -6,6 +6,8 @@ from __future__ import annotations
 
 import json
 import math
+import subprocess
+import sys
 from pathlib import Path
 
 import jsonschema
@@ -13,7 +15,16 @@ import pytest
 
 from eval.episode.metrics import compute_metrics
 from onboard.eval_adapter import trajectory_from_run
-from onboard.records import RECORDS, SCHEMA_VERSION, MetaRecord, ModeRecord, ShadowRecord, TruthRecord
+from onboard.records import (
+    FOXGLOVE_RECORDS,
+    RECORDS,
+    SCHEMA_VERSION,
+    CameraFrameRecord,
+    MetaRecord,
+    ModeRecord,
+    ShadowRecord,
+    TruthRecord,
+)
 from onboard.runlog import RunLog, read_messages, read_run
 from vehicle_model.errors import DataFileError
 from vehicle_model.pedestrian import PedestrianState
@@ -60,6 +71,8 @@ def test_every_record_of_a_real_run_is_valid_against_its_schema(tmp_path):
     assert {"/meta", "/mode", "/command", "/truth", "/observation", "/link", "/timing", "/events/swap"} <= \
         {topic for topic, found in messages.items() if found}
     for topic, found in messages.items():
+        if topic in FOXGLOVE_RECORDS:
+            continue  # protobuf, Foxglove's own schemas: decoded and checked below
         validator = jsonschema.Draft202012Validator(RECORDS[topic].json_schema())
         for message in found:
             validator.validate(message)
@@ -75,9 +88,24 @@ def test_every_record_of_a_real_run_is_valid_against_its_schema(tmp_path):
                if link.board_state == "running"]
     assert len(applied) > 20 and all(sent[seq] == pulses for seq, pulses in applied)
 
-    def dump(by_topic):  # as JSON: NaN (no detection) equals itself there
-        return json.dumps({topic: [r.to_json() for r in by_topic[topic]] for topic in records})
-    assert dump(records) == dump(onboard.memory)
+    def dump(by_topic):  # as JSON: NaN (no detection) equals itself there; times to the ns the MCAP holds
+        return json.dumps({topic: [{**r.to_json(), "t_s": round(r.t_s, 6)} for r in by_topic[topic]]
+                           for topic in records if topic != CameraFrameRecord.TOPIC})
+    assert dump(records) == dump(onboard.memory)  # the scene too, through protobuf and back
+    # the camera's frames: JPEGs of the car's left eye, one a tick it had a frame, each tick's number kept
+    import cv2
+    import numpy as np
+
+    frames = records[CameraFrameRecord.TOPIC]
+    ticks = [o.tick for o in records["/observation"] if o.frame]
+    assert [f.tick for f in frames] == ticks and len(ticks) > 20
+    image = cv2.imdecode(np.frombuffer(frames[-1].data, np.uint8), cv2.IMREAD_COLOR)
+    assert frames[-1].format == "jpeg" and image.shape == (64, 128, 3) and image.std() > 5  # a scene, not blank
+    scene = records["/scene"][-1]
+    assert [p.role for p in scene.people] == ["leader"] and len(scene.track) > 5  # pursuit's tracker's estimates
+    leader, truth = scene.people[0], records["/truth"][-1]
+    assert math.hypot(leader.forward_m, leader.left_m) == pytest.approx(
+        math.hypot(truth.pedestrian.x - truth.vehicle.x, truth.pedestrian.y - truth.vehicle.y), abs=0.5)
 
 
 def test_a_log_made_before_the_schema_version_still_reads_and_converts():
@@ -143,3 +171,28 @@ def test_nested_records_and_zenoh_keys_round_trip():
     assert ShadowRecord(0, 0.0, "mpc-v1", 1.0, 2.0, "track").zenoh_key("car7") == "ftl/car7/follower/mpc-v1/shadow"
     assert ModeRecord(0, 0.0, "follow", "x", "y").zenoh_key("car7") == "ftl/car7/state"
     assert TruthRecord.ZENOH_KEY is None
+
+
+def test_a_run_without_ground_truth_imports_with_its_truth_metrics_nan_and_named(tmp_path):
+    from eval.episode.metrics import METRICS
+    from tests.onboard.test_loop_logic import car
+
+    onboard, _, _ = car(keep_records=False)
+    log = RunLog(tmp_path / "car.mcap")
+    onboard.log = log
+    onboard.sinks.insert(0, log.write)
+    onboard.run(3.0)
+    log.close()
+    done = subprocess.run([sys.executable, "-m", "ftl", "import-onboard", str(tmp_path / "car.mcap"), "--json"],
+                          capture_output=True, text=True, timeout=120)
+    assert done.returncode == 0, done.stderr
+    result = json.loads(done.stdout)
+    assert result["trajectory"] is None and set(result["no_ground_truth"]) | {
+        "steering_rate_rms", "emergency_stop", "compute_ms_p50", "compute_ms_p99", "deadline_misses"} == set(METRICS)
+    assert all(result[name] is None or math.isnan(result[name]) for name in result["no_ground_truth"])
+    assert result["compute_ms_p50"] > 0 and result["deadline_misses"] == 0 and result["emergency_stop"] is False
+    assert "collisions" in result["no_ground_truth"] and "success" in result["no_ground_truth"]
+    text = subprocess.run([sys.executable, "-m", "ftl", "import-onboard", str(tmp_path / "car.mcap")],
+                          capture_output=True, text=True, timeout=120)
+    assert text.returncode == 0 and "no ground truth in this log" in text.stdout and "success" in text.stdout
+    assert not (tmp_path / "car.npz").exists()

@@ -18,7 +18,6 @@ from eval.episode.metrics import compute_metrics
 from onboard.calibration import Calibration
 from onboard.eval_adapter import trajectory_from_run
 from onboard.link import SerialLink
-from onboard.records import ModeRecord
 from onboard.runlog import read_run
 from onboard.runtime import Onboard, OnboardSettings
 from onboard.sensor_stream import StreamReceiver
@@ -274,20 +273,12 @@ def test_bad_onboard_input_is_one_line_and_exit_2(tmp_path, args, message):
 
 
 def test_swap_estop_status_and_the_deadman_over_zenoh(tmp_path):
-    from onboard.control import ControlClient
 
     endpoint = f"tcp/127.0.0.1:{free_port()}"
     car = subprocess.Popen([*FTL, "onboard", "--follower", "pursuit-kf-v1", "--control", endpoint,
                             "--duration", "25", "--json"], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
     try:
-        client = None
-        for _ in range(100):
-            try:
-                client = ControlClient("sim", endpoint, timeout_s=0.3)
-                break
-            except LinkError:
-                time.sleep(0.2)
-        assert client is not None, car.stderr.read() if car.poll() is not None else "car not up"
+        client = wait_for_control(endpoint, car)
         status = json.loads(ftl("status", "--connect", endpoint).stdout)
         assert status["ok"] and status["follower"] == "pursuit-kf-v1"
         bad = ftl("swap", "--to", "nope-v1", "--connect", endpoint)
@@ -321,21 +312,6 @@ def test_swap_estop_status_and_the_deadman_over_zenoh(tmp_path):
     assert car.returncode == 0, err
     summary = json.loads(out)
     assert [s["to"] for s in summary["swaps"]] == ["mpc-v1", "l-psi-v1"]
-
-
-def test_the_live_view_serves_the_run_records_on_a_websocket_port():
-    from onboard.live_view import FoxgloveView
-
-    view = FoxgloveView(port=0)
-    try:
-        with socket.create_connection(("127.0.0.1", view.port), timeout=2.0) as conn:
-            conn.sendall(b"GET / HTTP/1.1\r\nHost: x\r\nUpgrade: websocket\r\nConnection: Upgrade\r\n"
-                         b"Sec-WebSocket-Key: dGhlIHNhbXBsZSBub25jZQ==\r\nSec-WebSocket-Version: 13\r\n"
-                         b"Sec-WebSocket-Protocol: foxglove.sdk.v1\r\n\r\n")
-            assert conn.recv(4096).startswith(b"HTTP/1.1 101")
-        view(ModeRecord(tick=0, t_s=0.0, mode="follow", follower="x", follower_mode="y"))
-    finally:
-        view.close()
 
 
 def test_the_followers_odometry_is_the_boards_encoder_and_matches_the_simulated_cars_truth():

@@ -20,9 +20,9 @@ import pytest
 from onboard.control import ControlClient
 from onboard.teleop import DECAY_S, HOLD_S, KeyCommand
 from tests.onboard.test_loop_logic import car
-from tests.onboard.test_sim_car import FTL, free_port
+from tests.onboard.test_sim_car import FTL, free_port, wait_for_control
 from vehicle_model.actuators import Command
-from vehicle_model.errors import ConfigError, LinkError
+from vehicle_model.errors import ConfigError
 
 
 def test_a_keys_command_is_held_then_fades_to_zero_within_0_3_s_of_its_last_event():
@@ -61,7 +61,7 @@ def test_one_operator_at_a_time_and_a_lost_ones_claim_lapses_after_the_deadman()
 
 # -- the real UI in a pseudo-terminal -------------------------------------------------------------------------
 ANSI = re.compile(r"\x1b\[[0-9;?<>=]*[ -/]*[@-~]|\x1b[()][0-9A-Za-z]|\x1b[=>78NOM]|\x1b\][^\x07\x1b]*(\x07|\x1b\\)")
-KEY = {"up": b"\x1b[A", "R": b"R", "q": b"q", "space": b" "}
+KEY = {"up": b"\x1b[A", "R": b"R", "q": b"q", "space": b" ", "m": b"m"}
 
 
 class Terminal:
@@ -129,14 +129,7 @@ def test_the_terminal_ui_arms_only_on_its_key_drives_by_keys_holds_one_operator_
                                    stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
     terminals = []
     try:
-        client = None
-        for _ in range(100):
-            try:
-                client = ControlClient("sim", endpoint, timeout_s=0.3)
-                break
-            except LinkError:
-                time.sleep(0.2)
-        assert client is not None, car_process.stderr.read() if car_process.poll() is not None else "car not up"
+        client = wait_for_control(endpoint, car_process)
         ui = Terminal("--connect", endpoint)
         terminals.append(ui)
         ui.wait_for(r"board\s+disarmed")
@@ -150,6 +143,13 @@ def test_the_terminal_ui_arms_only_on_its_key_drives_by_keys_holds_one_operator_
             ui.press("up")
             time.sleep(1 / 30)
         # released: the key's command fades out (its timing: the KeyCommand test), teleop stops, the follower drives
+        status_until(client, lambda s: s["mode"] == "follow")
+        ui.press("m")  # manual: teleop (zero) all the time, the follower held off
+        ui.wait_for("MANUAL: the follower is held off")
+        status_until(client, lambda s: s["mode"] == "teleop")
+        time.sleep(1.0)
+        assert client.call("status")["mode"] == "teleop"
+        ui.press("m")
         status_until(client, lambda s: s["mode"] == "follow")
         second = subprocess.run([*FTL, "teleop", "--connect", endpoint], capture_output=True, text=True, timeout=60)
         assert second.returncode == 2 and "another teleop client" in second.stderr
