@@ -28,7 +28,7 @@ import numpy as np
 
 from eval.episode.metrics import METRICS, compute_metrics
 from eval.episode.scenarios import get_scenario
-from eval.episode.trajectory import COLUMNS, Trajectory
+from eval.episode.trajectory import COLUMNS, OTHER_COLUMNS, Trajectory
 from onboard.aggregates import Series
 from onboard.records import (
     CommandRecord,
@@ -141,9 +141,15 @@ def trajectory_from_run(topics: dict[str, list[Record]]) -> Trajectory:
     scenario = get_scenario(meta.scenario)
     world = scenario.make_world()
     world.reset(meta.seed)
+    other_ids = tuple(p.pedestrian_id for p in world.other_plans)
+    others = {name: np.zeros((len(ticks), len(other_ids)), dtype=dtype) for name, (dtype, _) in OTHER_COLUMNS.items()}
+    for i, k in enumerate(ticks):  # a log of before schema 4 has no others: they read as absent
+        for j, person in enumerate(truth[k].others[:len(other_ids)]):
+            for name in OTHER_COLUMNS:
+                others[name][i, j] = getattr(person, name)
     return Trajectory(rows, ">".join(followers), scenario.id, meta.seed, MODES,
                       meta.target_gap_m, scenario.success, world.plan.pedestrian_id, world.config,
-                      tuple(scenario.clutter))
+                      tuple(scenario.clutter), other_ids, others)
 
 
 def summary(onboard: Onboard) -> dict[str, Any]:

@@ -102,6 +102,8 @@ def _json_type(hint: Any) -> dict[str, Any]:
     if typing.get_origin(hint) in (typing.Union, types.UnionType) and type(None) in args:
         (inner,) = [a for a in args if a is not type(None)]
         return {"anyOf": [_json_type(inner), {"type": "null"}]}
+    if typing.get_origin(hint) is tuple and len(args) == 2 and args[1] is Ellipsis:
+        return {"type": "array", "items": _json_type(args[0])}
     raise TypeError(f"no JSON type for {hint!r}")
 
 
@@ -115,6 +117,10 @@ def _object_schema(cls: Any) -> dict[str, Any]:
 def _value(hint: Any, value: Any, where: str) -> Any:
     if dataclasses.is_dataclass(hint):
         return _build(hint, value, where)
+    if typing.get_origin(hint) is tuple:
+        if not isinstance(value, list):
+            raise DataFileError(f"{where}: expected a list, got {value!r}")
+        return tuple(_value(typing.get_args(hint)[0], v, f"{where}[{i}]") for i, v in enumerate(value))
     args = typing.get_args(hint)
     if typing.get_origin(hint) in (typing.Union, types.UnionType) and type(None) in args:
         if value is None:
@@ -170,12 +176,14 @@ class ObservationRecord(Record):
 
 @dataclass(frozen=True)
 class TruthRecord(Record):
-    """Ground truth of the simulated car (a real car has none)."""
+    """Ground truth of the simulated car (a real car has none): the car, the leader and every other person."""
 
     TOPIC: ClassVar[str] = "/truth"
     TITLE: ClassVar[str] = "ground truth of the simulated car"
+    ADDED: ClassVar[dict[int, dict[str, Any]]] = {4: {"others": []}}
     vehicle: VehicleTruth
     pedestrian: PedestrianState
+    others: tuple[PedestrianState, ...] = ()
 
 
 @dataclass(frozen=True)

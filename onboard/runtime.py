@@ -676,7 +676,8 @@ class Onboard:
                         odometry="source" if self.odometry is None else "encoder",
                         distance_m=math.nan if self.odometry is None else self.odometry.distance_m)
             if obs.truth is not None:
-                self._emit(TruthRecord, vehicle=obs.truth.vehicle, pedestrian=obs.truth.pedestrian)
+                self._emit(TruthRecord, vehicle=obs.truth.vehicle, pedestrian=obs.truth.pedestrian,
+                           others=obs.truth.others)
             self._emit(SceneRecord, people=people_of(obs), track=result.track if result is not None else ())
             if self.images and self.settings.log_images and obs.stereo_frame is not None:
                 self._emit(CameraFrameRecord, data=compress_left_eye(obs.stereo_frame), format="jpeg")

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+import math
 import os
 import signal
 import socket
@@ -18,7 +19,7 @@ from eval.episode.metrics import compute_metrics
 from onboard.calibration import Calibration
 from onboard.eval_adapter import trajectory_from_run
 from onboard.link import SerialLink
-from onboard.runlog import read_run
+from onboard.runlog import RunLog, read_run
 from onboard.runtime import Onboard, OnboardSettings
 from onboard.sensor_stream import StreamReceiver
 from onboard.simcar import SimCar
@@ -328,3 +329,31 @@ def test_the_followers_odometry_is_the_boards_encoder_and_matches_the_simulated_
     xy = np.array([(t.vehicle.x, t.vehicle.y) for t in truths])
     path_m = float(np.sum(np.hypot(*np.diff(xy, axis=0).T)))
     assert path_m > 3.0 and abs(observations[-1].distance_m - path_m) < 0.05 * path_m
+
+
+def test_on_a_walk_with_other_people_the_log_carries_them_and_the_trajectory_counts_them(tmp_path):
+    # a crossing of tune-v2/train (the tuning suite: never a test suite's walk)
+    from eval.episode.suites import suite_scenarios
+
+    texts, _ = suite_scenarios("tune-v2/train")
+    name = next(n for n in sorted(texts) if "/crossing-" in n)
+    walk = tmp_path / "crossing.yaml"
+    walk.write_text(texts[name])
+    with SimCar(str(walk), 0) as car:
+        link = SerialLink(car.serial_port, Calibration(), auto_arm=True)
+        source = SimCameraSource(car.socket_path)
+        log = RunLog(tmp_path / "run.mcap")
+        onboard = Onboard(source, link, "pursuit-kf-v2", settings=OnboardSettings(), log=log,
+                          meta={"scenario": str(walk)}, keep_records=True)
+        onboard.run(6.0)
+        log.close()
+        link.close()
+        source.close()
+    records = read_run(tmp_path / "run.mcap")
+    assert all(len(t.others) >= 1 for t in records["/truth"])
+    assert any(len(s.people) >= 2 and {p.role for p in s.people} >= {"leader", "other"} for s in records["/scene"])
+    trajectory = trajectory_from_run(records)
+    assert len(trajectory.other_ids) == len(records["/truth"][0].others) and trajectory.others["present"].any()
+    metrics = compute_metrics(trajectory)
+    assert math.isfinite(metrics["min_distance_anyone_m"])
+    assert metrics["min_distance_anyone_m"] <= metrics["min_distance_m"]
