@@ -45,7 +45,7 @@ def cmd_run(args: argparse.Namespace, out: Output) -> int:
     if args.backend:
         params["backend"] = args.backend
     follower = followers.make(args.follower, **params)
-    files = save_episode(run_episode(follower, scenario, args.seed), args.out)
+    files = save_episode(run_episode(follower, scenario, args.seed, safety=args.safety), args.out)
     if args.json:
         out.json(files.metrics)
         return 0
@@ -71,4 +71,6 @@ def add_parsers(sub: argparse._SubParsersAction) -> None:
                    help="inference backend of a DNN follower (default onnx; torch needs the train extra)")
     p.add_argument("--param-set", default=None,
                    help="a shipped parameter set of the follower (e.g. tuned-tune-v1; ftl list names them)")
+    p.add_argument("--safety", choices=("none", "ttc"), default="none",
+                   help="a safety filter under the follower: ttc, the time-to-collision brake (default none)")
     p.set_defaults(handler=cmd_run)

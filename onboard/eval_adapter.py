@@ -63,7 +63,8 @@ def _by_tick(records: list[RecordT]) -> dict[int, RecordT]:
 
 #: The metrics a run without ground truth still has: they read only what the runtime sent and the follower's
 #: compute times.
-TRUTH_FREE_METRICS = ("steering_rate_rms", "emergency_stop", "compute_ms_p50", "compute_ms_p99", "deadline_misses")
+TRUTH_FREE_METRICS = ("steering_rate_rms", "emergency_stop", "compute_ms_p50", "compute_ms_p99", "deadline_misses",
+                      "safety_interventions", "safety_brakes")
 
 
 def metrics_without_truth(topics: dict[str, list[Record]]) -> tuple[dict[str, Any], list[str]]:
@@ -91,8 +92,10 @@ def metrics_without_truth(topics: dict[str, list[Record]]) -> tuple[dict[str, An
         "compute_ms_p50": float(np.percentile(compute, 50) * 1e3) if len(own) else math.nan,
         "compute_ms_p99": float(np.percentile(compute, 99) * 1e3) if len(own) else math.nan,
         "deadline_misses": int((compute > period).sum()),
+        # no safety filter runs onboard yet: nothing overruled the follower
+        "safety_interventions": 0, "safety_brakes": 0,
     }
-    missing = [name for name in METRICS if name not in measured]
+    missing = [name for name in METRICS if name not in TRUTH_FREE_METRICS]
     return {name: measured.get(name, math.nan) for name in METRICS}, missing
 
 

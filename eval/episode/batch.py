@@ -20,7 +20,8 @@ import time
 from dataclasses import dataclass
 from typing import Callable, Collection, Protocol, Sequence, cast
 
-from eval.episode.runner import EpisodeLog, check_rate
+from eval.episode.runner import EpisodeLog, check_rate, guarded
+from eval.episode.safety import EpisodeSafety, make_safety
 from eval.episode.scenarios import Scenario
 from eval.episode.trajectory import Trajectory
 from followers.contract import BatchedFollower, Follower, is_batched
@@ -45,12 +46,13 @@ class _Slot:
     log: EpisodeLog
     obs: Observation
     hook: StepHook | None
+    guard: EpisodeSafety | None = None
 
 
 def run_batch(make_follower: Callable[[], Follower], jobs: Sequence[tuple[Scenario, int]], *,
               batch_size: int = 16, base_config: WorldConfig | None = None,
               extra_sensors: Collection[Sensor] = (), hook_for: Callable[[int], StepHook | None] | None = None,
-              on_episode: Callable[[int, Trajectory], None] | None = None) -> list[Trajectory]:
+              on_episode: Callable[[int, Trajectory], None] | None = None, safety: str = "none") -> list[Trajectory]:
     """Run ``jobs`` (scenario, seed) with up to ``batch_size`` episodes stepped together.
 
     Parameters
@@ -70,6 +72,9 @@ def run_batch(make_follower: Callable[[], Follower], jobs: Sequence[tuple[Scenar
         ``hook_for(job index)`` gives that episode's :class:`StepHook` (or None).
     on_episode
         Called as ``on_episode(job index, trajectory)`` as each episode ends.
+    safety
+        The safety filter under each episode's follower (as :func:`~eval.episode.runner.run_episode`'s);
+        it sees the command a hook chose.
 
     Returns
     -------
@@ -96,8 +101,11 @@ def run_batch(make_follower: Callable[[], Follower], jobs: Sequence[tuple[Scenar
             renderers[_scene(scenario, world)] = scenario.renderer(follower.render_settings, base_config)
         follower.reset(seed)
         obs = world.reset(seed, sensors)
-        return _Slot(index, follower, EpisodeLog(follower, scenario, seed, world), obs,
-                     hook_for(index) if hook_for else None)
+        guard = make_safety(safety)
+        if guard is not None:
+            guard.reset(world)
+        return _Slot(index, follower, EpisodeLog(follower, scenario, seed, world, safety), obs,
+                     hook_for(index) if hook_for else None, guard)
 
     while queue or slots:
         while queue and len(slots) < batch_size:
@@ -109,8 +117,9 @@ def run_batch(make_follower: Callable[[], Follower], jobs: Sequence[tuple[Scenar
         commands = _act_all([s.follower for s in slots], [s.obs for s in slots])
         share = (time.perf_counter() - started) / len(slots)
         for slot, command in zip(slots, commands):
-            executed = slot.hook(slot.log.world, slot.obs, command) if slot.hook else command
-            slot.log.append(slot.obs, executed, share)
+            chosen = slot.hook(slot.log.world, slot.obs, command) if slot.hook else command
+            executed, row = guarded(slot.guard, slot.log.world, chosen)
+            slot.log.append(slot.obs, chosen, share, row)
             slot.obs = slot.log.world.step(executed, sensors)
         for slot in [s for s in slots if s.log.done]:
             trajectory = out[slot.index] = slot.log.trajectory()

@@ -276,6 +276,22 @@ def deadline_misses(traj: Trajectory) -> int:
     return int((traj.compute_s > traj.dt_s).sum())
 
 
+def _safety_onsets(traj: Trajectory, least: int) -> int:
+    if not traj.safety:
+        return 0
+    return len(_runs(np.asarray(traj.safety["action"]) >= least))
+
+
+def safety_interventions(traj: Trajectory) -> int:
+    """Times the safety filter under the follower overruled it (runs of steps it cut the throttle or braked)."""
+    return _safety_onsets(traj, 1)
+
+
+def safety_brakes(traj: Trajectory) -> int:
+    """Times the safety filter applied the emergency brake (runs of braking steps)."""
+    return _safety_onsets(traj, 2)
+
+
 def path_length_m(traj: Trajectory) -> float:
     """Distance the vehicle drove, m."""
     return float(np.hypot(np.diff(traj.vehicle_x), np.diff(traj.vehicle_y)).sum())
@@ -286,7 +302,8 @@ METRICS: dict[str, Callable[[Trajectory], float | int | bool]] = {
         distance_error_rms_m, distance_error_max_m, bearing_error_rms_rad, in_view_fraction,
         loss_events, reacquire_time_max_s, min_distance_m, collisions, collisions_others, emergency_stop, success,
         steering_rate_rms, jerk_rms, compute_ms_p50, compute_ms_p99, deadline_misses, path_length_m,
-        identity_switches, wrong_person_s, leader_occluded_s, min_distance_anyone_m,
+        identity_switches, wrong_person_s, leader_occluded_s, min_distance_anyone_m, safety_interventions,
+        safety_brakes,
     )
 }
 

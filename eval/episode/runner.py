@@ -8,8 +8,9 @@ from typing import Callable
 
 import numpy as np
 
+from eval.episode.safety import EpisodeSafety, make_safety
 from eval.episode.scenarios import Scenario
-from eval.episode.trajectory import COLUMNS, OTHER_COLUMNS, Trajectory
+from eval.episode.trajectory import COLUMNS, OTHER_COLUMNS, SAFETY_COLUMNS, Trajectory
 from followers.contract import Follower
 from vehicle_model.actuators import Command
 from vehicle_model.errors import ConfigError
@@ -40,14 +41,20 @@ class EpisodeLog:
         What runs.
     world
         The episode's world (reset).
+    safety_mode
+        The safety filter under the follower (``none``: no safety arrays).
     """
 
-    def __init__(self, follower: Follower, scenario: Scenario, seed: int, world: World) -> None:
+    def __init__(self, follower: Follower, scenario: Scenario, seed: int, world: World,
+                 safety_mode: str = "none") -> None:
         self.follower, self.scenario, self.seed, self.world = follower, scenario, seed, world
+        self.safety_mode = safety_mode
         self.n_steps = episode_steps(scenario, world.config)
         self.rows = {name: np.zeros(self.n_steps, dtype=dtype) for name, (dtype, _) in COLUMNS.items()}
         m = len(world.other_plans)
         self.others = {name: np.zeros((self.n_steps, m), dtype=dtype) for name, (dtype, _) in OTHER_COLUMNS.items()}
+        self.safety = {} if safety_mode == "none" else {
+            name: np.zeros(self.n_steps, dtype=dtype) for name, (dtype, _) in SAFETY_COLUMNS.items()}
         self.mode_index = {name: i for i, name in enumerate(follower.modes)}
         self.k = 0
 
@@ -56,8 +63,12 @@ class EpisodeLog:
         """Every step recorded."""
         return self.k >= self.n_steps
 
-    def append(self, obs: Observation, command: Command, compute_s: float) -> None:
-        """Record step ``k``: the world now, what the follower saw, its command and its compute time, s."""
+    def append(self, obs: Observation, command: Command, compute_s: float,
+               safety: dict[str, float | int | bool] | None = None) -> None:
+        """Record step ``k``: the world now, what the follower saw, its command and its compute time, s.
+
+        ``safety``: the safety filter's row of this step (what it did, what was executed), if one runs.
+        """
         world, k = self.world, self.k
         # the world's detection, or a camera follower's own (its ``detection`` attribute, set by its act)
         det = obs.detection if obs.detection is not None else getattr(self.follower, "detection", None)
@@ -79,6 +90,8 @@ class EpisodeLog:
         for j, person in enumerate(world.others):
             for name in OTHER_COLUMNS:
                 self.others[name][k, j] = getattr(person, name)
+        for name, value in (safety or {}).items():
+            self.safety[name][k] = value
         self.k += 1
 
     def trajectory(self) -> Trajectory:
@@ -87,12 +100,17 @@ class EpisodeLog:
         return Trajectory(self.rows, f.id, self.scenario.id, self.seed, tuple(f.modes), float(f.target_gap_m),
                           self.scenario.success, self.world.plan.pedestrian_id, self.world.config,
                           tuple(self.scenario.clutter), tuple(p.pedestrian_id for p in self.world.other_plans),
-                          self.others)
+                          self.others, self.safety_mode, self.safety)
+
+
+def guarded(guard: EpisodeSafety | None, world: World, command: Command) -> tuple[Command, dict | None]:
+    """The command to execute and the filter's row (the follower's command and None without a filter)."""
+    return (command, None) if guard is None else guard(world, command)
 
 
 def run_episode(follower: Follower, scenario: Scenario, seed: int, *,
                 base_config: WorldConfig | None = None, renderer: Renderer | None = None,
-                on_step: Callable[[int, int], None] | None = None) -> Trajectory:
+                on_step: Callable[[int, int], None] | None = None, safety: str = "none") -> Trajectory:
     """Run one episode at the control rate and record it.
 
     Parameters
@@ -111,7 +129,12 @@ def run_episode(follower: Follower, scenario: Scenario, seed: int, *,
         (its networks' input resolution) or the default resolution.
     on_step
         Called as ``on_step(k, n_steps)`` after each step (progress bars).
+    safety
+        The safety filter under the follower (:data:`eval.episode.safety.SAFETY_MODES`): ``ttc`` executes
+        the TTC brake's command and records what it did; the trajectory's ``cmd_*`` stay the follower's own,
+        ``compute_s`` holds the follower's and the filter's time (both are in the control step).
     """
+    guard = make_safety(safety)
     if renderer is None and Sensor.STEREO_CAMERA in frozenset(follower.sensors):
         renderer = scenario.renderer(follower.render_settings, base_config)
     world = scenario.make_world(base_config, renderer)
@@ -119,12 +142,15 @@ def run_episode(follower: Follower, scenario: Scenario, seed: int, *,
     sensors = frozenset(follower.sensors)
     follower.reset(seed)
     obs = world.reset(seed, sensors)
-    log = EpisodeLog(follower, scenario, seed, world)
+    log = EpisodeLog(follower, scenario, seed, world, safety)
+    if guard is not None:
+        guard.reset(world)
     while not log.done:
         started = time.perf_counter()
         command = follower.act(obs)
-        log.append(obs, command, time.perf_counter() - started)
-        obs = world.step(command, sensors)
+        executed, row = guarded(guard, world, command)
+        log.append(obs, command, time.perf_counter() - started, row)
+        obs = world.step(executed, sensors)
         if on_step is not None:
             on_step(log.k, log.n_steps)
     return log.trajectory()

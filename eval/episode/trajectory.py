@@ -7,8 +7,11 @@ plots can be recomputed from the file alone.
 
 Schema 2 adds the other people in the scene: :data:`OTHER_COLUMNS`, each
 ``(N, M)`` for ``M`` others (stored as ``others_<name>``), and their
-appearance ids in the JSON.  Schema-1 files still read, as scenes with no
-others.
+appearance ids in the JSON.  Schema 3 adds the safety filter under the
+follower (``safety``: its mode in the JSON, and with a filter on
+:data:`SAFETY_COLUMNS`, stored as ``safety_<name>``: what it did each step
+and what was executed; the ``cmd_*`` columns stay the follower's own).
+Schema-1 and -2 files still read, as scenes with no others and no filter.
 """
 
 from __future__ import annotations
@@ -31,9 +34,9 @@ from vehicle_model.scene import Clutter
 from vehicle_model.sensors import SensorParams
 from vehicle_model.world import Pose, WorldConfig
 
-SCHEMA_VERSION = 2
+SCHEMA_VERSION = 3
 #: Schemas this version reads.
-READS_SCHEMAS = (1, 2)
+READS_SCHEMAS = (1, 2, 3)
 
 #: Per-step arrays, their dtype and unit.
 COLUMNS: dict[str, tuple[str, str]] = {
@@ -49,6 +52,13 @@ COLUMNS: dict[str, tuple[str, str]] = {
     "odom_speed": ("f8", "m/s"), "odom_yaw_rate": ("f8", "rad/s"),
     "cmd_steering": ("f8", "RC [-100, 100]"), "cmd_throttle": ("f8", "RC [0, 100]"),
     "cmd_estop": ("?", "bool"), "compute_s": ("f8", "s"), "mode": ("i2", "index into modes"),
+}
+#: Per-step arrays of the safety filter (:mod:`followers.safety.ttc`) where one ran: dtype and unit.
+SAFETY_COLUMNS: dict[str, tuple[str, str]] = {
+    "action": ("i1", "index into followers.safety.ttc.ACTIONS (0: the follower's command passed)"),
+    "reason": ("i1", "index into followers.safety.ttc.REASONS"),
+    "ttc_s": ("f8", "s (NaN: no intervention)"),
+    "throttle": ("f8", "RC [0, 100] executed"), "estop": ("?", "bool executed"),
 }
 #: Per-step, per-person arrays of the other people, ``(N, M)``: dtype and unit.
 OTHER_COLUMNS: dict[str, tuple[str, str]] = {
@@ -84,6 +94,10 @@ class Trajectory:
     others
         Every array of :data:`OTHER_COLUMNS`, each ``(N, len(other_ids))``
         (empty: no others).
+    safety_mode
+        The safety filter under the follower: ``none`` or ``ttc``.
+    safety
+        With a filter, every array of :data:`SAFETY_COLUMNS`, each ``(N,)`` (empty: none ran).
     """
 
     columns: dict[str, np.ndarray]
@@ -98,6 +112,8 @@ class Trajectory:
     clutter: tuple[Clutter, ...] = ()
     other_ids: tuple[str, ...] = ()
     others: dict[str, np.ndarray] = field(default_factory=dict)
+    safety_mode: str = "none"
+    safety: dict[str, np.ndarray] = field(default_factory=dict)
 
     def __post_init__(self) -> None:
         missing = sorted(set(COLUMNS) - set(self.columns))
@@ -114,6 +130,10 @@ class Trajectory:
             shape = np.shape(self.others[name]) if name in self.others else None
             if shape != (n, m):
                 raise ConfigError(f"trajectory's others[{name!r}] has shape {shape}, expected {(n, m)}")
+        wanted = set(SAFETY_COLUMNS) if self.safety_mode != "none" else set()
+        if set(self.safety) != wanted or any(np.shape(v) != (n,) for v in self.safety.values()):
+            raise ConfigError(f"trajectory's safety arrays {sorted(self.safety)} do not match its safety mode "
+                              f"{self.safety_mode!r} (each of shape {(n,)})")
 
     def __getattr__(self, name: str) -> np.ndarray:
         columns = self.__dict__.get("columns", {})
@@ -142,12 +162,14 @@ class Trajectory:
             "target_gap_m": self.target_gap_m, "success_kind": self.success_kind,
             "pedestrian_id": self.pedestrian_id, "config": config_to_dict(self.config),
             "clutter": [dataclasses.asdict(c) for c in self.clutter], "other_ids": list(self.other_ids),
+            "safety_mode": self.safety_mode,
         }
 
     def save(self, path: str | Path) -> Path:
         """Write ``path`` (npz) atomically: a reader never sees half a file."""
         with atomic_path(path) as tmp, open(tmp, "wb") as fh:
-            arrays = {**self.columns, **{f"others_{name}": values for name, values in self.others.items()}}
+            arrays = {**self.columns, **{f"others_{name}": values for name, values in self.others.items()},
+                      **{f"safety_{name}": values for name, values in self.safety.items()}}
             np.savez_compressed(fh, meta_json=np.array(json.dumps(self.meta())), **arrays)  # type: ignore[arg-type]
         return Path(path)
 
@@ -166,7 +188,9 @@ class Trajectory:
                 meta = json.loads(str(data["meta_json"]))
                 columns = {name: data[name] for name in COLUMNS}
                 others = ({name: data[f"others_{name}"] for name in OTHER_COLUMNS}
-                          if meta.get("schema_version") == 2 else {})
+                          if meta.get("schema_version", 1) >= 2 else {})
+                safety_mode = meta.get("safety_mode", "none")
+                safety = ({name: data[f"safety_{name}"] for name in SAFETY_COLUMNS} if safety_mode != "none" else {})
         except FileNotFoundError:
             raise DataFileError(f"{path}: no such trajectory file") from None
         except (OSError, ValueError, KeyError, EOFError, zipfile.BadZipFile) as err:
@@ -178,7 +202,7 @@ class Trajectory:
                    tuple(meta["modes"]), float(meta["target_gap_m"]), meta["success_kind"],
                    meta["pedestrian_id"], config_from_dict(meta["config"]),
                    tuple(Clutter(**{**c, "rgb": tuple(c["rgb"])}) for c in meta.get("clutter", ())),
-                   tuple(meta.get("other_ids", ())), others)
+                   tuple(meta.get("other_ids", ())), others, safety_mode, safety)
 
 
 def config_to_dict(config: WorldConfig) -> dict[str, Any]:

@@ -252,9 +252,11 @@ class ResultsStore:
 
 #: Metrics added after results were first written, and their value in every row written before (a number,
 #: or the column it equals there): those rows come from scenes with the leader alone and occlusion off, where
-#: nobody else can be hit or followed, nothing hides the leader and the nearest person is the leader.
+#: nobody else can be hit or followed, nothing hides the leader and the nearest person is the leader, and from
+#: episodes without a safety filter, which never intervened.
 ADDED_METRICS: dict[str, float | str] = {"collisions_others": 0.0, "identity_switches": 0.0, "wrong_person_s": 0.0,
-                                         "leader_occluded_s": 0.0, "min_distance_anyone_m": "min_distance_m"}
+                                         "leader_occluded_s": 0.0, "min_distance_anyone_m": "min_distance_m",
+                                         "safety_interventions": 0.0, "safety_brakes": 0.0}
 
 
 def _read_part(path: Path, columns: list[str] | None) -> pa.Table:

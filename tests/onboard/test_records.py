@@ -188,7 +188,8 @@ def test_a_run_without_ground_truth_imports_with_its_truth_metrics_nan_and_named
     assert done.returncode == 0, done.stderr
     result = json.loads(done.stdout)
     assert result["trajectory"] is None and set(result["no_ground_truth"]) | {
-        "steering_rate_rms", "emergency_stop", "compute_ms_p50", "compute_ms_p99", "deadline_misses"} == set(METRICS)
+        "steering_rate_rms", "emergency_stop", "compute_ms_p50", "compute_ms_p99", "deadline_misses",
+        "safety_interventions", "safety_brakes"} == set(METRICS)
     assert all(result[name] is None or math.isnan(result[name]) for name in result["no_ground_truth"])
     assert result["compute_ms_p50"] > 0 and result["emergency_stop"] is False  # (a fake clock: no misses to count)
     assert result["deadline_misses"] == sum(c.compute_s > 1 / 15 for c in read_run(tmp_path / "car.mcap")

@@ -114,7 +114,7 @@ def test_compute_metrics_has_every_key_the_cli_promises():
         "loss_events", "reacquire_time_max_s", "min_distance_m", "collisions", "collisions_others", "emergency_stop",
         "success", "steering_rate_rms", "jerk_rms", "compute_ms_p50", "compute_ms_p99",
         "deadline_misses", "path_length_m", "identity_switches", "wrong_person_s", "leader_occluded_s",
-        "min_distance_anyone_m"}
+        "min_distance_anyone_m", "safety_interventions", "safety_brakes"}
 
 
 def with_others(traj: Trajectory, xs, ys, ids=("C",)) -> Trajectory:
