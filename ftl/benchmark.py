@@ -20,7 +20,7 @@ def cmd_benchmark(args: argparse.Namespace, out: Output) -> int:
     tuned = list(args.tuned)
     for name in args.param_set:  # a shipped set is a tuned.yaml too
         tuned += [parameter_set_file(f, name) for f in ids if name in parameter_sets(f)]
-    entries = benchmark_entries(ids, tuned)
+    entries = benchmark_entries(ids, tuned, safety=args.safety)
     suites = args.suite or ["test-v1"]
     with out.progress("failed") as progress:
         task = progress.add_task("episodes", total=None, failed="0 failed")
@@ -59,6 +59,8 @@ def add_parsers(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--param-set", action="append", default=[], metavar="NAME",
                    help="a shipped parameter set (e.g. tuned-tune-v1): every follower that has it also runs "
                         "with it, labelled '<id> (tuned)' as with --tuned")
+    p.add_argument("--safety", choices=("none", "ttc"), default="none",
+                   help="ttc: every follower also with the time-to-collision brake under it (labels '... +ttc')")
     p.add_argument("--out", required=True, help="output folder; re-running resumes it")
     p.add_argument("--leaderboard-dir", default=None, help="where to write the leaderboard (default OUT)")
     p.add_argument("--leaderboard-only", action="store_true", help="only (re)write the leaderboard")

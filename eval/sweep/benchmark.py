@@ -44,10 +44,12 @@ from vehicle_model import schema
 from vehicle_model.errors import ConfigError
 
 
-def benchmark_entries(follower_ids: Sequence[str], tuned: Sequence[str | Path] = ()) -> tuple[FollowerEntry, ...]:
+def benchmark_entries(follower_ids: Sequence[str], tuned: Sequence[str | Path] = (),
+                      safety: str = "none") -> tuple[FollowerEntry, ...]:
     """Every follower with its default settings (in benchmark mode), and each ``tuned.yaml`` as ``<id> (tuned)``.
 
     A tuned setting that is the defaults (tuning kept them) labels the default entry ``<id> (= tuned)``.
+    With a ``safety`` filter every entry comes twice: as it is, and with the filter under it (``<label> +ttc``).
     """
     entries = [FollowerEntry(f, benchmark_params(f), f) for f in follower_ids]
     for path in tuned:
@@ -58,13 +60,16 @@ def benchmark_entries(follower_ids: Sequence[str], tuned: Sequence[str | Path] =
             entries[same[0]] = FollowerEntry(follower_id, params, f"{follower_id} (= tuned)")
         else:
             entries.append(FollowerEntry(follower_id, params, f"{follower_id} (tuned)"))
+    if safety != "none":
+        entries += [FollowerEntry(e.id, e.params, f"{e.name} +{safety}", safety) for e in entries]
     return tuple(entries)
 
 
 def benchmark_spec(suite: str, entries: tuple[FollowerEntry, ...]) -> SweepSpec:
     """The sweep of the entries on a suite reference."""
     return parse_spec({"name": f"benchmark-{suite_folder('.', suite).name.replace('.', '-')}", "suite": suite,
-                       "followers": [{"id": e.id, "params": e.params, "label": e.name} for e in entries]},
+                       "followers": [{"id": e.id, "params": e.params, "label": e.name, "safety": e.safety}
+                                     for e in entries]},
                       f"ftl benchmark --suite {suite}")
 
 

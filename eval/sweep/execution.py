@@ -40,7 +40,7 @@ import pyarrow.compute as pc
 import pyarrow.parquet as pq
 
 from eval.episode.metrics import METRICS
-from eval.sweep.provenance import follower_provenance, record_run, run_provenance
+from eval.sweep.provenance import follower_provenance, record_run, run_provenance, with_safety
 from eval.sweep.spec import SweepSpec
 from followers.contract import is_batched
 from vehicle_model.atomic import atomic_path, atomic_write_bytes, atomic_write_text
@@ -57,7 +57,7 @@ _FIXED = [("cell_id", pa.string()), ("sweep", pa.string()), ("follower", pa.stri
           ("scenario", pa.string()), ("scenario_source", pa.string()), ("seed", pa.int64()),
           ("config_hash", pa.string()), ("status", pa.string()), ("error", pa.string()),
           ("wall_s", pa.float64()), ("host", pa.string()), ("deterministic", pa.bool_()),
-          ("package_version", pa.string()), ("follower_hash", pa.string())]
+          ("package_version", pa.string()), ("follower_hash", pa.string()), ("safety", pa.string())]
 
 
 def schema(condition_names: list[str]) -> pa.Schema:
@@ -101,7 +101,7 @@ def run_cell(cell: dict[str, Any]) -> tuple[dict[str, Any], bytes | None]:
         row["deterministic"] = claims_determinism(follower)
         scenario = cell_scenario(cell)
         row["scenario"] = scenario.id if cell["scenario_text"] is None else cell["scenario"]
-        blob = _finish_row(row, run_episode(follower, scenario, cell["seed"]))
+        blob = _finish_row(row, run_episode(follower, scenario, cell["seed"], safety=cell.get("safety", "none")))
     except Exception as err:  # noqa: BLE001 - a failing cell is data, not a crash
         row.update(status="failed", error=f"{type(err).__name__}: {err}")
     row["wall_s"] = time.perf_counter() - started
@@ -125,7 +125,7 @@ def run_cells(cells: list[dict[str, Any]], threads: int | None = None) -> list[t
     try:
         scenarios = [cell_scenario(cell) for cell in cells]
         trajectories = run_batch(lambda: _cell_follower(cells[0]), [(s, c["seed"]) for s, c in zip(scenarios, cells)],
-                                 batch_size=len(cells))
+                                 batch_size=len(cells), safety=cells[0].get("safety", "none"))
     except Exception:  # noqa: BLE001 - let each cell fail (or pass) on its own
         return [run_cell(cell) for cell in cells]
     out: list[tuple[dict[str, Any], bytes | None]] = []
@@ -187,7 +187,8 @@ def batch_tasks(cells: list[dict[str, Any]], batch_cells: int) -> list[list[dict
         except Exception:  # noqa: BLE001 - run_cell records the error
             batchable = False
         if batchable:
-            key = json.dumps([cell["follower"], cell["params"], cell["conditions"]], sort_keys=True)
+            key = json.dumps([cell["follower"], cell["params"], cell["conditions"], cell.get("safety", "none")],
+                             sort_keys=True)
             groups.setdefault(key, []).append(cell)
         else:
             tasks.append([cell])
@@ -198,8 +199,11 @@ def batch_tasks(cells: list[dict[str, Any]], batch_cells: int) -> list[list[dict
 
 def _cell_row(cell: dict[str, Any]) -> dict[str, Any]:
     """The columns of a result row that describe the cell (status ``ok`` until told otherwise)."""
+    safety = cell.get("safety", "none")
     try:
         follower_hash = follower_provenance(cell["follower"], _effective_params(cell))["follower_hash"]
+        if safety != "none":  # the filter's mode and source join the merge key
+            follower_hash = with_safety(follower_hash, safety)
     except Exception:  # noqa: BLE001 - a follower that cannot load is recorded as a failed cell
         follower_hash = None
     return {
@@ -208,7 +212,7 @@ def _cell_row(cell: dict[str, Any]) -> dict[str, Any]:
         "follower_version": int(cell["follower"].rsplit("-v", 1)[1]), "label": cell["label"],
         "params": json.dumps(cell["params"], sort_keys=True), "scenario": cell["scenario"],
         "scenario_source": cell.get("scenario_source", "file" if cell["scenario_text"] is not None else "built-in"),
-        "seed": cell["seed"],
+        "seed": cell["seed"], "safety": safety,
         "config_hash": cell["cell_id"], "status": "ok", "error": "", "host": socket.gethostname(),
         **{f"cond_{k}": float(v) for k, v in cell["conditions"].items()},
     }
@@ -257,6 +261,8 @@ class ResultsStore:
 ADDED_METRICS: dict[str, float | str] = {"collisions_others": 0.0, "identity_switches": 0.0, "wrong_person_s": 0.0,
                                          "leader_occluded_s": 0.0, "min_distance_anyone_m": "min_distance_m",
                                          "safety_interventions": 0.0, "safety_brakes": 0.0}
+#: Text columns added after results were first written, and their value in every row written before.
+ADDED_COLUMNS: dict[str, str] = {"safety": "none"}
 
 
 def _read_part(path: Path, columns: list[str] | None) -> pa.Table:
@@ -276,6 +282,9 @@ def _read_part(path: Path, columns: list[str] | None) -> pa.Table:
         else:
             filled = [value] * len(table) if ok is None else [value if v else np.nan for v in ok]
         table = table.append_column(name, pa.array(filled, pa.float64()))
+    for name, text in ADDED_COLUMNS.items():
+        if name not in names and (columns is None or name in columns):
+            table = table.append_column(name, pa.array([text] * len(table), pa.string()))
     if columns is not None:
         table = table.select([c for c in columns if c in table.column_names])
     return table

@@ -187,6 +187,24 @@ def follower_provenance(follower_id: str, params: dict[str, Any]) -> dict[str, A
     return dict(_follower_provenance(follower_id, json.dumps(params, sort_keys=True, default=str)))
 
 
+#: The module whose import closure is a safety filter's source (the filter and its simulation glue).
+SAFETY_MODULE = "eval.episode.safety"
+
+
+def safety_provenance(mode: str) -> dict[str, Any]:
+    """A safety filter's mode and source hash (``none``: no filter, no source)."""
+    if mode == "none":
+        return {"mode": "none", "source_sha256": ""}
+    digest, modules, _ = source_hash(SAFETY_MODULE)
+    return {"mode": mode, "source_sha256": digest, "modules_hashed": modules}
+
+
+def with_safety(follower_hash: str, mode: str) -> str:
+    """A row's merge key with a safety filter under the follower: its hash, the filter's mode and source (16 hex)."""
+    safety = safety_provenance(mode)
+    return hashlib.sha256(f"{follower_hash}|{safety['mode']}|{safety['source_sha256']}".encode()).hexdigest()[:16]
+
+
 def check_mergeable(rows: list[dict[str, Any]]) -> None:
     """Refuse rows of one follower label made by different package versions, sources or settings.
 
@@ -222,6 +240,11 @@ def record_run(out: Path, spec: Any) -> dict[str, Any]:
     for follower in spec.followers:
         try:
             followers[follower.name] = follower_provenance(follower.id, follower.params)
+            mode = getattr(follower, "safety", "none")
+            if mode != "none":
+                followers[follower.name].update(safety=safety_provenance(mode),
+                                                follower_hash=with_safety(followers[follower.name]["follower_hash"],
+                                                                          mode))
         except Exception as err:  # noqa: BLE001 - a follower that cannot load fails in its cells, not here
             followers[follower.name] = {"id": follower.id, "error": f"{type(err).__name__}: {err}"}
     history["runs"].append(entry)

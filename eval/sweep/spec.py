@@ -11,6 +11,7 @@ the file and the key)::
       - pursuit-kf-v1
       - {id: pid-gap-v1, label: pid-1.2m, params: {target_gap_m: 1.2}}
       - {id: klancar-v1, param_set: tuned-tune-v1}   # a shipped parameter set (params go over it)
+      - {id: mpc-v2, safety: ttc, label: mpc-v2+ttc}  # the time-to-collision brake under it (default none)
     scenarios: [lap-ccw-12, random-walk, my-walk.yaml]   # ids or files (relative to the spec)
     seeds: [0, 1, 2]                  # or {start: 0, count: 3}
     # or, in place of scenarios and seeds, a benchmark suite (its walks and its seeds):
@@ -37,6 +38,7 @@ from pathlib import Path
 from typing import Any
 
 import followers
+from eval.episode.safety import SAFETY_MODES
 from eval.episode.scenarios import get_scenario
 from followers.param_sets import parameter_set
 from followers.registry import merged_params
@@ -56,11 +58,12 @@ SPEC_KEYS = {"name", "description", "followers", "scenarios", "seeds", "conditio
 
 @dataclass(frozen=True)
 class FollowerEntry:
-    """A follower of the sweep: registry id, parameter overrides, the label shown in reports."""
+    """A follower of the sweep: registry id, parameter overrides, the label shown in reports, the safety filter."""
 
     id: str
     params: dict[str, Any] = field(default_factory=dict)
     label: str = ""
+    safety: str = "none"
 
     @property
     def name(self) -> str:
@@ -111,7 +114,7 @@ class SweepSpec:
         cells = []
         for entry, scenario, seed, values in itertools.product(self.followers, self.scenarios, self.seeds, grid):
             cell = {"follower": entry.id, "label": entry.name, "params": dict(entry.params),
-                    "scenario": scenario, "scenario_text": texts[scenario], "seed": seed,
+                    "safety": entry.safety, "scenario": scenario, "scenario_text": texts[scenario], "seed": seed,
                     "scenario_source": ("suite" if scenario in self.walk_texts
                                         else "file" if texts[scenario] is not None else "built-in"),
                     "conditions": dict(zip(names, values))}
@@ -121,17 +124,25 @@ class SweepSpec:
 
 
 def cell_id(cell: dict[str, Any]) -> str:
-    """Hash of everything that determines a cell's episode (16 hex digits)."""
+    """Hash of everything that determines a cell's episode (16 hex digits).
+
+    A safety filter is part of it where one runs (cells without one hash as they did before filters existed).
+    """
     scenario = cell["scenario_text"] if cell["scenario_text"] is not None else cell["scenario"]
     key = {"follower": cell["follower"], "params": cell["params"], "scenario": scenario, "seed": cell["seed"],
            "conditions": cell["conditions"]}
+    if cell.get("safety", "none") != "none":
+        key["safety"] = cell["safety"]
     return hashlib.sha256(json.dumps(key, sort_keys=True, default=str).encode()).hexdigest()[:16]
 
 
 def _follower(item: Any, where: str) -> FollowerEntry:
     if isinstance(item, str):
         item = {"id": item}
-    item = schema.mapping(item, where, required={"id"}, optional={"params", "label", "param_set"})
+    item = schema.mapping(item, where, required={"id"}, optional={"params", "label", "param_set", "safety"})
+    safety = str(item.get("safety", "none"))
+    if safety not in SAFETY_MODES:
+        raise ConfigError(f"{where}: safety: unknown mode {safety!r} (known: {', '.join(SAFETY_MODES)})")
     follower_id, params, label = str(item["id"]), dict(item.get("params") or {}), str(item.get("label", ""))
     try:
         if item.get("param_set") is not None:  # a shipped set, with the entry's own params over it
@@ -141,7 +152,7 @@ def _follower(item: Any, where: str) -> FollowerEntry:
         followers.check_params(follower_id, params)
     except ConfigError as err:
         raise ConfigError(f"{where}: {err}") from None
-    return FollowerEntry(follower_id, params, label)
+    return FollowerEntry(follower_id, params, label, safety)
 
 
 def _seeds(value: Any, where: str) -> tuple[int, ...]:

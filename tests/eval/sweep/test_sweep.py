@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import json
 import os
 import signal
 import subprocess
@@ -291,3 +292,30 @@ def test_a_packed_folder_reads_the_same_rows_and_resumes_only_what_failed(tmp_pa
     assert pack_results(empty) == 0 and list((empty / "results").iterdir()) == []  # nothing to pack, no file
     assert tool.main([str(tmp_path)]) == 2
     assert f"{tmp_path} is not a sweep folder (it has no sweep.json)" in capsys.readouterr().err
+
+
+def test_a_follower_with_the_safety_filter_is_its_own_entry_its_mode_in_each_row_and_its_merge_key(tmp_path):
+    from eval.sweep.spec import parse_spec
+
+    doc = {"name": "safety", "scenarios": ["stand-3", "stop-and-go"], "seeds": [0],
+           "followers": ["pid-gap-v1", {"id": "pid-gap-v1", "safety": "ttc", "label": "pid-gap-v1 +ttc"}]}
+    spec = parse_spec(doc, "test")
+    plain = parse_spec({**doc, "followers": ["pid-gap-v1"]}, "test")
+    assert [c["cell_id"] for c in plain.cells()] == [c["cell_id"] for c in spec.cells()][:2]  # unchanged ids
+    run_sweep(spec, tmp_path, workers=1)
+    rows = read_results(tmp_path).to_pylist()
+    by = {label: [r for r in rows if r["label"] == label] for label in ("pid-gap-v1", "pid-gap-v1 +ttc")}
+    plain_rows, braked_rows = by["pid-gap-v1"], by["pid-gap-v1 +ttc"]
+    assert {r["safety"] for r in plain_rows} == {"none"} and {r["safety"] for r in braked_rows} == {"ttc"}
+    assert {r["follower_hash"] for r in plain_rows}.isdisjoint({r["follower_hash"] for r in braked_rows})
+    assert all(r["safety_interventions"] == 0 for r in by["pid-gap-v1"])
+    provenance = json.loads((tmp_path / "provenance.json").read_text())["runs"][-1]["followers"]
+    assert provenance["pid-gap-v1 +ttc"]["safety"]["mode"] == "ttc" and "safety" not in provenance["pid-gap-v1"]
+    assert provenance["pid-gap-v1 +ttc"]["follower_hash"] == by["pid-gap-v1 +ttc"][0]["follower_hash"]
+    with pytest.raises(ConfigError, match=r"followers\[0\]: safety: unknown mode 'aeb'"):
+        parse_spec({**doc, "followers": [{"id": "pid-gap-v1", "safety": "aeb"}]}, "test")
+    old = REPO / "tests" / "data" / "results-row-before-collisions-others.parquet"
+    (tmp_path / "old" / "results").mkdir(parents=True)
+    (tmp_path / "old" / "results" / old.name).write_bytes(old.read_bytes())
+    (row,) = read_results(tmp_path / "old").to_pylist()
+    assert row["safety"] == "none" and row["safety_interventions"] == 0.0
