@@ -35,6 +35,7 @@ from eval.sweep.execution import read_results, run_sweep
 from eval.sweep.plots import plot_success_heatmap
 from eval.sweep.provenance import check_mergeable
 from eval.sweep.report import among_others, format_mean_ci, mean_ci, people_table, provenance_lines
+from eval.sweep.safety_table import SUFFIX, safety_table
 from eval.sweep.spec import FollowerEntry, SweepSpec, parse_spec
 from eval.sweep.stats import format_rate, pairwise_table, succeeded
 from eval.sweep.tuning import benchmark_params
@@ -100,6 +101,12 @@ def walk_info(suite: str) -> dict[str, dict[str, Any]]:
     """Scenario reference -> its ``walk_info`` (family, features) for every walk of a suite reference."""
     texts, _ = suite_scenarios(suite)
     return {ref: schema.parse_yaml(text)["walk_info"] for ref, text in texts.items()}
+
+
+def walk_durations(suite: str) -> dict[str, float]:
+    """Scenario reference -> its duration, s, for every walk of a suite reference."""
+    texts, _ = suite_scenarios(suite)
+    return {ref: float(schema.parse_yaml(text)["duration_s"]) for ref, text in texts.items()}
 
 
 def _ranked(rows: list[dict[str, Any]]) -> list[str]:
@@ -269,13 +276,18 @@ def write_leaderboard(out: str | Path, suites: Sequence[str], target: str | Path
     rows = rows_of[main_suite]
     info = walk_info(main_suite)
     labels = _ranked(rows)
-    pairs = pairwise_table([r for r in rows if r["status"] == "ok"], labels)
+    # a follower with the safety filter under it is compared with itself without it (its own table), not with all
+    compared = [label for label in labels if not label.endswith(SUFFIX)]
+    pairs = pairwise_table([r for r in rows if r["status"] == "ok"], compared)
     tables = {"ranking": ranking_table(rows, labels, {b: rows_of[b] for b in beside}), "paired comparisons": pairs,
-              "better than (row vs column, Holm-corrected at 0.05)": better_than_matrix(pairs, labels),
+              "better than (row vs column, Holm-corrected at 0.05)": better_than_matrix(pairs, compared),
               "success by walk family": family_table(rows, labels, info)}
     people = people_table([r for r in rows if r["status"] == "ok"], labels)
     if people:
         tables["among other people (the walks that held anyone but the leader)"] = people
+    safety = safety_table([r for r in rows if r["status"] == "ok"], labels, walk_durations(main_suite))
+    if safety:
+        tables["the time-to-collision brake under each follower (without / with)"] = safety
     occlusion = occlusion_table(rows, info)
     if occlusion:
         tables["the leader hidden behind others, by family"] = occlusion
@@ -305,8 +317,8 @@ def write_leaderboard(out: str | Path, suites: Sequence[str], target: str | Path
     (target / "leaderboard.md").write_text("\n".join(lines))
     columns = ["label", "follower", "params", "scenario", "seed", "status", "success", "distance_error_rms_m",
                "collisions", "in_view_fraction", "min_distance_m", "collisions_others", "identity_switches",
-               "wrong_person_s", "leader_occluded_s", "min_distance_anyone_m", "deterministic", "follower_hash",
-               "package_version"]
+               "wrong_person_s", "leader_occluded_s", "min_distance_anyone_m", "safety", "safety_interventions",
+               "safety_brakes", "deterministic", "follower_hash", "package_version"]
     with (target / "rows.csv").open("w", newline="") as f:
         writer = csv.writer(f)
         writer.writerow(["suite", *columns])

@@ -133,3 +133,22 @@ def test_the_occlusion_table_averages_each_people_familys_hidden_time():
     assert means == "1.00 to 3.00"
     assert long.startswith("75%")  # 3 of 4 hidden >= 1 s
     assert occlusion_table(rows[4:], info) == []
+
+
+def test_a_benchmark_with_the_safety_filter_runs_every_follower_twice_and_reports_them_side_by_side(
+        tmp_path, mini_suite, capsys):
+    out = tmp_path / "bench"
+    args = ["benchmark", "pid-gap-v1", "--suite", f"{mini_suite}/val", "--safety", "ttc", "--out", str(out),
+            "--workers", "1"]
+    assert main(args) == 0
+    capsys.readouterr()
+    board = (out / "leaderboard.md").read_text()
+    assert "## The time-to-collision brake under each follower (without / with)" in board
+    with (out / "rows.csv").open() as f:
+        rows = list(csv.DictReader(f))
+    assert {(r["label"], r["safety"]) for r in rows} == {("pid-gap-v1", "none"), ("pid-gap-v1 +ttc", "ttc")}
+    braked = [r for r in rows if r["safety"] == "ttc"]
+    assert len(braked) == 3 * 2 and all(float(r["safety_interventions"]) >= 0 for r in braked)
+    assert "| pid-gap-v1 | 6 |" in board and "| all followers (pooled) | 6 |" in board
+    # the twin is compared with its follower in its own table, not in the pairs of every follower
+    assert "pid-gap-v1 +ttc | pid-gap-v1 |" not in board.split("## Paired comparisons")[1].split("## Better")[0]

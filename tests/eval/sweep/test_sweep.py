@@ -319,3 +319,23 @@ def test_a_follower_with_the_safety_filter_is_its_own_entry_its_mode_in_each_row
     (tmp_path / "old" / "results" / old.name).write_bytes(old.read_bytes())
     (row,) = read_results(tmp_path / "old").to_pylist()
     assert row["safety"] == "none" and row["safety_interventions"] == 0.0
+
+
+def test_the_safety_table_pairs_each_follower_with_its_twin_and_counts_interventions_per_minute():
+    from eval.sweep.safety_table import safety_table
+
+    def row(label, walk, seed, success, collisions, interventions=0.0):
+        return {"label": label, "scenario": walk, "seed": seed, "success": success, "collisions": collisions,
+                "collisions_others": 0.0, "safety_interventions": interventions, "status": "ok"}
+    episodes = [("w1", 0), ("w1", 1), ("w2", 0), ("w2", 1)]
+    without = [row("a", w, s, ok, c) for (w, s), ok, c in zip(episodes, (1, 0, 1, 1), (0, 1, 0, 0))]
+    with_ = [row("a +ttc", w, s, 1, 0, n) for (w, s), n in zip(episodes, (0, 2, 1, 0))]
+    lonely = [row("b", w, s, 1, 0) for w, s in episodes]  # no twin: not in the table
+    table = safety_table(without + with_ + lonely, ["a", "a +ttc", "b"], {"w1": 30.0, "w2": 60.0})
+    header, a, pooled = table
+    assert header[0] == "follower" and a[0] == "a" and a[1] == "4" and len(table) == 3
+    assert a[6].startswith("+25.0 [")  # with - without: (0 + 1 + 0 + 0) / 4
+    # 3 interventions in 2 x 0.5 + 2 x 1.0 = 3 minutes; without the episode that collided: 1 in 2.5 minutes
+    assert (a[7], a[8]) == ("1.00", "0.40")
+    assert pooled[0] == "all followers (pooled)" and pooled[1] == "4" and pooled[7:] == ["1.00", "0.40"]
+    assert safety_table(lonely, ["b"], {"w1": 30.0, "w2": 60.0}) is None
