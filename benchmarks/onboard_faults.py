@@ -135,8 +135,8 @@ def real_run(follower: str, seconds: float, swaps=(), watchdog_misses: int = 3, 
     with SimCar("random-walk", 0) as car:
         link = SerialLink(car.serial_port, Calibration(), auto_arm=True)
         source = SimCameraSource(car.socket_path)
-        onboard = Onboard(source, link, follower, settings=OnboardSettings(watchdog_misses=watchdog_misses),
-                          meta={"scenario": "random-walk"})
+        settings = OnboardSettings(watchdog_misses=watchdog_misses, safety="none")
+        onboard = Onboard(source, link, follower, settings=settings, meta={"scenario": "random-walk"})
         samples, killed = [], {}
 
         def watch() -> bool:

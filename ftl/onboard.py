@@ -58,7 +58,10 @@ def cmd_onboard(args: argparse.Namespace, out: Output) -> int:
     _check_followers(args)
     calibration = load_calibration(args.calibration)
     settings = OnboardSettings(car=args.car, shadow_ticks=args.shadow_ticks, seed=args.seed,
-                               log_images=not args.no_images)
+                               log_images=not args.no_images, safety=args.safety)
+    if args.safety == "none":
+        out.note("--safety none: NO time-to-collision brake under the follower (measuring without it); the log "
+                 "says so (/meta safety none, an /events/safety 'off' record)")
     if args.log_min_free_mb < 0:
         raise ConfigError(f"--log-min-free-mb must be >= 0, got {args.log_min_free_mb}")
     if args.duration is not None and args.duration <= 0:
@@ -259,6 +262,9 @@ def add_parsers(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--duration", type=float, help="seconds to run (default: until SIGINT/SIGTERM)")
     p.add_argument("--log", help="MCAP run log (new file; rotated as RUN.1.mcap, ...)")
     p.add_argument("--no-images", action="store_true", help="log and serve no camera frames")
+    p.add_argument("--safety", choices=("ttc", "none"), default="ttc",
+                   help="the safety filter under the follower: ttc, the time-to-collision brake on detector v2 "
+                   "(default), or none (to measure without it; said loudly)")
     p.add_argument("--log-min-free-mb", type=float, default=512.0,
                    help="below this much free disk, camera frames are not logged (default 512 MB)")
     p.add_argument("--calibration", help="the car's calibration YAML (default: the built-in one)")

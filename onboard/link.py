@@ -261,9 +261,15 @@ class SerialLink:
         assert t is not None
         return self.calibration.command(t.steering_us, t.throttle_us, t.state)
 
-    def send(self, command: Command) -> tuple[int, int, int]:
-        """Send one command; the pulses and flags sent."""
+    def send(self, command: Command, brake: bool = False) -> tuple[int, int, int]:
+        """Send one command; the pulses and flags sent.
+
+        ``brake``: the ESC's brake pulse in place of the throttle, without the e-stop flag (the safety
+        filter's brake: not latched, so the follower drives again once the danger has passed).
+        """
         steering_us, throttle_us, flags = self.calibration.pulses(command)
+        if brake and not flags & protocol.FLAG_ESTOP:
+            throttle_us = self.calibration.throttle_brake_us
         if self.arming and not flags & protocol.FLAG_ESTOP:
             throttle_us = self.calibration.throttle_neutral_us
         if self._arm_since is not None and not flags & protocol.FLAG_ESTOP:

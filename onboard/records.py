@@ -320,6 +320,25 @@ class WatchdogEvent(Record):
 
 
 @dataclass(frozen=True)
+class SafetyEvent(Record):
+    """The safety filter under the follower overruled it (``limit``: throttle cut, ``brake``), or is ``off``.
+
+    ``reason``: ``ttc``, ``cannot-stop``, ``ghost`` (a person lost from view close ahead), ``stale`` or
+    ``dead`` (the filter's own perception failed: it brakes), ``off`` (``--safety none``).
+    """
+
+    TOPIC: ClassVar[str] = "/events/safety"
+    TITLE: ClassVar[str] = "the safety filter overruled the follower"
+    EVENT: ClassVar[bool] = True
+    ZENOH_KEY: ClassVar[str | None] = "events/safety"
+    action: str
+    reason: str
+    cause: str
+    ttc_s: float
+    forward_m: float
+
+
+@dataclass(frozen=True)
 class EstopEvent(Record):
     """The e-stop latched (with its cause) or released."""
 
@@ -333,9 +352,10 @@ class EstopEvent(Record):
 
 @dataclass(frozen=True)
 class MetaRecord(Record):
-    """What ran: the car, the loop's rate, the seed, the first follower's target gap (m), the scenario."""
+    """What ran: the car, the loop's rate, the seed, the first follower's gap (m), the scenario, the safety filter."""
 
     TOPIC: ClassVar[str] = "/meta"
+    ADDED: ClassVar[dict[int, dict[str, Any]]] = {4: {"safety": "none"}}
     TITLE: ClassVar[str] = "what ran"
     EVENT: ClassVar[bool] = True
     car: str
@@ -344,6 +364,7 @@ class MetaRecord(Record):
     target_gap_m: float
     scenario: str
     schema_version: int = SCHEMA_VERSION
+    safety: str = "none"
 
 
 @dataclass(frozen=True)
@@ -378,7 +399,7 @@ class SceneRecord(Record):
 #: Every record type logged as JSON, by its MCAP topic.
 RECORDS: dict[str, type[Record]] = {cls.TOPIC: cls for cls in (
     ObservationRecord, TruthRecord, FollowerCommandRecord, CommandRecord, ModeRecord, TimingRecord, LinkRecord,
-    ShadowRecord, SwapEvent, WatchdogEvent, EstopEvent, MetaRecord)}
+    ShadowRecord, SwapEvent, WatchdogEvent, EstopEvent, SafetyEvent, MetaRecord)}
 #: The records logged and served in Foxglove's well-known schemas (protobuf; :mod:`onboard.scene` converts them),
 #: by topic, with the schema version that added them.
 FOXGLOVE_RECORDS: dict[str, type[Record]] = {cls.TOPIC: cls for cls in (CameraFrameRecord, SceneRecord)}

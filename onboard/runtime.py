@@ -8,8 +8,10 @@ One tick (all stages timed):
    ``act_budget`` of the period; a command older than
    ``max_command_age_ticks`` counts as missing); a shadow follower, if a swap
    is under way, computes too, its command only logged;
-3. *mux/shape*: e-stop > teleop > follower, each with its timeout, then the
-   slew limiter; the watchdog trips on a follower that raises, returns
+3. *safety/mux/shape*: the follower's command through the TTC brake (its own
+   detector-v2 worker: :mod:`onboard.safety`; ``safety="none"`` to measure
+   without it, said in the log), then e-stop > teleop > follower, each with
+   its timeout, then the slew limiter; the watchdog trips on a follower that raises, returns
    non-finite commands or misses ``watchdog_misses`` deadlines in a row;
 4. *send*: one framed command to the board, its telemetry read back.
 
@@ -81,6 +83,7 @@ from onboard.records import (
     ModeRecord,
     ObservationRecord,
     Record,
+    SafetyEvent,
     SceneRecord,
     ShadowRecord,
     SwapEvent,
@@ -89,6 +92,7 @@ from onboard.records import (
     WatchdogEvent,
 )
 from onboard.runlog import RunLog
+from onboard.safety import OnboardSafety
 from onboard.scene import compress_left_eye, people_of
 from onboard.sources import ObservationSource
 from onboard.worker import FollowerProcess, FollowerWorker, Result, WorkerFactory
@@ -131,6 +135,10 @@ class OnboardSettings:
         Swap requests that may wait while a swap is under way (more are refused).
     log_images
         Log and serve the camera's left eye (JPEG) where a log or a live view takes it.
+    safety
+        The safety filter under the follower: ``ttc`` (the default) or ``none``.
+    safety_max_age_ticks
+        Detections of the filter older than this many ticks make it stale: it brakes.
     """
 
     car: str = "sim"
@@ -145,6 +153,8 @@ class OnboardSettings:
     worker_threads: int = 1
     max_queued_swaps: int = 8
     log_images: bool = True
+    safety: str = "ttc"
+    safety_max_age_ticks: int = 3
 
     def __post_init__(self) -> None:
         for name in ("rate_hz", "shadow_ticks", "prime_ticks", "watchdog_misses", "deadman_s", "max_queued_swaps"):
@@ -152,6 +162,8 @@ class OnboardSettings:
                 raise ConfigError(f"onboard: {name} must be positive, got {getattr(self, name)!r}")
         if not 0.0 < self.act_budget < 1.0:
             raise ConfigError(f"onboard: act_budget must be in (0, 1), got {self.act_budget!r}")
+        if self.safety not in ("none", "ttc"):
+            raise ConfigError(f"onboard: safety must be none or ttc, got {self.safety!r}")
 
 
 class StopAndHold:
@@ -311,8 +323,15 @@ class Onboard:
         #: The teleop client holding the car (None: nobody); written on the loop's thread only.
         self.operator: str | None = None
         self._misses = 0
+        #: The TTC brake under the follower (None: ``safety="none"``).
+        self.safety = OnboardSafety(self.settings.safety_max_age_ticks) if self.settings.safety == "ttc" else None
         #: The active follower's worker; None after a watchdog trip (the safe follower drives: ``fallback``).
-        self.active: FollowerWorker | None = self._build(follower_id, params or {})
+        try:
+            self.active: FollowerWorker | None = self._build(follower_id, params or {})
+        except BaseException:
+            if self.safety is not None:
+                self.safety.close()
+            raise
         self.active_id = follower_id
         self.k = 0
         self.t0 = self.clock.now()
@@ -593,6 +612,15 @@ class Onboard:
         t_sense = self.clock.now()
         result, follower_mode = self._act(k, obs, tick_start)
         self._advance_swap(k, obs)
+        braking = False
+        if result is not None and self.safety is not None:
+            filtered, decision = self.safety.step(k, obs, result.command)
+            braking = decision is not None and decision.action == "brake"
+            if decision is not None:
+                self.stats.counts["safety_" + decision.action] += 1
+                self._emit(SafetyEvent, action=decision.action, reason=decision.reason, cause=decision.cause,
+                           ttc_s=decision.ttc_s, forward_m=decision.forward_m)
+            result = dataclasses.replace(result, command=filtered)
         t_act = self.clock.now()
         if result is not None:
             self.mux.set("follower", result.command, t_act)
@@ -624,7 +652,8 @@ class Onboard:
             mode = "follow" if source == "follower" else "idle"
         self.tick_mode = mode
         t_mux = self.clock.now()
-        steering_us, throttle_us, flags = self.link.send(shaped)
+        # the safety filter's brake: the ESC's brake pulse, unlatched, while the follower's (filtered) command is out
+        steering_us, throttle_us, flags = self.link.send(shaped, brake=braking and source == "follower")
         self.link.poll()
         t_send = self.clock.now()
         self._record(k, message, result, follower_mode, source, shaped, (steering_us, throttle_us, flags), mode,
@@ -697,7 +726,11 @@ class Onboard:
             self.link.arm()
         info = self.active.info if self.active is not None else None
         self._emit(MetaRecord, car=self.settings.car, rate_hz=self.settings.rate_hz, seed=self.settings.seed,
-                   target_gap_m=info.target_gap_m if info else float("nan"), scenario=self.scenario)
+                   target_gap_m=info.target_gap_m if info else float("nan"), scenario=self.scenario,
+                   safety=self.settings.safety)
+        if self.safety is None:
+            self._emit(SafetyEvent, action="off", reason="off", cause="--safety none: no TTC brake under the "
+                       "follower (measuring without it)", ttc_s=float("nan"), forward_m=float("nan"))
         k = 0
         try:
             while True:
@@ -735,3 +768,5 @@ class Onboard:
             if worker is not None:
                 worker.stop()
         self.active, self.swap = None, None
+        if self.safety is not None:
+            self.safety.close()

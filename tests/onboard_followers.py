@@ -39,3 +39,10 @@ class HoldStill(BaseFollower):
 
     def _act(self, obs):
         return Command(0.0, 0.0)
+
+
+class DrivesStraight(BaseFollower):
+    """Drives straight on at throttle 35 whatever it sees: into anyone in the way (the safety filter's test)."""
+
+    def _act(self, obs):
+        return Command(0.0, 35.0)

@@ -49,9 +49,9 @@ def car(follower: str = "pursuit-kf-v1", compute_s=lambda n: 0.001, stream=None,
     board = BoardStream(clock)
     link = SerialLink("core", Calibration(), clock=clock, stream=stream(board) if stream else board,
                       auto_arm=auto_arm)
-    onboard = Onboard(StandingPedestrian(clock), link, follower, settings=OnboardSettings(**settings),
-                      clock=clock, worker_factory=partial(InProcessWorker, compute_s=compute_s),
-                      keep_records=keep_records)
+    settings = {"safety": "none", **settings}  # its perception is a real process: not on a fake clock
+    onboard = Onboard(StandingPedestrian(clock), link, follower, settings=OnboardSettings(**settings), clock=clock,
+                      worker_factory=partial(InProcessWorker, compute_s=compute_s), keep_records=keep_records)
     return onboard, board, clock
 
 

@@ -61,7 +61,7 @@ def test_every_record_of_a_real_run_is_valid_against_its_schema(tmp_path):
         link = SerialLink(car.serial_port, Calibration(), auto_arm=True)
         source = SimCameraSource(car.socket_path)
         log = RunLog(path)
-        onboard = Onboard(source, link, "pursuit-kf-v1", settings=OnboardSettings(), log=log,
+        onboard = Onboard(source, link, "pursuit-kf-v1", settings=OnboardSettings(safety="none"), log=log,
                           meta={"scenario": "lap-ccw-12"}, keep_records=True)
         onboard.run(2.0, [(0.5, "l-psi-v1")])
         log.close()

@@ -44,7 +44,7 @@ def run_onboard(follower: str, duration: float, swaps=(), **settings):
     with SimCar("random-walk", 0) as car:
         link = SerialLink(car.serial_port, Calibration(), auto_arm=True)
         source = SimCameraSource(car.socket_path)
-        onboard = Onboard(source, link, follower, settings=OnboardSettings(**settings),
+        onboard = Onboard(source, link, follower, settings=OnboardSettings(**{"safety": "none", **settings}),
                           meta={"scenario": "random-walk"}, keep_records=True)
         stats = onboard.run(duration, list(swaps))
         link.close()
@@ -86,7 +86,7 @@ def test_a_follower_that_raises_in_shadow_is_refused_and_the_running_one_keeps_d
 def test_swaps_to_an_unknown_follower_are_refused_and_during_a_swap_they_queue_up_to_the_limit():
     with SimCar("random-walk", 0) as car:
         onboard = Onboard(SimCameraSource(car.socket_path), SerialLink(car.serial_port, Calibration(), auto_arm=True),
-                          "pursuit-kf-v1", settings=OnboardSettings(max_queued_swaps=1))
+                          "pursuit-kf-v1", settings=OnboardSettings(max_queued_swaps=1, safety="none"))
         with pytest.raises(ConfigError, match="unknown follower 'mpc-v9'"):
             onboard.request_swap("mpc-v9")
         assert onboard.request_swap("mpc-v1") == "started"
