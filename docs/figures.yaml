@@ -29,6 +29,11 @@ pages:
 - followers/vision/weights/MODEL_CARD.md
 - followers/vision/weights/MODEL_CARD-v2.md
 constants:
+  0.4 s: the TTC brake's fitting window for a person's closing speed (followers/safety/ttc.py TTCSettings)
+  0.45 m: the TTC brake's corridor half-width (TTCSettings)
+  1.2 s: the TTC brake's throttle-cut threshold (TTCSettings.ttc_limit_s)
+  0.6 s: the TTC brake's brake threshold (TTCSettings.ttc_brake_s)
+  1.2 m: within it, a person lost from view is kept by the TTC brake (TTCSettings.near_m)
   50 Hz: the servo and ESC PWM frame rate (firmware/avr/main.c, Timer1)
   0.5 µs: the PWM's pulse-width step (Timer1 at 2 MHz)
   1500 µs: the firmware's default neutral pulses (FTL_STEER_NEUTRAL_US, FTL_THROTTLE_NEUTRAL_US)
