@@ -44,6 +44,17 @@ def draw_others(ax: Any, traj: Trajectory) -> None:
         ax.annotate(person, (x[0], y[0]), xytext=(3, 3), textcoords="offset points", fontsize=7, color="0.3")
 
 
+def draw_interventions(ax: Any, traj: Trajectory) -> None:
+    """Where a safety filter under the follower cut the throttle (amber) or braked (red), on the car's path."""
+    if not traj.safety:
+        return
+    action = np.asarray(traj.safety["action"])
+    for level, colour, label in ((1, "orange", "safety: throttle cut"), (2, "red", "safety: brake")):
+        at = action == level
+        if at.any():
+            ax.plot(traj.vehicle_x[at], traj.vehicle_y[at], "x", color=colour, ms=5, mew=1.2, label=label)
+
+
 def plot_episode(traj: Trajectory, path: str | Path, *, wedge_every_s: float = 3.0,
                  wedge_length_m: float = 2.5) -> Path:
     """Top-down paths with field-of-view wedges and the scene's clutter, and the distance over time.
@@ -67,6 +78,7 @@ def plot_episode(traj: Trajectory, path: str | Path, *, wedge_every_s: float = 3
     draw_others(top, traj)
     top.plot(traj.vehicle_x, traj.vehicle_y, color="tab:blue", lw=1.5, label="vehicle")
     top.plot(traj.vehicle_x[0], traj.vehicle_y[0], "s", color="tab:blue", ms=6)
+    draw_interventions(top, traj)
     if present.any():
         first = np.flatnonzero(present)[0]
         top.plot(traj.ped_x[first], traj.ped_y[first], "o", color="tab:orange", ms=6)

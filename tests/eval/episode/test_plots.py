@@ -40,3 +40,24 @@ def test_every_pole_cone_and_wall_is_drawn_in_its_colour():
 def test_fourteen_followers_get_fourteen_different_styles():
     styles = [tuple(sorted(line_style(i).items())) for i in range(14)]
     assert len(set(styles)) == 14
+
+
+def test_the_safety_filters_interventions_are_drawn_where_the_car_was():
+    import numpy as np
+
+    from eval.episode.plots import draw_interventions
+
+    traj = run_episode(followers.make("pid-gap-v1"), get_scenario("stand-3"), 0, safety="ttc")
+    action = np.zeros(len(traj), dtype=np.int8)
+    action[[5, 6, 20]] = [1, 1, 2]  # what the arrays say is what is drawn
+    marked = Trajectory(traj.columns, traj.follower_id, traj.scenario_id, 0, traj.modes, traj.target_gap_m,
+                        traj.success_kind, traj.pedestrian_id, traj.config, safety_mode="ttc",
+                        safety={**traj.safety, "action": action})
+    fig, ax = subplots()
+    draw_interventions(ax, marked)
+    drawn = {line.get_label(): line for line in ax.lines}
+    assert list(drawn["safety: throttle cut"].get_xdata()) == list(traj.vehicle_x[[5, 6]])
+    assert list(drawn["safety: brake"].get_xdata()) == [traj.vehicle_x[20]]
+    fig, ax = subplots()
+    draw_interventions(ax, run_episode(followers.make("pid-gap-v1"), get_scenario("stand-3"), 0))
+    assert not ax.lines  # no filter: nothing drawn
