@@ -1,12 +1,14 @@
 """The onboard loop on the simulated car: jitter, deadline misses across live swaps, frame-to-link latency.
 
-Three real-time runs on random-walk through the pty link: a soak of
+Four real-time runs on random-walk through the pty link: a soak of
 ``--soak-s`` seconds with ``--swaps`` swaps among the classical followers,
 a run of ``--dnn-s`` seconds that swaps between the DNN releases and a
-classical follower, and the soak's followers again for ``--view-s`` seconds
+classical follower, the soak's followers again for ``--view-s`` seconds
 with the MCAP log behind its queue, the camera's frames logged and the live
-Foxglove view serving them (the target: jitter p99 <= 1 ms at 15 Hz).  Run:
-``python -m benchmarks.onboard_loop`` (about 14 minutes).
+Foxglove view serving them (the target: jitter p99 <= 1 ms at 15 Hz), and
+that once more with the TTC brake under the follower (detector v2 in its
+worker: the runtime's default); the first three without it.  Run:
+``python -m benchmarks.onboard_loop`` (about 17 minutes).
 """
 
 from __future__ import annotations
@@ -30,7 +32,8 @@ CLASSICAL = ("pursuit-kf-v1", "mpc-v1", "l-psi-v1", "pid-gap-v1")
 DNN = ("dnn-hierarchy-v2", "pursuit-kf-v1", "dnn-hierarchy-v1")
 
 
-def drive(followers: tuple[str, ...], duration_s: float, swaps: int, view: bool = False) -> dict:
+def drive(followers: tuple[str, ...], duration_s: float, swaps: int, view: bool = False,
+          safety: str = "none") -> dict:
     every = duration_s / (swaps + 1)
     cycle = itertools.cycle(followers[1:] + followers[:1])
     plan = [(every * (i + 1), next(cycle)) for i in range(swaps)]
@@ -38,8 +41,8 @@ def drive(followers: tuple[str, ...], duration_s: float, swaps: int, view: bool 
         link = SerialLink(car.serial_port, Calibration(), auto_arm=True)
         source = SimCameraSource(car.socket_path)
         log = QueuedLog(RunLog(Path(folder) / "run.mcap"), min_free_bytes=0) if view else None
-        onboard = Onboard(source, link, followers[0], settings=OnboardSettings(), meta={"scenario": "random-walk"},
-                          log=log)
+        onboard = Onboard(source, link, followers[0], settings=OnboardSettings(safety=safety),
+                          meta={"scenario": "random-walk"}, log=log)
         live = FoxgloveView(port=0) if view else None
         if live is not None:
             onboard.add_sink(live)
@@ -67,11 +70,11 @@ def main() -> None:
     parser.add_argument("--dnn-swaps", type=int, default=6)
     parser.add_argument("--view-s", type=float, default=120.0)
     args = parser.parse_args()
+    view_swaps = max(int(args.swaps * args.view_s / args.soak_s), 1)
     rows = [("classical soak", drive(CLASSICAL, args.soak_s, args.swaps)),
             ("with the DNN", drive(DNN, args.dnn_s, args.dnn_swaps)),
-            ("classical, log + images + live view", drive(CLASSICAL, args.view_s,
-                                                          max(int(args.swaps * args.view_s / args.soak_s), 1),
-                                                          view=True))]
+            ("classical, log + images + live view", drive(CLASSICAL, args.view_s, view_swaps, view=True)),
+            ("the same + TTC brake", drive(CLASSICAL, args.view_s, view_swaps, view=True, safety="ttc"))]
     lines = ["| run | ticks | swaps (refused) | deadline misses | jitter p50 / p99 ms | watchdog trips | "
              "longest warm-up s |", "|---|---:|---:|---:|---:|---:|---:|"]
     latency = ["| run | follower | frame-to-link p50 ms | p99 ms |", "|---|---|---:|---:|"]
@@ -87,7 +90,8 @@ def main() -> None:
         "happens at one tick boundary; warm-up is request to handover (build, priming, 15 shadow ticks). The last "
         "run logs every record to MCAP through the queued writer, compresses and logs the camera's 64x128 left eye "
         "each tick and serves everything on foxglove-sdk's WebSocket server (no client connected); the first two "
-        "log nothing.")
+        "log nothing. The last adds the TTC brake (detector v2 on every frame in its own process, the brake in "
+        "the loop); the first three run without it.")
     print(body)
     write_section("Onboard loop", f"python -m benchmarks.onboard_loop --soak-s {args.soak_s:g} --swaps {args.swaps} "
                   f"--dnn-s {args.dnn_s:g} --dnn-swaps {args.dnn_swaps} --view-s {args.view_s:g}", body)
