@@ -19,9 +19,11 @@ It then passes the follower's command through unchanged, or
   (:func:`vehicle_model.actuators.stopping_distance_m` at the closing speed,
   after ``reaction_s``): a car that cannot stop in time brakes at once.
 
-A person lost from view while close (last seen within ``near_m``: the
-stereo detector sees nobody nearer than its minimum depth) is kept as a
-*ghost* where they were last seen, moved by the car's own odometry: while a
+A person the detector misses for a few frames (up to ``keep_s``) keeps their
+track, so a dropout does not turn the leader into a stranger.  A person lost
+from view under ``blind_m`` (the stereo detector sees nobody nearer than its
+minimum depth), or for longer than ``keep_s`` within ``near_m``, is kept as a *ghost*
+where they were last seen, moved by the car's own odometry: while a
 ghost stands in the corridor within ``ghost_block_m`` (plus the stopping
 distance) the throttle is cut, and braked for like anyone else.  A ghost
 goes when someone is seen again in the corridor ahead, when the car's turn
@@ -51,6 +53,8 @@ from vehicle_model.params import ActuatorParams
 from vehicle_model.sensors import Detection
 from vehicle_model.validation import require_positive
 
+#: How fast a person unseen for a while may have walked on, m/s (the association gate widens at this pace).
+WALKING_MPS = 1.5
 #: What the filter did on a step: nothing, the throttle cut, or the emergency brake.
 ACTIONS = ("none", "limit", "brake")
 #: Why: nothing, the time to collision, or a stopping distance longer than the distance left.
@@ -79,8 +83,13 @@ class TTCSettings:
         Sightings a person needs before their own motion is fitted (fewer: taken as standing).
     gate_m
         Largest jump of a person between two frames still taken as the same person, m.
+    keep_s
+        A person unseen for up to this long is kept for association (the detector's dropouts), s.
+    blind_m
+        A person lost from view nearer than this (the stereo detector's 0.5 m minimum depth and a margin)
+        becomes a ghost at once, m.
     near_m
-        A person lost from view last seen nearer than this becomes a ghost, m.
+        A person lost from view for longer than ``keep_s``, last seen nearer than this, becomes a ghost, m.
     ghost_block_m
         Within this distance (beyond the clearance and the stopping distance) a ghost cuts the throttle, m.
     ghost_s
@@ -95,13 +104,15 @@ class TTCSettings:
     history_s: float = 0.4
     min_points: int = 3
     gate_m: float = 0.6
+    keep_s: float = 0.5
+    blind_m: float = 0.8
     near_m: float = 1.2
     ghost_block_m: float = 0.5
     ghost_s: float = 10.0
 
     def __post_init__(self) -> None:
         require_positive(self, "ttc_limit_s", "ttc_brake_s", "clearance_m", "corridor_half_width_m", "history_s",
-                         "gate_m", "min_points", "near_m", "ghost_block_m", "ghost_s")
+                         "gate_m", "min_points", "keep_s", "blind_m", "near_m", "ghost_block_m", "ghost_s")
         if self.ttc_brake_s > self.ttc_limit_s:
             raise ValueError(f"ttc_brake_s ({self.ttc_brake_s}) must not exceed ttc_limit_s ({self.ttc_limit_s})")
 
@@ -160,16 +171,21 @@ class TTCBrake:
         self._people, self._ghosts, self._last = [], [], None
 
     def _associate(self, t_s: float, detections: tuple[Detection, ...]) -> list[_Person]:
-        """Each detection's person (nearest previous position within the gate, else a new one)."""
+        """The people seen now, each detection associated with a person of the last ``keep_s`` or new.
+
+        The nearest within the gate (widening at walking pace with the time unseen) is taken.  A person
+        unseen for longer than ``keep_s`` is let go, and becomes a ghost if last seen nearer than ``near_m``.
+        """
         s = self.settings
         previous, now = self._people, []
         taken: set[int] = set()
         for det in detections:
             forward, left = det.range_m * math.cos(det.bearing_rad), det.range_m * math.sin(det.bearing_rad)
-            best, best_d = None, s.gate_m
+            best, best_d = None, math.inf
             for i, person in enumerate(previous):
                 d = math.hypot(person.forward[-1] - forward, person.left[-1] - left)
-                if i not in taken and d <= best_d:
+                gate = s.gate_m + WALKING_MPS * (t_s - person.t[-1])
+                if i not in taken and d <= gate and d < best_d:
                     best, best_d = i, d
             person = _Person() if best is None else previous[best]
             if best is not None:
@@ -177,16 +193,25 @@ class TTCBrake:
             person.t.append(t_s)
             person.forward.append(forward)
             person.left.append(left)
-            while person.t and person.t[0] < t_s - s.history_s:
+            while len(person.t) > 1 and person.t[0] < t_s - s.history_s:
                 del person.t[0], person.forward[0], person.left[0]
             now.append(person)
-        for i, person in enumerate(previous):  # lost this frame: close by, they are still there
-            if i not in taken and person.forward and math.hypot(person.forward[-1], person.left[-1]) < s.near_m:
+        seen_now = list(now)
+        for i, person in enumerate(previous):  # unseen this frame: kept a while (a detector's dropout), then gone
+            if i in taken:
+                continue
+            distance = math.hypot(person.forward[-1], person.left[-1])
+            if distance < s.blind_m:  # gone under the detector's minimum depth: there, unseen
                 self._ghosts.append(_Ghost(person.forward[-1], person.left[-1], t_s))
-        if any(len(p.t) == 1 and abs(p.left[-1]) <= s.corridor_half_width_m and p.forward[-1] > 0 for p in now):
+            elif t_s - person.t[-1] <= s.keep_s:
+                now.append(person)
+            elif distance < s.near_m:
+                self._ghosts.append(_Ghost(person.forward[-1], person.left[-1], t_s))  # close by: still there
+        if any(len(p.t) == 1 and abs(p.left[-1]) <= s.corridor_half_width_m and p.forward[-1] > 0
+               for p in seen_now):
             self._ghosts = []  # someone (new) is seen in the corridor again: the lost one, most likely
         self._people = now
-        return now
+        return seen_now
 
     def _move_ghosts(self, t_s: float, speed_mps: float, yaw_rate_radps: float) -> None:
         """The car's own motion since the last step moves every ghost back (and round, as the car turns)."""

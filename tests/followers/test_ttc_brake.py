@@ -156,3 +156,16 @@ def test_a_ghost_moves_with_the_car_and_goes_when_the_car_turns_away():
     for k in range(3):
         far(k * DT, 0.0, (at(3.0, 0.0, k * DT),), DRIVE)
     assert far(3 * DT, 0.0, (), DRIVE) == (DRIVE, None)
+
+
+def test_a_detector_dropout_does_not_turn_the_leader_into_a_stranger():
+    # car and leader at 2 m/s, 1.5 m apart; the detector misses the leader for 3 frames (0.2 s)
+    brake, out = TTCBrake(), []
+    for k in range(30):
+        seen = () if 10 <= k < 13 else (at(1.5, 0.0, k * DT),)
+        out.append(brake(k * DT, 2.0, seen, DRIVE))
+    # first seen, the leader counts as standing: 1.5 m ahead of a car at 2 m/s cannot be stopped for (1.2 m
+    # left, 1.3 m needed); once fitted (3 sightings) the closing speed is 0, and the track is kept through the
+    # dropout, so the leader is not a new (standing) person when seen again: nothing to do
+    assert [why.reason for _, why in out[:2]] == ["cannot-stop"] * 2
+    assert all(why is None for _, why in out[2:])
