@@ -29,6 +29,7 @@ pages:
 - followers/vision/weights/MODEL_CARD.md
 - followers/vision/weights/MODEL_CARD-v2.md
 constants:
+  0.8 m: a person lost from view under it is a ghost at once for the TTC brake (TTCSettings.blind_m)
   0.4 s: the TTC brake's fitting window for a person's closing speed (followers/safety/ttc.py TTCSettings)
   0.45 m: the TTC brake's corridor half-width (TTCSettings)
   1.2 s: the TTC brake's throttle-cut threshold (TTCSettings.ttc_limit_s)
