@@ -24,7 +24,7 @@ from typing import Any
 
 import numpy as np
 
-from followers.safety.ttc import Intervention, TTCBrake, TTCSettings
+from followers.safety.ttc import Intervention, TTCBrake, TTCSettings, overrule
 from vehicle_model.actuators import Command
 from vehicle_model.sensors import Detection, Observation
 
@@ -155,7 +155,7 @@ class OnboardSafety:
         self.worker = SafetyWorker(detector)
         self.brake = TTCBrake(settings)
         self._fed: int | None = None
-        self._last: Intervention | None = None
+        self._danger: Intervention | None = None  # of the newest detections fed
 
     def step(self, k: int, obs: Observation | None, command: Command) -> tuple[Command, Decision | None]:
         """Tick ``k``: hand the frame on, filter the follower's ``command`` with the newest detections."""
@@ -171,30 +171,15 @@ class OnboardSafety:
         if seen is None or k - seen.k > self.max_age_ticks:
             cause = "loading detector v2" if not worker.ready else f"no detections for {self.max_age_ticks} ticks"
             return Command(command.steering, 0.0), Decision("brake", "stale", cause)
-        if self._fed == seen.k:  # nothing new this tick: the last decision stands on the newest command
-            detections: tuple[Detection, ...] | None = None
-        else:
-            detections, self._fed = seen.detections, seen.k
-        speed = obs.odometry.speed_mps if obs is not None else 0.0
-        yaw_rate = obs.odometry.yaw_rate_radps if obs is not None else 0.0
-        if detections is None:
-            out, why = self._last_filter(command)
-        else:
-            out, why = self.brake(seen.t_s, speed, detections, command, yaw_rate)
-            self._last = why
+        if self._fed != seen.k:  # new detections: a new assessment (the same ones stand for every later command)
+            speed = obs.odometry.speed_mps if obs is not None else 0.0
+            yaw_rate = obs.odometry.yaw_rate_radps if obs is not None else 0.0
+            self._danger, self._fed = self.brake.danger(seen.t_s, speed, seen.detections, yaw_rate), seen.k
+        _, why = overrule(self._danger, command)
         if why is None:
-            return out, None
-        # the brake is the link's unlatched brake pulse (the runtime sends it), not the follower's e-stop flag
-        return Command(out.steering, 0.0), Decision(why.action, why.reason, why.cause, why.ttc_s, why.forward_m)
-
-    def _last_filter(self, command: Command) -> tuple[Command, Intervention | None]:
-        """The last intervention applied to a new command (the same detections: the same danger)."""
-        why = self._last
-        if why is None or command.emergency_stop:
             return command, None
-        if why.action == "brake":
-            return Command(command.steering, 0.0), why
-        return (command, None) if command.throttle <= 0.0 else (Command(command.steering, 0.0), why)
+        # the brake is the link's unlatched brake pulse (the runtime sends it), not the follower's e-stop flag
+        return Command(command.steering, 0.0), Decision(why.action, why.reason, why.cause, why.ttc_s, why.forward_m)
 
     def close(self) -> None:
         """Stop the worker."""

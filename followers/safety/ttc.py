@@ -271,12 +271,9 @@ class TTCBrake:
             return Intervention("limit", forward, left, closing, ttc, f"TTC {ttc:.2f} s ({cause})", "ttc")
         return Intervention("none", forward, left, closing, ttc, "")
 
-    def __call__(self, t_s: float, speed_mps: float, detections: tuple[Detection, ...],
-                 command: Command, yaw_rate_radps: float = 0.0) -> tuple[Command, Intervention | None]:
-        """The command to execute and the intervention (None: the follower's command passes unchanged).
-
-        An intervention is counted only where it changes the command: a follower that brakes hard itself,
-        or already sends no throttle where the throttle would be cut, is not overruled.
+    def danger(self, t_s: float, speed_mps: float, detections: tuple[Detection, ...],
+               yaw_rate_radps: float = 0.0) -> Intervention | None:
+        """The worst danger of this step's detections (None: none), whatever the follower commands.
 
         Parameters
         ----------
@@ -286,8 +283,6 @@ class TTCBrake:
             The car's own forward speed (odometry), m/s.
         detections
             Every person the detector sees now (range from the camera mount, m; bearing, rad).
-        command
-            The follower's command.
         yaw_rate_radps
             The car's own yaw rate (odometry), rad/s: it turns the ghosts.
         """
@@ -299,10 +294,25 @@ class TTCBrake:
             if found.action != "none" and (worst is None or ACTIONS.index(found.action) > ACTIONS.index(worst.action)
                                            or (found.action == worst.action and found.ttc_s < worst.ttc_s)):
                 worst = found
-        if worst is None or command.emergency_stop:
-            return command, None
-        if worst.action == "brake":
-            return Command(command.steering, 0.0, True), worst
-        if command.throttle <= 0.0:
-            return command, None
-        return Command(command.steering, 0.0, False), worst
+        return worst
+
+    def __call__(self, t_s: float, speed_mps: float, detections: tuple[Detection, ...],
+                 command: Command, yaw_rate_radps: float = 0.0) -> tuple[Command, Intervention | None]:
+        """The command to execute and the intervention: :func:`overrule` with this step's :meth:`danger`."""
+        return overrule(self.danger(t_s, speed_mps, detections, yaw_rate_radps), command)
+
+
+def overrule(danger: Intervention | None, command: Command) -> tuple[Command, Intervention | None]:
+    """The command to execute against ``danger`` and the intervention (None: ``command`` passes unchanged).
+
+    An intervention is counted only where it changes the command: a follower that brakes hard itself,
+    or already sends no throttle where the throttle would be cut, is not overruled.  The steering is
+    always the follower's.
+    """
+    if danger is None or command.emergency_stop:
+        return command, None
+    if danger.action == "brake":
+        return Command(command.steering, 0.0, True), danger
+    if command.throttle <= 0.0:
+        return command, None
+    return Command(command.steering, 0.0, False), danger
