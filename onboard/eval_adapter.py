@@ -26,7 +26,7 @@ from typing import Any, TypeVar, cast
 
 import numpy as np
 
-from eval.episode.metrics import METRICS, compute_metrics
+from eval.episode.metrics import METRICS, compute_metrics, count_over, onsets, percentile_ms, rate_rms
 from eval.episode.scenarios import get_scenario
 from eval.episode.trajectory import COLUMNS, OTHER_COLUMNS, Trajectory
 from onboard.aggregates import Series
@@ -38,6 +38,7 @@ from onboard.records import (
     ModeRecord,
     ObservationRecord,
     Record,
+    SafetyEvent,
     TruthRecord,
 )
 from onboard.runtime import MODES, Onboard
@@ -61,18 +62,13 @@ def _by_tick(records: list[RecordT]) -> dict[int, RecordT]:
     return {r.tick: r for r in records}
 
 
-#: The metrics a run without ground truth still has: they read only what the runtime sent and the follower's
-#: compute times.
-TRUTH_FREE_METRICS = ("steering_rate_rms", "emergency_stop", "compute_ms_p50", "compute_ms_p99", "deadline_misses",
-                      "safety_interventions", "safety_brakes")
-
-
 def metrics_without_truth(topics: dict[str, list[Record]]) -> tuple[dict[str, Any], list[str]]:
     """Every metric of a run with no ground truth, and the names of those that are NaN for want of it.
 
-    The steering rate is of the command sent (``/command``), the e-stop whether the follower's own command
-    asked for one, the compute times and deadline misses the follower's (``/follower/command``), as the
-    simulated car's trajectory has them.
+    Measured with the trajectory metrics' own definitions: the steering rate of the command sent
+    (``/command``), the e-stop whether the follower's own command asked for one, the compute times and
+    deadline misses the follower's (``/follower/command``), the safety filter's interventions and brakes
+    from ``/events/safety`` (runs of ticks, as in a trajectory).
 
     Raises
     ------
@@ -84,18 +80,19 @@ def metrics_without_truth(topics: dict[str, list[Record]]) -> tuple[dict[str, An
     period = 1.0 / cast(MetaRecord, topics[MetaRecord.TOPIC][0]).rate_hz
     sent = cast(list[CommandRecord], topics.get(CommandRecord.TOPIC, []))
     own = cast(list[FollowerCommandRecord], topics.get(FollowerCommandRecord.TOPIC, []))
-    steering = np.array([c.steering for c in sent])
     compute = np.array([c.compute_s for c in own])
+    acted = {e.tick: e.action for e in cast(list[SafetyEvent], topics.get(SafetyEvent.TOPIC, []))
+             if e.action in ("limit", "brake")}
+    ticks = range(min(acted, default=0), max(acted, default=-1) + 1)
     measured: dict[str, Any] = {
-        "steering_rate_rms": float(np.sqrt(np.mean((np.diff(steering) / period) ** 2))) if len(sent) > 1 else math.nan,
+        "steering_rate_rms": rate_rms(np.array([c.steering for c in sent]), period),
         "emergency_stop": any(c.emergency_stop for c in own),
-        "compute_ms_p50": float(np.percentile(compute, 50) * 1e3) if len(own) else math.nan,
-        "compute_ms_p99": float(np.percentile(compute, 99) * 1e3) if len(own) else math.nan,
-        "deadline_misses": int((compute > period).sum()),
-        # no safety filter runs onboard yet: nothing overruled the follower
-        "safety_interventions": 0, "safety_brakes": 0,
+        "compute_ms_p50": percentile_ms(compute, 50), "compute_ms_p99": percentile_ms(compute, 99),
+        "deadline_misses": count_over(compute, period),
+        "safety_interventions": onsets(np.array([k in acted for k in ticks])),
+        "safety_brakes": onsets(np.array([acted.get(k) == "brake" for k in ticks])),
     }
-    missing = [name for name in METRICS if name not in TRUTH_FREE_METRICS]
+    missing = [name for name in METRICS if name not in measured]
     return {name: measured.get(name, math.nan) for name in METRICS}, missing
 
 

@@ -251,35 +251,54 @@ def min_distance_anyone_m(traj: Trajectory) -> float:
     return nearest if math.isfinite(nearest) else math.nan
 
 
+def rate_rms(values: np.ndarray, dt_s: float) -> float:
+    """RMS rate of change of a series sampled every ``dt_s``, per second (NaN for fewer than two values)."""
+    return _rms(np.diff(np.asarray(values, dtype=float)) / dt_s)
+
+
+def percentile_ms(compute_s: np.ndarray, q: float) -> float:
+    """The ``q``-th percentile of compute times given in s, in ms (NaN for none)."""
+    compute_s = np.asarray(compute_s, dtype=float)
+    return float(np.percentile(compute_s, q) * 1e3) if compute_s.size else math.nan
+
+
+def count_over(compute_s: np.ndarray, period_s: float) -> int:
+    """How many compute times (s) exceed the control period ``period_s``."""
+    return int((np.asarray(compute_s, dtype=float) > period_s).sum())
+
+
+def onsets(mask: np.ndarray) -> int:
+    """How many runs of true steps ``mask`` holds."""
+    return len(_runs(np.asarray(mask, dtype=bool)))
+
+
 def steering_rate_rms(traj: Trajectory) -> float:
     """RMS rate of change of the steering command, RC units per second."""
-    return _rms(np.diff(traj.cmd_steering) / traj.dt_s)
+    return rate_rms(traj.cmd_steering, traj.dt_s)
 
 
 def jerk_rms(traj: Trajectory) -> float:
     """RMS longitudinal jerk of the vehicle, m/s^3."""
-    return _rms(np.diff(traj.accel_mps2) / traj.dt_s)
+    return rate_rms(traj.accel_mps2, traj.dt_s)
 
 
 def compute_ms_p50(traj: Trajectory) -> float:
     """Median compute time of the follower per step, ms."""
-    return float(np.percentile(traj.compute_s, 50) * 1e3)
+    return percentile_ms(traj.compute_s, 50)
 
 
 def compute_ms_p99(traj: Trajectory) -> float:
     """99th percentile of the follower's compute time per step, ms."""
-    return float(np.percentile(traj.compute_s, 99) * 1e3)
+    return percentile_ms(traj.compute_s, 99)
 
 
 def deadline_misses(traj: Trajectory) -> int:
     """Steps whose compute time exceeded the control period."""
-    return int((traj.compute_s > traj.dt_s).sum())
+    return count_over(traj.compute_s, traj.dt_s)
 
 
 def _safety_onsets(traj: Trajectory, least: int) -> int:
-    if not traj.safety:
-        return 0
-    return len(_runs(np.asarray(traj.safety["action"]) >= least))
+    return onsets(np.asarray(traj.safety["action"]) >= least) if traj.safety else 0
 
 
 def safety_interventions(traj: Trajectory) -> int:

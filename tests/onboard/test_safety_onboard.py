@@ -57,6 +57,12 @@ def test_the_ttc_brake_stops_a_follower_driving_into_a_person_and_shows_in_the_l
     assert not any(c.flags & 0x01 or c.emergency_stop for c in records["/command"])  # never the latched e-stop
     assert {m.mode for m in records["/mode"]} <= {"follow", "idle", "disarmed"}  # no latch, no operator needed
     assert onboard.stats.counts["safety_brake"] + onboard.stats.counts["safety_limit"] >= len(events)
+    # a real car's log has no truth: its interventions still count, as runs of ticks as in a trajectory
+    from onboard.eval_adapter import metrics_without_truth
+
+    counted = metrics_without_truth({k: v for k, v in records.items() if k != "/truth"})[0]
+    ticks = sorted(e.tick for e in events if e.action in ("limit", "brake"))
+    assert counted["safety_interventions"] == 1 + sum(b - a > 1 for a, b in zip(ticks, ticks[1:]))
 
 
 def test_a_dead_safety_filter_brakes(tmp_path):
