@@ -13,6 +13,7 @@ from __future__ import annotations
 import json
 
 from onboard.records import FOXGLOVE_RECORDS, RECORDS, CameraFrameRecord, Record, SceneRecord
+from onboard.scene import to_foxglove
 from vehicle_model.errors import LinkError
 from vehicle_model.extras import optional_imports
 
@@ -42,8 +43,6 @@ class FoxgloveView:
     def __call__(self, record: Record) -> None:
         """Serve one record on its topic's channel."""
         if record.TOPIC in FOXGLOVE_RECORDS:
-            from onboard.scene import to_foxglove
-
             channel = self.image_channel if isinstance(record, CameraFrameRecord) else self.scene_channel
             channel.log(to_foxglove(record))  # type: ignore[arg-type]
             return

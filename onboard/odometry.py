@@ -46,7 +46,7 @@ class WheelOdometry:
         self.calibration, self.metres_per_edge = calibration, calibration.encoder_m_per_edge
         self.vehicle = dataclasses.replace(vehicle or VehicleParams(), model="kinematic")
         self.actuators = actuators or ActuatorParams()
-        self._first_edges: int | None = None
+        self._last: int | None = None  # the count of the last telemetry seen (None: none yet)
         self._edges = 0
 
     def speed_mps(self, telemetry: protocol.Telemetry) -> float:
@@ -63,8 +63,8 @@ class WheelOdometry:
 
     def update(self, telemetry: protocol.Telemetry) -> Odometry:
         """The odometry of one telemetry frame; the distance counts on (across the wrap, and a board that restarted)."""
-        if self._first_edges is None:
-            self._first_edges = self._last = telemetry.odo_edges
+        if self._last is None:
+            self._last = telemetry.odo_edges
         step = (telemetry.odo_edges - self._last) & 0xFFFFFFFF
         # a count that went back is a board that restarted (its count from 0), not a wrap
         self._edges += step if step < 0x8000_0000 else telemetry.odo_edges
@@ -75,4 +75,4 @@ class WheelOdometry:
     @property
     def distance_m(self) -> float:
         """Distance driven since the first telemetry this object saw, m (NaN before it)."""
-        return math.nan if self._first_edges is None else self._edges * self.metres_per_edge
+        return math.nan if self._last is None else self._edges * self.metres_per_edge

@@ -22,6 +22,7 @@ from pathlib import Path
 from typing import Any, Iterator
 
 from onboard.records import FOXGLOVE_RECORDS, RECORDS, SCHEMA_VERSION, MetaRecord, Record, check_version, parse
+from onboard.scene import decode, schema_of, to_foxglove
 from vehicle_model.errors import DataFileError
 from vehicle_model.extras import optional_imports
 
@@ -65,8 +66,6 @@ class RunLog:
             schema = cls.json_schema()
             schema_id = self._writer.register_schema(cls.TITLE, "jsonschema", json.dumps(schema).encode())
             self._channels[topic] = self._writer.register_channel(topic, "json", schema_id)
-        from onboard.scene import schema_of
-
         for topic, cls in FOXGLOVE_RECORDS.items():
             fox = schema_of(cls)
             schema_id = self._writer.register_schema(fox.name, fox.encoding, fox.data)
@@ -78,8 +77,6 @@ class RunLog:
         """Log one record on its topic."""
         stamp = time.time_ns()
         if record.TOPIC in FOXGLOVE_RECORDS:
-            from onboard.scene import to_foxglove
-
             data = to_foxglove(record, stamp).encode()  # type: ignore[arg-type]
             self._writer.add_message(self._channels[record.TOPIC], stamp, data, int(record.t_s * 1e9),
                                      sequence=record.tick & 0xFFFFFFFF)
@@ -175,8 +172,6 @@ def read_run(path: str | Path) -> dict[str, list[Record]]:
         If ``path`` does not exist, is not an MCAP file, is of an unknown schema version, or holds a
         message that is not a valid record of its topic (the topic and field are named).
     """
-    from onboard.scene import decode
-
     messages = read_messages(path)
     meta = messages.get(MetaRecord.TOPIC) or [{}]
     version = check_version(meta[0], str(path))

@@ -82,9 +82,8 @@ def people_of(obs: Observation, camera: StereoCamera | None = None) -> tuple[Sce
         people = [(obs.truth.pedestrian, "leader")] + [(p, "other") for p in obs.truth.others]
         placed = [(camera.relative(v.x, v.y, v.yaw, p.x, p.y), role) for p, role in people if p.present]
         return tuple(ScenePerson(float(forward), float(left), role) for (forward, left), role in placed)
-    detections = obs.detections if obs.detections else ((obs.detection,) if obs.detection is not None else ())
     return tuple(ScenePerson(d.range_m * math.cos(d.bearing_rad), d.range_m * math.sin(d.bearing_rad), "detected")
-                 for d in detections)
+                 for d in obs.detections)  # (an observation's detections hold its nearest one too)
 
 
 def scene_of(tick: int, t_s: float, obs: Observation, track: tuple[tuple[float, float], ...] = ()) -> SceneRecord:

@@ -97,16 +97,11 @@ def suite_folder(out: str | Path, suite: str) -> Path:
     return Path(out) / suite.replace("/", "-")
 
 
-def walk_info(suite: str) -> dict[str, dict[str, Any]]:
-    """Scenario reference -> its ``walk_info`` (family, features) for every walk of a suite reference."""
+def walk_documents(suite: str) -> dict[str, dict[str, Any]]:
+    """Scenario reference -> its parsed walk document for every walk of a suite reference."""
     texts, _ = suite_scenarios(suite)
-    return {ref: schema.parse_yaml(text)["walk_info"] for ref, text in texts.items()}
+    return {ref: schema.parse_yaml(text) for ref, text in texts.items()}
 
-
-def walk_durations(suite: str) -> dict[str, float]:
-    """Scenario reference -> its duration, s, for every walk of a suite reference."""
-    texts, _ = suite_scenarios(suite)
-    return {ref: float(schema.parse_yaml(text)["duration_s"]) for ref, text in texts.items()}
 
 
 def _ranked(rows: list[dict[str, Any]]) -> list[str]:
@@ -274,7 +269,8 @@ def write_leaderboard(out: str | Path, suites: Sequence[str], target: str | Path
         rows_of[suite] = rows
     main_suite = suites[0]
     rows = rows_of[main_suite]
-    info = walk_info(main_suite)
+    walks = walk_documents(main_suite)
+    info = {ref: doc["walk_info"] for ref, doc in walks.items()}
     labels = _ranked(rows)
     # a follower with the safety filter under it is compared with itself without it (its own table), not with all
     compared = [label for label in labels if not label.endswith(SUFFIX)]
@@ -285,7 +281,8 @@ def write_leaderboard(out: str | Path, suites: Sequence[str], target: str | Path
     people = people_table([r for r in rows if r["status"] == "ok"], labels)
     if people:
         tables["among other people (the walks that held anyone but the leader)"] = people
-    safety = safety_table([r for r in rows if r["status"] == "ok"], labels, walk_durations(main_suite))
+    safety = safety_table([r for r in rows if r["status"] == "ok"], labels,
+                          {ref: float(doc["duration_s"]) for ref, doc in walks.items()})
     if safety:
         tables["the time-to-collision brake under each follower (without / with)"] = safety
     occlusion = occlusion_table(rows, info)
