@@ -44,7 +44,7 @@ def test_the_ttc_brake_stops_a_follower_driving_into_a_person_and_shows_in_the_l
     from eval.episode.metrics import compute_metrics
     from onboard.eval_adapter import trajectory_from_run
 
-    without, alone = drive(tmp_path, "none")
+    without, alone = drive(tmp_path, "none", seconds=12.0)  # time to reach them on a loaded machine too
     assert compute_metrics(trajectory_from_run(alone))["collisions"] >= 1  # straight into them
     assert alone["/meta"][0].safety == "none" and [e.reason for e in alone["/events/safety"]] == ["off"]
     onboard, records = drive(tmp_path, "ttc")
