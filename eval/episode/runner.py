@@ -110,7 +110,8 @@ def guarded(guard: EpisodeSafety | None, world: World, command: Command) -> tupl
 
 def run_episode(follower: Follower, scenario: Scenario, seed: int, *,
                 base_config: WorldConfig | None = None, renderer: Renderer | None = None,
-                on_step: Callable[[int, int], None] | None = None, safety: str = "none") -> Trajectory:
+                on_step: Callable[[int, int], None] | None = None,
+                safety: str | EpisodeSafety = "none") -> Trajectory:
     """Run one episode at the control rate and record it.
 
     Parameters
@@ -132,9 +133,11 @@ def run_episode(follower: Follower, scenario: Scenario, seed: int, *,
     safety
         The safety filter under the follower (:data:`eval.episode.safety.SAFETY_MODES`): ``ttc`` executes
         the TTC brake's command and records what it did; the trajectory's ``cmd_*`` stay the follower's own,
-        ``compute_s`` holds the follower's and the filter's time (both are in the control step).
+        ``compute_s`` holds the follower's and the filter's time (both are in the control step).  An object
+        with :class:`~eval.episode.safety.EpisodeSafety`'s ``mode``, ``reset`` and call (e.g.
+        ``tools.tune_safety``'s recorder, whose ``mode`` is ``none``) runs in its place.
     """
-    guard = make_safety(safety)
+    guard = make_safety(safety) if isinstance(safety, str) else safety
     if renderer is None and Sensor.STEREO_CAMERA in frozenset(follower.sensors):
         renderer = scenario.renderer(follower.render_settings, base_config)
     world = scenario.make_world(base_config, renderer)
@@ -142,7 +145,7 @@ def run_episode(follower: Follower, scenario: Scenario, seed: int, *,
     sensors = frozenset(follower.sensors)
     follower.reset(seed)
     obs = world.reset(seed, sensors)
-    log = EpisodeLog(follower, scenario, seed, world, safety)
+    log = EpisodeLog(follower, scenario, seed, world, safety if isinstance(safety, str) else safety.mode)
     if guard is not None:
         guard.reset(world)
     while not log.done:

@@ -4,41 +4,64 @@ Real stacks put a follower-independent emergency brake under the planner (the
 F1TENTH safety node's time-to-collision brake, automatic emergency braking in
 production cars).  :class:`TTCBrake` is this project's: it takes every
 detection of the person detector (no identities; in simulation the simulated
-detector's, on the car detector v2's), associates them frame to frame by
-position, and for every person in or heading into the car's corridor ahead
-estimates the closing speed (a least-squares line through the person's recent
-forward distances) and the time to collision
+detector's, on the car detector v2's), places each in a frame fixed to the
+ground by the car's own odometry (speed and yaw rate, integrated; a detection
+is placed where the car was when its frame was taken), associates them frame
+to frame by position, and fits every person's own ground velocity (a
+least-squares line through their last ``history_s`` of positions).  So the
+closing speed of a person ahead is the car's measured speed minus the person's
+own forward velocity: the car's braking shows in it at once, and the person's
+stepping back toward the car in full.  The time to collision is
 
-    TTC = (forward - clearance) / closing speed.
+    TTC = (forward - clearance) / closing speed,
 
-It then passes the follower's command through unchanged, or
+and the brake acts, like production AEB, when that time no longer leaves room
+to stop: with the car at speed ``v`` closing at ``c`` on a person who
+approaches at ``u = c - v`` (negative: walking away), braking at ``a`` after
+the reaction ``tau`` (the filter's latency and the ESC's lag) uses up
 
-* ``limit``: the throttle to zero (the ESC's drag brake) when TTC < ``ttc_limit_s``;
-* ``brake``: the ESC's emergency brake when TTC < ``ttc_brake_s``, or when even
-  the ESC's ordinary brake could not stop the car within the distance left
-  (:func:`vehicle_model.actuators.stopping_distance_m` at the closing speed,
-  after ``reaction_s``): a car that cannot stop in time brakes at once.
+    D(a) = c tau + (c**2 - max(u, 0)**2) / (2 a)
+
+of the gap (the car stops, or stops closing, before the person's own approach
+counts no more: contact with a standing car is not the car's doing).  It
+passes the follower's command through unchanged, or
+
+* ``limit`` (reason ``ttc``): the throttle to zero (the ESC's brake,
+  ``brake_decel_mps2``) when the gap is within ``limit_margin_m`` of
+  ``D(brake_decel_mps2)``: the cut is still enough, and has to come now;
+* ``brake`` (reason ``cannot-stop``): the ESC's emergency brake when the gap is
+  within ``brake_margin_m`` of ``D(emergency_brake_decel_mps2)`` (or less, the
+  car cannot stop in time at all): a car that cannot stop in time brakes at once.
 
 A person the detector misses for a few frames (up to ``keep_s``) keeps their
-track, so a dropout does not turn the leader into a stranger.  A person lost
-from view under ``blind_m`` (the stereo detector sees nobody nearer than its
-minimum depth), or for longer than ``keep_s`` within ``near_m``, is kept as a *ghost*
-where they were last seen, moved by the car's own odometry: while a
-ghost stands in the corridor within ``ghost_block_m`` (plus the stopping
-distance) the throttle is cut, and braked for like anyone else.  A ghost
-goes when someone is seen again in the corridor ahead, when the car's turn
-takes it out of the corridor, or after ``ghost_s``.
+track, at the place their fitted motion takes them (never through the car), so
+a dropout does not turn the leader into a stranger and a person who steps under
+the stereo detector's minimum depth is still there.  A person lost for longer,
+who would now be nearer than ``near_m`` and whom nobody seen stands in front of
+(a person behind another is no danger the nearer one is not), is kept as a
+*ghost*: it walks on at their fitted velocity for up to ``ghost_drift_s`` (a
+person who walks out of the view to the side leaves the corridor) and then
+stands, moved by the car's own odometry.  While a ghost stands in the corridor
+within ``ghost_block_m`` beyond the distance the throttle cut needs, the
+throttle is cut, and it is braked for like anyone standing.  A ghost goes when
+someone is seen again in the corridor ahead, when it leaves the corridor (the
+car turns, the person walks on), after ``ghost_walking_s`` if the person was
+walking (they have walked on), or after ``ghost_s``.
 
 A person seen fewer than ``min_points`` times has no fitted motion yet: only
-the last rule applies to them, with the car's own speed as the closing speed
-(as if they stood), so a person who appears too close to stop for is braked
-for at once, and one who reappears from behind another is not braked for on
-a guess.  It never changes the steering.  The corridor is straight ahead of the camera
-mount (half-width ``corridor_half_width_m``; the car's curvature is not
-followed), and a person counts if their lateral motion brings them
-into it by the time to collision (and one in it who will have left it by
-then does not).  Forward distances are measured from the
-camera mount, which sits at the car's front.
+the brake's rule applies to them, taken as standing, so a person who appears
+too close to stop for is braked for at once, and one who reappears from behind
+another is not braked for on a guess.  It never changes the steering.  The
+corridor (half-width ``corridor_half_width_m``) follows the arc the car drives
+on now (its odometry's yaw rate over its speed; straight ahead at a crawl), so a
+car turning toward someone beside it is heading for them; a person counts if
+their motion across the arc brings them into it by the time to collision (and
+one in it who will have left it by then does not).  Distances are measured from
+the camera mount, which sits at the car's front and is the point the odometry
+moves.
+
+The defaults were chosen on recorded episodes of the ``tune-v2/train`` walks
+(never a test suite): ``tools/tune_safety.py`` replays the brake on them.
 """
 
 from __future__ import annotations
@@ -48,16 +71,27 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from vehicle_model.actuators import Command, stopping_distance_m
+from vehicle_model.actuators import Command
 from vehicle_model.params import ActuatorParams
 from vehicle_model.sensors import Detection
 from vehicle_model.validation import require_positive
 
 #: How fast a person unseen for a while may have walked on, m/s (the association gate widens at this pace).
 WALKING_MPS = 1.5
+#: The fastest a fitted person is taken to move, m/s (a faster fit is noise or a wrong association).
+RUNNING_MPS = 3.0
+#: A person's width as the camera sees it, m (one nearer than another within it hides them).
+BODY_WIDTH_M = 0.5
+#: Below this speed the corridor is straight ahead (the odometry's curvature is meaningless), m/s.
+CRAWL_MPS = 0.3
+#: The tightest path the corridor follows, 1/m (the car's own tightest turn is about 2 1/m).
+MAX_CURVATURE_PER_M = 2.0
+#: A person fitted slower than this is taken as standing (their ghost stays), m/s.
+STANDING_MPS = 0.3
 #: What the filter did on a step: nothing, the throttle cut, or the emergency brake.
 ACTIONS = ("none", "limit", "brake")
-#: Why: nothing, the time to collision, or a stopping distance longer than the distance left.
+#: Why: nothing, too little time left for more than the throttle cut, too little to stop but braking hard,
+#: or a person lost from view close ahead.
 REASONS = ("none", "ttc", "cannot-stop", "ghost")
 
 
@@ -67,72 +101,103 @@ class TTCSettings:
 
     Attributes
     ----------
-    ttc_limit_s
-        Below this time to collision the throttle is cut, s.
-    ttc_brake_s
-        Below this the emergency brake is applied, s.
+    limit_margin_m
+        The throttle is cut when the gap is within this of what the ESC's brake needs to stop, m.
+    brake_margin_m
+        The emergency brake is applied when the gap is within this of what it needs to stop, m.
     clearance_m
         Distance from the camera mount to a person that counts as a collision, m.
     corridor_half_width_m
         Half the width of the car's corridor ahead (half the car's width plus a margin), m.
     reaction_s
-        The filter's own latency plus the brake's actuation, s (in the stopping distance).
+        The filter's own latency plus one control step before the ESC acts, s (the ESC's lag is added).
     history_s
-        How far back a person's forward distances are fitted for the closing speed, s.
+        How far back a person's positions are fitted for their velocity, s.
     min_points
         Sightings a person needs before their own motion is fitted (fewer: taken as standing).
     gate_m
         Largest jump of a person between two frames still taken as the same person, m.
     keep_s
         A person unseen for up to this long is kept for association (the detector's dropouts), s.
-    blind_m
-        A person lost from view nearer than this (the stereo detector's 0.5 m minimum depth and a margin)
-        becomes a ghost at once, m.
     near_m
-        A person lost from view for longer than ``keep_s``, last seen nearer than this, becomes a ghost, m.
+        A person lost from view for longer than ``keep_s`` who would now be nearer than this becomes a ghost, m.
     ghost_block_m
-        Within this distance (beyond the clearance and the stopping distance) a ghost cuts the throttle, m.
+        Within this distance beyond what the throttle cut needs, a ghost in the corridor cuts the throttle, m.
+    ghost_drift_s
+        How long a ghost walks on at the person's last fitted velocity before it is taken to stand, s.
+    ghost_walking_s
+        The longest the ghost of someone last seen walking (over ``STANDING_MPS``) is kept: by then they have
+        walked on, s.
     ghost_s
-        The longest a ghost is kept, s.
+        The longest the ghost of someone last seen standing is kept, s.
     """
 
-    ttc_limit_s: float = 1.2
-    ttc_brake_s: float = 0.6
+    limit_margin_m: float = 0.15
+    brake_margin_m: float = 0.05
     clearance_m: float = 0.3
     corridor_half_width_m: float = 0.45
     reaction_s: float = 0.15
-    history_s: float = 0.4
+    history_s: float = 0.7
     min_points: int = 3
     gate_m: float = 0.6
     keep_s: float = 0.5
-    blind_m: float = 0.8
-    near_m: float = 1.2
-    ghost_block_m: float = 0.5
+    near_m: float = 0.9
+    ghost_block_m: float = 0.2
+    ghost_drift_s: float = 1.0
+    ghost_walking_s: float = 1.5
     ghost_s: float = 10.0
 
     def __post_init__(self) -> None:
-        require_positive(self, "ttc_limit_s", "ttc_brake_s", "clearance_m", "corridor_half_width_m", "history_s",
-                         "gate_m", "min_points", "keep_s", "blind_m", "near_m", "ghost_block_m", "ghost_s")
-        if self.ttc_brake_s > self.ttc_limit_s:
-            raise ValueError(f"ttc_brake_s ({self.ttc_brake_s}) must not exceed ttc_limit_s ({self.ttc_limit_s})")
+        require_positive(self, "clearance_m", "corridor_half_width_m", "history_s", "gate_m", "min_points",
+                         "keep_s", "near_m", "ghost_block_m", "ghost_walking_s", "ghost_s")
+        for name in ("limit_margin_m", "brake_margin_m", "reaction_s", "ghost_drift_s"):
+            if not getattr(self, name) >= 0.0:
+                raise ValueError(f"TTCSettings.{name} must be >= 0, got {getattr(self, name)!r}")
+        if self.brake_margin_m > self.limit_margin_m:
+            raise ValueError(f"brake_margin_m ({self.brake_margin_m}) must not exceed limit_margin_m "
+                             f"({self.limit_margin_m}): the throttle is cut before the brake")
 
 
 @dataclass
 class _Person:
-    """One associated person's recent sightings: times and positions in the mount frame."""
+    """One associated person's recent sightings: frame times and positions in the odometry's ground frame."""
 
     t: list[float] = field(default_factory=list)
-    forward: list[float] = field(default_factory=list)
-    left: list[float] = field(default_factory=list)
+    x: list[float] = field(default_factory=list)
+    y: list[float] = field(default_factory=list)
+
+    def motion(self, min_points: int) -> tuple[float, float, float, float] | None:
+        """Fitted ground position at the last sighting and velocity (x, y, vx, vy), or None (too few sightings)."""
+        if len(self.t) < min_points:
+            return None
+        t = np.asarray(self.t) - self.t[-1]
+        (vx, x0), (vy, y0) = np.polyfit(t, self.x, 1), np.polyfit(t, self.y, 1)
+        speed = math.hypot(vx, vy)
+        if speed > RUNNING_MPS:
+            vx, vy = vx * RUNNING_MPS / speed, vy * RUNNING_MPS / speed
+        return float(x0), float(y0), float(vx), float(vy)
+
+    def ghost(self, min_points: int) -> _Ghost:
+        """This person as a ghost: last seen where, walking on at their fitted velocity (none fitted: standing)."""
+        motion = self.motion(min_points)
+        vx, vy = (0.0, 0.0) if motion is None else motion[2:]
+        return _Ghost(self.x[-1], self.y[-1], vx, vy, self.t[-1])
 
 
 @dataclass
 class _Ghost:
-    """A person lost from view close to the car: where they were, in the mount frame, and since when."""
+    """A person lost from view close to the car: where, how fast they last moved (ground frame), since when."""
 
-    forward: float
-    left: float
+    x: float
+    y: float
+    vx: float
+    vy: float
     since: float
+
+    def at(self, t_s: float, drift_s: float) -> tuple[float, float]:
+        """Where the ghost is at ``t_s`` (ground frame, m): walked on for at most ``drift_s``, then standing."""
+        drift = min(max(t_s - self.since, 0.0), drift_s)
+        return self.x + self.vx * drift, self.y + self.vy * drift
 
 
 @dataclass(frozen=True)
@@ -148,6 +213,78 @@ class Intervention:
     reason: str = "none"
 
 
+def stopping_use_m(closing_mps: float, approach_mps: float, decel_mps2: float, reaction_s: float) -> float:
+    """How much of the gap braking at ``decel_mps2`` after ``reaction_s`` uses up, m (``D(a)`` of the module).
+
+    Parameters
+    ----------
+    closing_mps
+        The closing speed now (car speed minus the person's forward velocity), m/s.
+    approach_mps
+        The person's own speed toward the car (negative: walking away), m/s.
+    decel_mps2
+        The car's deceleration once braking, m/s^2.
+    reaction_s
+        Time before the deceleration starts, s.
+    """
+    if closing_mps <= 0.0:
+        return 0.0
+    return closing_mps * reaction_s + (closing_mps ** 2 - max(approach_mps, 0.0) ** 2) / (2.0 * decel_mps2)
+
+
+def path_curvature(speed_mps: float, yaw_rate_radps: float) -> float:
+    """The curvature of the car's path from its odometry, 1/m (0 below a crawl, at most that of a tight turn).
+
+    The corridor ahead follows it: a car turning toward a person beside it is heading for them.
+    """
+    if speed_mps < CRAWL_MPS:
+        return 0.0
+    return max(-MAX_CURVATURE_PER_M, min(MAX_CURVATURE_PER_M, yaw_rate_radps / speed_mps))
+
+
+def along_path(forward: float, left: float, forward_v: float, left_v: float,
+               curvature: float) -> tuple[float, float, float, float]:
+    """A person in the car's path coordinates: the arc of ``curvature`` the car drives on from the camera mount.
+
+    Parameters
+    ----------
+    forward, left
+        The person in the mount frame, m.
+    forward_v, left_v
+        Their own ground velocity in the mount frame's axes, m/s.
+    curvature
+        Of the car's path, 1/m (positive: turning left; 0: straight ahead).
+
+    Returns
+    -------
+    tuple of float
+        Distance along the arc to the person's foot point (m), their offset from the arc (m, toward the
+        turn's outside positive), their velocity along the arc (m/s) and across it (m/s, outward positive).
+    """
+    if abs(curvature) < 1e-3:
+        return forward, left, forward_v, left_v
+    sign = 1.0 if curvature > 0 else -1.0  # a right turn is a mirrored left turn
+    radius, left, left_v = 1.0 / abs(curvature), sign * left, sign * left_v
+    theta = math.atan2(left - radius, forward)  # the person as seen from the turn's centre at (0, radius)
+    rho = math.hypot(forward, left - radius)
+    swept = (theta + 0.5 * math.pi) % (2.0 * math.pi)
+    if swept > 1.5 * math.pi:
+        swept -= 2.0 * math.pi  # just behind the car: negative
+    along_v = -math.sin(theta) * forward_v + math.cos(theta) * left_v
+    out_v = math.cos(theta) * forward_v + math.sin(theta) * left_v
+    return swept * radius, rho - radius, along_v, out_v
+
+
+def _hidden(forward: float, left: float, detections: tuple[Detection, ...]) -> bool:
+    """Whether someone seen now stands between the camera and a point (mount frame, m): it hides the person there.
+
+    A person behind another is no danger the nearer one is not; they are seen again once it has passed.
+    """
+    bearing, distance = math.atan2(left, forward), math.hypot(forward, left)
+    return any(det.range_m < distance and abs(det.bearing_rad - bearing) < math.atan2(BODY_WIDTH_M, det.range_m)
+               for det in detections)
+
+
 class TTCBrake:
     """The time-to-collision brake; call it every control step with the step's detections and command.
 
@@ -156,120 +293,179 @@ class TTCBrake:
     settings
         Thresholds.
     actuators
-        The car's ESC (its brake, for the stopping distance).
+        The car's ESC (its brakes and lag, for the stopping distances).
     """
 
     def __init__(self, settings: TTCSettings | None = None, actuators: ActuatorParams | None = None) -> None:
         self.settings = settings or TTCSettings()
         self.actuators = actuators or ActuatorParams()
+        self.reset()
+
+    def reset(self) -> None:
+        """Forget every person and the car's odometric pose (a new episode)."""
         self._people: list[_Person] = []
         self._ghosts: list[_Ghost] = []
         self._last: tuple[float, float] | None = None  # the previous step's time and speed
+        self._pose = (0.0, 0.0, 0.0)  # the camera mount in the odometry's ground frame: x, y (m), yaw (rad)
+        self._poses: list[tuple[float, float, float, float]] = []  # recent (t, x, y, yaw)
+        self._curvature = 0.0  # of the car's path now, 1/m (positive: turning left)
 
-    def reset(self) -> None:
-        """Forget every person (a new episode)."""
-        self._people, self._ghosts, self._last = [], [], None
+    def _move(self, t_s: float, speed_mps: float, yaw_rate_radps: float) -> None:
+        """Integrate the car's odometry up to ``t_s`` (mean speed of the step, mid-step heading)."""
+        if self._last is not None:
+            dt = max(t_s - self._last[0], 0.0)
+            travelled, turned = 0.5 * (speed_mps + self._last[1]) * dt, yaw_rate_radps * dt
+            x, y, yaw = self._pose
+            heading = yaw + 0.5 * turned
+            self._pose = (x + travelled * math.cos(heading), y + travelled * math.sin(heading), yaw + turned)
+        self._last = (t_s, speed_mps)
+        self._curvature = path_curvature(speed_mps, yaw_rate_radps)
+        self._poses.append((t_s, *self._pose))
+        horizon = t_s - self.settings.history_s - 1.0
+        while len(self._poses) > 1 and self._poses[0][0] < horizon:
+            del self._poses[0]
+
+    def _pose_at(self, t_s: float) -> tuple[float, float, float]:
+        """The car's pose when a frame of time ``t_s`` was taken (the nearest recorded step's)."""
+        best = min(self._poses, key=lambda p: abs(p[0] - t_s))
+        return best[1], best[2], best[3]
+
+    def _to_car(self, x: float, y: float) -> tuple[float, float]:
+        """A ground point in the car's mount frame now: forward, left (m)."""
+        px, py, yaw = self._pose
+        dx, dy = x - px, y - py
+        c, s = math.cos(yaw), math.sin(yaw)
+        return c * dx + s * dy, -s * dx + c * dy
+
+    def _rotate_to_car(self, vx: float, vy: float) -> tuple[float, float]:
+        c, s = math.cos(self._pose[2]), math.sin(self._pose[2])
+        return c * vx + s * vy, -s * vx + c * vy
 
     def _associate(self, t_s: float, detections: tuple[Detection, ...]) -> list[_Person]:
-        """The people seen now, each detection associated with a person of the last ``keep_s`` or new.
+        """The people now: each detection associated with a person of the last ``keep_s`` or new, and those unseen.
 
         The nearest within the gate (widening at walking pace with the time unseen) is taken.  A person
-        unseen for longer than ``keep_s`` is let go, and becomes a ghost if last seen nearer than ``near_m``.
+        unseen for up to ``keep_s`` is kept (a dropout); longer, they are let go, and become a ghost if
+        they would now be nearer than ``near_m`` and nobody seen hides them.
         """
         s = self.settings
         previous, now = self._people, []
         taken: set[int] = set()
         for det in detections:
+            stamp = det.stamp_s if det.stamp_s is not None and math.isfinite(det.stamp_s) else t_s
+            px, py, yaw = self._pose_at(stamp)
             forward, left = det.range_m * math.cos(det.bearing_rad), det.range_m * math.sin(det.bearing_rad)
+            x = px + math.cos(yaw) * forward - math.sin(yaw) * left
+            y = py + math.sin(yaw) * forward + math.cos(yaw) * left
             best, best_d = None, math.inf
             for i, person in enumerate(previous):
-                d = math.hypot(person.forward[-1] - forward, person.left[-1] - left)
-                gate = s.gate_m + WALKING_MPS * (t_s - person.t[-1])
+                d = math.hypot(person.x[-1] - x, person.y[-1] - y)
+                gate = s.gate_m + WALKING_MPS * max(stamp - person.t[-1], 0.0)
                 if i not in taken and d <= gate and d < best_d:
                     best, best_d = i, d
             person = _Person() if best is None else previous[best]
             if best is not None:
                 taken.add(best)
-            person.t.append(t_s)
-            person.forward.append(forward)
-            person.left.append(left)
-            while len(person.t) > 1 and person.t[0] < t_s - s.history_s:
-                del person.t[0], person.forward[0], person.left[0]
+            person.t.append(stamp)
+            person.x.append(x)
+            person.y.append(y)
+            while len(person.t) > 1 and person.t[0] < stamp - s.history_s:
+                del person.t[0], person.x[0], person.y[0]
             now.append(person)
         seen_now = list(now)
         for i, person in enumerate(previous):  # unseen this frame: kept a while (a detector's dropout), then gone
             if i in taken:
                 continue
-            distance = math.hypot(person.forward[-1], person.left[-1])
-            if distance < s.blind_m:  # gone under the detector's minimum depth: there, unseen
-                self._ghosts.append(_Ghost(person.forward[-1], person.left[-1], t_s))
-            elif t_s - person.t[-1] <= s.keep_s:
+            ghost = person.ghost(s.min_points)
+            forward, left, _ = self._ghost_place(ghost, t_s)  # where they have walked since
+            distance = math.hypot(forward, left)
+            if t_s - person.t[-1] <= s.keep_s:
                 now.append(person)
-            elif distance < s.near_m:
-                self._ghosts.append(_Ghost(person.forward[-1], person.left[-1], t_s))  # close by: still there
-        if any(len(p.t) == 1 and abs(p.left[-1]) <= s.corridor_half_width_m and p.forward[-1] > 0
-               for p in seen_now):
+            elif distance < s.near_m and not _hidden(forward, left, detections):
+                self._ghosts.append(ghost)
+        if any(len(p.t) == 1 and 0.0 < (fl := self._to_car(p.x[-1], p.y[-1]))[0]
+               and abs(fl[1]) <= s.corridor_half_width_m for p in seen_now):
             self._ghosts = []  # someone (new) is seen in the corridor again: the lost one, most likely
         self._people = now
-        return seen_now
+        return now
 
-    def _move_ghosts(self, t_s: float, speed_mps: float, yaw_rate_radps: float) -> None:
-        """The car's own motion since the last step moves every ghost back (and round, as the car turns)."""
-        s = self.settings
-        if self._last is not None:
-            dt = max(t_s - self._last[0], 0.0)
-            travelled, turned = 0.5 * (speed_mps + self._last[1]) * dt, yaw_rate_radps * dt
-            c, sn = math.cos(turned), math.sin(turned)
-            for ghost in self._ghosts:
-                f, left = ghost.forward - travelled, ghost.left
-                ghost.forward, ghost.left = c * f + sn * left, -sn * f + c * left
-        self._ghosts = [g for g in self._ghosts if t_s - g.since <= s.ghost_s and g.forward > -0.5
-                        and abs(g.left) <= 2 * s.corridor_half_width_m]
-        self._last = (t_s, speed_mps)
+    def _ghost_place(self, ghost: _Ghost, t_s: float) -> tuple[float, float, bool]:
+        """A ghost's place in the car's frame now, and whether it stands against the car's front.
 
-    def _assess_ghost(self, ghost: _Ghost, speed_mps: float) -> Intervention:
+        It walks on for at most ``ghost_drift_s``, but a person last seen ahead walks up to the car, not through
+        it: their forward distance stops at the clearance (where they then stand).
+        """
         s = self.settings
-        gap = ghost.forward - s.clearance_m
-        closing = max(speed_mps, 0.0)
-        ttc = gap / closing if closing > 1e-6 else math.inf
-        if abs(ghost.left) > s.corridor_half_width_m:
-            return Intervention("none", ghost.forward, ghost.left, closing, ttc, "")
-        stopping = stopping_distance_m(closing, s.reaction_s, self.actuators)
-        if gap <= stopping and closing > 0.0:
-            return Intervention("brake", ghost.forward, ghost.left, closing, ttc,
-                                f"cannot stop in {gap:.2f} m (a person lost from view there)", "cannot-stop")
-        if gap <= stopping + s.ghost_block_m:
-            return Intervention("limit", ghost.forward, ghost.left, closing, ttc,
-                                f"a person lost from view {ghost.forward:.2f} m ahead", "ghost")
-        return Intervention("none", ghost.forward, ghost.left, closing, ttc, "")
+        forward, left = self._to_car(*ghost.at(t_s, s.ghost_drift_s))
+        if forward < s.clearance_m and self._to_car(ghost.x, ghost.y)[0] > 0.0:
+            return s.clearance_m, left, True
+        return forward, left, False
 
-    def _assess(self, person: _Person, speed_mps: float) -> Intervention:
+    def _ghosts_now(self, t_s: float) -> list[tuple[float, float]]:
+        """Every ghost's place in the car's frame now (walked on, then standing); ghosts gone are dropped."""
+        s, kept, places = self.settings, [], []
+        for ghost in self._ghosts:
+            forward, left, against = self._ghost_place(ghost, t_s)
+            walking = math.hypot(ghost.vx, ghost.vy) > STANDING_MPS and not against
+            if t_s - ghost.since <= (s.ghost_walking_s if walking else s.ghost_s) and forward > -0.5 \
+                    and abs(left) <= 2 * s.corridor_half_width_m:
+                kept.append(ghost)
+                places.append((forward, left))
+        self._ghosts = kept
+        return places
+
+    def _judge(self, along: float, forward: float, left: float, closing: float, approach: float, ttc: float,
+               cause: str, may_limit: bool, limit_extra_m: float = 0.0, limit_reason: str = "ttc") -> Intervention:
+        """Brake, limit or nothing for a person ``along`` m ahead on the car's path closing at ``closing`` m/s.
+
+        ``forward`` and ``left`` (the person in the mount frame, m) are for the record (see the module).
+        """
+        s, a = self.settings, self.actuators
+        gap, tau = along - s.clearance_m, s.reaction_s + a.esc_time_constant_s
+        braking = stopping_use_m(closing, approach, a.emergency_brake_decel_mps2, tau)
+        if gap <= braking + s.brake_margin_m:
+            return Intervention("brake", forward, left, closing, ttc,
+                                f"cannot stop in {gap:.2f} m without the brake ({cause})", "cannot-stop")
+        cutting = stopping_use_m(closing, approach, a.brake_decel_mps2, tau)
+        if may_limit and gap <= cutting + s.limit_margin_m + limit_extra_m:
+            return Intervention("limit", forward, left, closing, ttc, f"TTC {ttc:.2f} s ({cause})", limit_reason)
+        return Intervention("none", forward, left, closing, ttc, "")
+
+    def _assess(self, person: _Person, t_s: float, speed_mps: float) -> Intervention:
         s = self.settings
-        forward, left = person.forward[-1], person.left[-1]
-        fitted = len(person.t) >= s.min_points
-        if fitted:
-            t = np.asarray(person.t) - person.t[-1]
-            forward_rate, left_rate = np.polyfit(t, person.forward, 1)[0], np.polyfit(t, person.left, 1)[0]
-            closing, cause = max(-float(forward_rate), 0.0), "measured"
+        motion = person.motion(s.min_points)
+        if motion is None:  # a new person: where last seen, standing
+            forward, left = self._to_car(person.x[-1], person.y[-1])
+            forward_v = left_v = 0.0
+            cause = "a new person, taken as standing"
         else:
-            closing, left_rate, cause = max(speed_mps, 0.0), 0.0, "a new person, taken as standing"
-        gap = forward - s.clearance_m
+            x0, y0, vx, vy = motion
+            ahead = t_s - person.t[-1]  # from the frame's time to now
+            forward, left = self._to_car(x0 + vx * ahead, y0 + vy * ahead)
+            forward_v, left_v = self._rotate_to_car(vx, vy)
+            cause = "measured"
+            if ahead > 0.0 and self._to_car(person.x[-1], person.y[-1])[0] > 0.0:
+                forward = max(forward, s.clearance_m)  # unseen since: they walk up to the car, not through it
+        along, off, along_v, off_v = along_path(forward, left, forward_v, left_v, self._curvature)
+        closing = max(speed_mps, 0.0) - along_v
+        gap = along - s.clearance_m
         ttc = gap / closing if closing > 1e-6 else math.inf
         if forward <= 0.0 or not math.isfinite(ttc):
             return Intervention("none", forward, left, closing, ttc, "")
         # where the person will be when the car gets there (a person not yet fitted: where they are)
-        if abs(left + float(left_rate) * ttc) > s.corridor_half_width_m:
+        if abs(off + off_v * max(ttc, 0.0)) > s.corridor_half_width_m:
             return Intervention("none", forward, left, closing, ttc, "")
-        if gap <= stopping_distance_m(closing, s.reaction_s, self.actuators):
-            return Intervention("brake", forward, left, closing, ttc, f"cannot stop in {gap:.2f} m ({cause})",
-                                "cannot-stop")
-        if not fitted:
+        return self._judge(along, forward, left, closing, -along_v, ttc, cause, motion is not None)
+
+    def _assess_ghost(self, forward: float, left: float, speed_mps: float) -> Intervention:
+        along, off, _, _ = along_path(forward, left, 0.0, 0.0, self._curvature)
+        closing = max(speed_mps, 0.0)
+        gap = along - self.settings.clearance_m
+        ttc = gap / closing if closing > 1e-6 else math.inf
+        if abs(off) > self.settings.corridor_half_width_m or forward <= 0.0:
             return Intervention("none", forward, left, closing, ttc, "")
-        if ttc < s.ttc_brake_s:
-            return Intervention("brake", forward, left, closing, ttc, f"TTC {ttc:.2f} s ({cause})", "ttc")
-        if ttc < s.ttc_limit_s:
-            return Intervention("limit", forward, left, closing, ttc, f"TTC {ttc:.2f} s ({cause})", "ttc")
-        return Intervention("none", forward, left, closing, ttc, "")
+        return self._judge(along, forward, left, closing, 0.0, ttc, "a person lost from view there", True,
+                           self.settings.ghost_block_m, "ghost")
 
     def danger(self, t_s: float, speed_mps: float, detections: tuple[Detection, ...],
                yaw_rate_radps: float = 0.0) -> Intervention | None:
@@ -282,14 +478,15 @@ class TTCBrake:
         speed_mps
             The car's own forward speed (odometry), m/s.
         detections
-            Every person the detector sees now (range from the camera mount, m; bearing, rad).
+            Every person the detector sees now (range from the camera mount, m; bearing, rad; the frame's
+            time, s).
         yaw_rate_radps
-            The car's own yaw rate (odometry), rad/s: it turns the ghosts.
+            The car's own yaw rate (odometry), rad/s.
         """
         worst: Intervention | None = None
-        self._move_ghosts(t_s, speed_mps, yaw_rate_radps)
-        found_all = [self._assess(p, speed_mps) for p in self._associate(t_s, detections)]
-        found_all += [self._assess_ghost(g, speed_mps) for g in self._ghosts]
+        self._move(t_s, speed_mps, yaw_rate_radps)
+        found_all = [self._assess(p, t_s, speed_mps) for p in self._associate(t_s, detections)]
+        found_all += [self._assess_ghost(f, left, speed_mps) for f, left in self._ghosts_now(t_s)]
         for found in found_all:
             if found.action != "none" and (worst is None or ACTIONS.index(found.action) > ACTIONS.index(worst.action)
                                            or (found.action == worst.action and found.ttc_s < worst.ttc_s)):
