@@ -29,12 +29,14 @@ pages:
 - followers/vision/weights/MODEL_CARD.md
 - followers/vision/weights/MODEL_CARD-v2.md
 constants:
-  0.8 m: a person lost from view under it is a ghost at once for the TTC brake (TTCSettings.blind_m)
-  0.4 s: the TTC brake's fitting window for a person's closing speed (followers/safety/ttc.py TTCSettings)
+  0.7 s: the TTC brake's fitting window for a person's velocity (followers/safety/ttc.py TTCSettings.history_s)
   0.45 m: the TTC brake's corridor half-width (TTCSettings)
-  1.2 s: the TTC brake's throttle-cut threshold (TTCSettings.ttc_limit_s)
-  0.6 s: the TTC brake's brake threshold (TTCSettings.ttc_brake_s)
-  1.2 m: within it, a person lost from view is kept by the TTC brake (TTCSettings.near_m)
+  0.15 m: the TTC brake's margin for the throttle cut (TTCSettings.limit_margin_m)
+  0.05 m: the TTC brake's margin for the emergency brake (TTCSettings.brake_margin_m)
+  0.25 s: the TTC brake's reaction (0.15 s) plus the ESC's lag (0.1 s)
+  0.9 m: within it, a person lost from view is kept by the TTC brake as a ghost (TTCSettings.near_m)
+  0.2 m: how far beyond the throttle cut's distance a ghost blocks the throttle (TTCSettings.ghost_block_m)
+  1 s: how long a ghost walks on at the person's velocity (TTCSettings.ghost_drift_s)
   50 Hz: the servo and ESC PWM frame rate (firmware/avr/main.c, Timer1)
   0.5 µs: the PWM's pulse-width step (Timer1 at 2 MHz)
   1500 µs: the firmware's default neutral pulses (FTL_STEER_NEUTRAL_US, FTL_THROTTLE_NEUTRAL_US)

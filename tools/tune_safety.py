@@ -90,8 +90,9 @@ def _record_one(job: tuple[str, str, str, int]) -> dict[str, Any]:
             "collisions": metrics.collisions(traj) + metrics.collisions_others(traj)}
 
 
-def record(split: str, follower_ids: list[str], out: Path, workers: int = 2) -> list[Path]:
-    """Record every follower on every walk and seed of a tuning split into ``out/<follower>.pkl``.
+def record(split: str, follower_ids: list[str], out: Path, workers: int = 2,
+           walks: list[str] | None = None) -> list[Path]:
+    """Record every follower on every walk (or the ``walks`` named) and seed of a tuning split into ``out/<follower>.pkl``.
 
     Raises
     ------
@@ -108,6 +109,11 @@ def record(split: str, follower_ids: list[str], out: Path, workers: int = 2) -> 
         raise ConfigError(f"{split} is a held-out test suite: the brake's thresholds are chosen on tuning walks")
     texts, seeds = suite_scenarios(split)
     refuse_held_out("tools.tune_safety", seeds=seeds)
+    if walks:
+        unknown = [w for w in walks if not any(name.endswith("/" + w) for name in texts)]
+        if unknown:
+            raise ConfigError(f"{split} has no walk {unknown[0]!r}")
+        texts = {name: text for name, text in texts.items() if name.rsplit("/", 1)[-1] in walks}
     for follower_id in follower_ids:
         followers.spec(follower_id)  # an unknown id is refused by name before anything runs
     out.mkdir(parents=True, exist_ok=True)
@@ -194,6 +200,7 @@ def main(argv: list[str] | None = None) -> int:
     rec.add_argument("followers", nargs="+")
     rec.add_argument("--out", type=Path, required=True)
     rec.add_argument("--workers", type=int, default=2)
+    rec.add_argument("--walks", default="", help="comma-separated walk names of the split (default: all)")
     rep = sub.add_parser("replay", help="replay the brake on recorded episodes")
     rep.add_argument("folder", type=Path)
     rep.add_argument("--set", action="append", default=[], metavar="NAME=VALUE", help="a TTCSettings field")
@@ -201,7 +208,8 @@ def main(argv: list[str] | None = None) -> int:
     args = parser.parse_args(argv)
     try:
         if args.command == "record":
-            for path in record(args.split, args.followers, args.out, args.workers):
+            walks = [w for w in args.walks.split(",") if w]
+            for path in record(args.split, args.followers, args.out, args.workers, walks):
                 print(path)
             return 0
         from followers.safety.ttc import TTCSettings
