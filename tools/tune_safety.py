@@ -67,11 +67,11 @@ class StepRecorder:
 
 def _record_one(job: tuple[str, str, str, int]) -> dict[str, Any]:
     """One episode of one follower, alone, with the brake's inputs and the truth per step."""
+    import followers
     from eval.episode import metrics
     from eval.episode.runner import run_episode
     from eval.episode.scenarios import load_scenario_text
     from vehicle_model.threads import limit_threads
-    import followers
 
     limit_threads(1)
     follower_id, name, text, seed = job
@@ -92,7 +92,7 @@ def _record_one(job: tuple[str, str, str, int]) -> dict[str, Any]:
 
 def record(split: str, follower_ids: list[str], out: Path, workers: int = 2,
            walks: list[str] | None = None) -> list[Path]:
-    """Record every follower on every walk (or the ``walks`` named) and seed of a tuning split into ``out/<follower>.pkl``.
+    """Record every follower on every walk (or the ``walks`` named) and seed of a tuning split: ``out/<follower>.pkl``.
 
     Raises
     ------
@@ -101,8 +101,8 @@ def record(split: str, follower_ids: list[str], out: Path, workers: int = 2,
     """
     from tqdm import tqdm
 
-    from eval.episode.suites import get_suite, refuse_held_out, suite_scenarios
     import followers
+    from eval.episode.suites import get_suite, refuse_held_out, suite_scenarios
 
     suite, _ = get_suite(split)
     if suite.kind == "test":

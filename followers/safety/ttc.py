@@ -178,7 +178,7 @@ class _Person:
         return float(x0), float(y0), float(vx), float(vy)
 
     def ghost(self, min_points: int) -> _Ghost:
-        """This person as a ghost: last seen where, walking on at their fitted velocity (none fitted: standing)."""
+        """The person as a ghost: last seen where, walking on at their fitted velocity (none fitted: standing)."""
         motion = self.motion(min_points)
         vx, vy = (0.0, 0.0) if motion is None else motion[2:]
         return _Ghost(self.x[-1], self.y[-1], vx, vy, self.t[-1])

@@ -86,20 +86,17 @@ def test_a_car_that_cannot_stop_in_time_brakes_at_once():
 
 
 def test_the_car_braking_shows_in_the_closing_speed_at_once():
-    # a standing person 1.5 m ahead; the car's odometry says it slows from 1.5 m/s at 2.5 m/s^2: the closing
+    # a standing person 1 m ahead; the car's odometry says it slows from 1.5 m/s at 2.5 m/s^2: the closing
     # speed is the car's speed of the step (the person's fitted ground velocity is 0), not a lagging fit
-    brake, x, v, out = TTCBrake(), 0.0, 1.5, []
-    for k in range(8):
-        out.append(brake(k * DT, v, (at(1.5 - x, 0.0, k * DT),), DRIVE))
+    brake, x, v, seen = TTCBrake(), 0.0, 1.5, []
+    for k in range(6):
+        why = brake.danger(k * DT, v, (at(1.0 - x, 0.0, k * DT),))
+        seen.append((k, v, why))
         x += (v - 0.5 * 2.5 * DT) * DT
         v -= 2.5 * DT
-    for k in range(2, 8):
-        why = brake.danger(8 * DT, v, (at(1.5 - x, 0.0, 8 * DT),))
-    assert why is None or why.closing_mps == pytest.approx(v, abs=1e-6)
-    fitted = TTCBrake()
-    for k in range(4):
-        why = fitted.danger(k * DT, 1.2, (at(1.0 - 1.2 * k * DT, 0.0, k * DT),))
-    assert why is not None and why.closing_mps == pytest.approx(1.2, abs=1e-9)
+    fitted = [(v, why) for k, v, why in seen if k >= 2 and why is not None]
+    assert len(fitted) >= 2  # 0.3 m of gap at 0.83 m/s: within what even the emergency brake needs
+    assert all(why.closing_mps == pytest.approx(v, abs=1e-9) for v, why in fitted)
 
 
 def test_a_person_stepping_back_toward_a_stopped_car_keeps_it_from_driving_off():

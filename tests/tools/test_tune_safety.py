@@ -1,4 +1,4 @@
-"""tools.tune_safety: its replay is the closed loop's brake up to the first intervention, and test suites are refused."""
+"""tools.tune_safety: its replay is the closed loop's brake up to the first intervention; test suites are refused."""
 
 from __future__ import annotations
 
