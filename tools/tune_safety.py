@@ -78,13 +78,11 @@ def _record_one(job: tuple[str, str, str, int]) -> dict[str, Any]:
     scenario = dataclasses.replace(load_scenario_text(text, Path(name).name), source=name)
     recorder = StepRecorder()
     traj = run_episode(followers.make(follower_id), scenario, seed, safety=recorder)
-    moving = traj.vehicle_speed > metrics.STOPPED_SPEED_MPS
     clearance = np.where(traj.ped_present, metrics.clearance_m(traj), np.inf)
-    touching = (clearance <= 0.0) & moving
     if traj.other_ids:
         others = np.where(traj.others["present"], metrics.others_clearance_m(traj), np.inf)
         clearance = np.minimum(clearance, others.min(axis=1))
-        touching |= ((others <= 0.0) & moving[:, None]).any(axis=1)
+    touching = metrics.touching_leader(traj) | metrics.touching_others(traj).any(axis=1)
     return {"follower": follower_id, "walk": name, "seed": seed, "steps": recorder.steps,
             "clearance_m": clearance, "touching": touching, "duration_s": float(traj.t_s[-1]),
             "collisions": metrics.collisions(traj) + metrics.collisions_others(traj)}

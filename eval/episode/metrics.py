@@ -140,8 +140,13 @@ def collisions(traj: Trajectory) -> int:
     not count: the scripted pedestrian does not step around a parked car, and
     walking into it is not the follower's doing.
     """
+    return len(_runs(touching_leader(traj)))
+
+
+def touching_leader(traj: Trajectory) -> np.ndarray:
+    """Per step, whether the moving vehicle's body touches the leader (what :func:`collisions` counts)."""
     moving = traj.vehicle_speed > STOPPED_SPEED_MPS
-    return len(_runs((clearance_m(traj) <= 0.0) & traj.ped_present & moving))
+    return (clearance_m(traj) <= 0.0) & traj.ped_present & moving
 
 
 def others_clearance_m(traj: Trajectory) -> np.ndarray:
@@ -154,11 +159,16 @@ def others_clearance_m(traj: Trajectory) -> np.ndarray:
 
 def collisions_others(traj: Trajectory) -> int:
     """Times the moving vehicle's body touched someone other than the leader (onsets, summed over people)."""
-    if not traj.other_ids:
-        return 0
-    moving = (traj.vehicle_speed > STOPPED_SPEED_MPS)[:, None]
-    touching = (others_clearance_m(traj) <= 0.0) & traj.others["present"] & moving
+    touching = touching_others(traj)
     return sum(len(_runs(touching[:, j])) for j in range(touching.shape[1]))
+
+
+def touching_others(traj: Trajectory) -> np.ndarray:
+    """Per step and other person, whether the moving vehicle's body touches them, ``(N, M)``."""
+    if not traj.other_ids:
+        return np.zeros((len(traj.vehicle_speed), 0), dtype=bool)
+    moving = (traj.vehicle_speed > STOPPED_SPEED_MPS)[:, None]
+    return (others_clearance_m(traj) <= 0.0) & traj.others["present"] & moving
 
 
 def emergency_stop(traj: Trajectory) -> bool:

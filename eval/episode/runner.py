@@ -145,7 +145,7 @@ def run_episode(follower: Follower, scenario: Scenario, seed: int, *,
     sensors = frozenset(follower.sensors)
     follower.reset(seed)
     obs = world.reset(seed, sensors)
-    log = EpisodeLog(follower, scenario, seed, world, safety if isinstance(safety, str) else safety.mode)
+    log = EpisodeLog(follower, scenario, seed, world, "none" if guard is None else guard.mode)
     if guard is not None:
         guard.reset(world)
     while not log.done:

@@ -376,12 +376,12 @@ class TTCBrake:
         for i, person in enumerate(previous):  # unseen this frame: kept a while (a detector's dropout), then gone
             if i in taken:
                 continue
-            ghost = person.ghost(s.min_points)
-            forward, left, _ = self._ghost_place(ghost, t_s)  # where they have walked since
-            distance = math.hypot(forward, left)
             if t_s - person.t[-1] <= s.keep_s:
                 now.append(person)
-            elif distance < s.near_m and not _hidden(forward, left, detections):
+                continue
+            ghost = person.ghost(s.min_points)
+            forward, left, _ = self._ghost_place(ghost, t_s)  # where they have walked since
+            if math.hypot(forward, left) < s.near_m and not _hidden(forward, left, detections):
                 self._ghosts.append(ghost)
         if any(len(p.t) == 1 and 0.0 < (fl := self._to_car(p.x[-1], p.y[-1]))[0]
                and abs(fl[1]) <= s.corridor_half_width_m for p in seen_now):
@@ -389,17 +389,25 @@ class TTCBrake:
         self._people = now
         return now
 
+    def _up_to_front(self, forward: float, x_seen: float, y_seen: float) -> tuple[float, bool]:
+        """An unseen person's forward distance (m), stopped at the clearance if they were last seen ahead.
+
+        A person last seen ahead (at ground ``x_seen``, ``y_seen``) walks up to the car, not through it; the
+        flag says they now stand against its front.
+        """
+        clearance = self.settings.clearance_m
+        if forward < clearance and self._to_car(x_seen, y_seen)[0] > 0.0:
+            return clearance, True
+        return forward, False
+
     def _ghost_place(self, ghost: _Ghost, t_s: float) -> tuple[float, float, bool]:
         """A ghost's place in the car's frame now, and whether it stands against the car's front.
 
-        It walks on for at most ``ghost_drift_s``, but a person last seen ahead walks up to the car, not through
-        it: their forward distance stops at the clearance (where they then stand).
+        It walks on for at most ``ghost_drift_s``, never through the car (:meth:`_up_to_front`).
         """
-        s = self.settings
-        forward, left = self._to_car(*ghost.at(t_s, s.ghost_drift_s))
-        if forward < s.clearance_m and self._to_car(ghost.x, ghost.y)[0] > 0.0:
-            return s.clearance_m, left, True
-        return forward, left, False
+        forward, left = self._to_car(*ghost.at(t_s, self.settings.ghost_drift_s))
+        forward, against = self._up_to_front(forward, ghost.x, ghost.y)
+        return forward, left, against
 
     def _ghosts_now(self, t_s: float) -> list[tuple[float, float]]:
         """Every ghost's place in the car's frame now (walked on, then standing); ghosts gone are dropped."""
@@ -444,8 +452,8 @@ class TTCBrake:
             forward, left = self._to_car(x0 + vx * ahead, y0 + vy * ahead)
             forward_v, left_v = self._rotate_to_car(vx, vy)
             cause = "measured"
-            if ahead > 0.0 and self._to_car(person.x[-1], person.y[-1])[0] > 0.0:
-                forward = max(forward, s.clearance_m)  # unseen since: they walk up to the car, not through it
+            if ahead > 0.0:  # unseen since
+                forward, _ = self._up_to_front(forward, person.x[-1], person.y[-1])
         along, off, along_v, off_v = along_path(forward, left, forward_v, left_v, self._curvature)
         closing = max(speed_mps, 0.0) - along_v
         gap = along - s.clearance_m
