@@ -37,8 +37,9 @@ def safety_table(ok: list[dict[str, Any]], labels: Sequence[str],
     by_label: dict[str, dict[tuple, dict[str, Any]]] = {}
     for r in ok:
         by_label.setdefault(r["label"], {})[episode_key(r)] = r
-    table = [["follower", "paired episodes", "collisions / episode without", "with", "success without", "with",
-              "success with - without [points]", "interventions / min", "on episodes collision-free without"]]
+    table = [["follower", "paired episodes", "collisions with anyone / episode without", "with",
+              "success without", "with", "success with - without [points]", "interventions / min",
+              "on episodes collision-free without"]]
     pooled_a: dict[tuple, float] = {}
     pooled_b: dict[tuple, float] = {}
     pooled_cluster: dict[tuple, str] = {}
