@@ -320,18 +320,15 @@ def test_the_followers_odometry_is_the_boards_encoder_and_matches_the_simulated_
     observations, truths = onboard.memory["/observation"], onboard.memory["/truth"]
     assert observations and {o.odometry for o in observations} == {"encoder"}
     # the tick's odometry is telemetry one or two ticks old (how old depends on the machine's load: the car
-    # steps at the period's end), so compare where the truth stood still over those ticks: there the age
-    # cannot matter and a wrong edge length or period would
+    # steps at the period's end): compare with the truth at whichever of the two it matches
     truth_at = {t.tick: t.vehicle for t in truths}
     moving = []
     for o in observations:
-        recent = [truth_at.get(o.tick - k) for k in (0, 1, 2)]
-        if None in recent or min(v.speed for v in recent) <= 0.3:
-            continue
-        speeds, yaw_rates = [v.speed for v in recent], [v.yaw_rate for v in recent]
-        if max(speeds) - min(speeds) < 0.1 and max(yaw_rates) - min(yaw_rates) < 0.1:
-            moving.append((o.speed_mps - recent[1].speed, o.yaw_rate_radps - recent[1].yaw_rate))
-    assert len(moving) > 20
+        then = [v for k in (1, 2) if (v := truth_at.get(o.tick - k)) is not None and v.speed > 0.3]
+        if len(then) == 2:
+            v = min(then, key=lambda v: abs(o.speed_mps - v.speed))
+            moving.append((o.speed_mps - v.speed, o.yaw_rate_radps - v.yaw_rate))
+    assert len(moving) > 40
     speed_error, yaw_error = np.abs(np.array(moving)).T
     assert np.median(speed_error) < 0.12 and np.median(yaw_error) < 0.08  # m/s, rad/s (kinematic, no servo lag)
     xy = np.array([(t.vehicle.x, t.vehicle.y) for t in truths])
