@@ -326,8 +326,8 @@ def test_the_followers_odometry_is_the_boards_encoder_and_matches_the_simulated_
     for o in observations:
         then = [v for k in (1, 2) if (v := truth_at.get(o.tick - k)) is not None and v.speed > 0.3]
         if len(then) == 2:
-            v = min(then, key=lambda v: abs(o.speed_mps - v.speed))
-            moving.append((o.speed_mps - v.speed, o.yaw_rate_radps - v.yaw_rate))
+            truth = min(then, key=lambda candidate: abs(o.speed_mps - candidate.speed))
+            moving.append((o.speed_mps - truth.speed, o.yaw_rate_radps - truth.yaw_rate))
     assert len(moving) > 40
     speed_error, yaw_error = np.abs(np.array(moving)).T
     assert np.median(speed_error) < 0.12 and np.median(yaw_error) < 0.08  # m/s, rad/s (kinematic, no servo lag)
