@@ -23,6 +23,11 @@ frame where the leader and a look-alike of theirs are both found the
 detection nearest the capture must be the leader.  The test split's
 generated people and look-alikes come from appearance seeds the train split
 never draws (:data:`eval.learning.people_data.TEST_APPEARANCE_SEEDS`).
+
+Each headline figure comes with a 95% interval from a bootstrap over logs
+(:func:`log_bootstrap_intervals`): frames of one log share a scene and its
+people, so logs, not frames, are the independent draws.  The interval is what
+a model card quotes and what a re-run of its commands must land in.
 """
 
 from __future__ import annotations
@@ -56,6 +61,11 @@ RANGE_BINS_M = (0.5, 1.0, 2.0, 4.0, 6.0, 10.0)
 TARGETS: dict[str, Any] = {"exact_frames": 0.99, "median_range_error_pct_1_4m": 5.0, "within_1sigma": (0.62, 0.74),
                            "leader_picked": 0.95}
 BATCH = 128
+#: Resamples of the bootstrap over logs behind each headline figure's interval.
+RESAMPLES = 2000
+#: The headline figures given with a 95% interval (``intervals`` in the JSON).
+INTERVAL_FIGURES = ("recall", "leader_recall", "precision", "exact_frames", "median_range_error_pct_1_4m",
+                    "within_1sigma_range", "within_1sigma_bearing", "leader_picked")
 
 RawDetector = Callable[[np.ndarray], np.ndarray]
 
@@ -185,6 +195,75 @@ def score_people(rows: dict[str, list]) -> dict[str, Any]:
     }
 
 
+def _log_counts(rows: dict[str, list]) -> tuple[np.ndarray, np.ndarray]:
+    """One log's numerators and denominators of the ratio figures, and its range errors (%) at 1-4 m."""
+    people, frames, pick = rows["person"], rows["frame"], rows["pick"]
+    found = [p for p in people if p["found"]]
+    detections = sum(f["found"] + f["false"] for f in frames)
+    false = sum(f["false"] for f in frames)
+    counts = np.array([
+        len(found), len(people),                                                          # recall
+        sum(p["found"] for p in people if p["leader"]), sum(p["leader"] for p in people),  # leader recall
+        detections - false, detections,                                                   # precision
+        sum(f["exact"] for f in frames), len(frames),                                     # exact frames
+        sum(abs(p["range_error"]) <= p["range_sigma"] for p in found), len(found),        # within 1 sigma, range
+        sum(abs(p["bearing_error"]) <= p["bearing_sigma"] for p in found), len(found),    # ... bearing
+        sum(pick), len(pick)], dtype=np.float64)                                          # leader picked
+    near = np.array([100 * abs(p["range_error"]) / p["range_m"] for p in found if 1.0 <= p["range_m"] < 4.0])
+    return counts, near
+
+
+def log_bootstrap_intervals(per_log: list[dict[str, list]], resamples: int = RESAMPLES, seed: int = 0,
+                            confidence: float = 0.95) -> dict[str, list[float]]:
+    """95% percentile intervals of the headline figures, resampling whole logs with replacement.
+
+    Parameters
+    ----------
+    per_log
+        :func:`log_records` of each log.
+    resamples
+        Bootstrap resamples.
+    seed
+        Seed of the resampling (the intervals are reproducible).
+    confidence
+        Coverage of each interval.
+
+    Returns
+    -------
+    dict
+        ``figure -> [low, high]`` for each of :data:`INTERVAL_FIGURES`, in the figure's unit (fractions,
+        the range error in %); NaN where a resample leaves a figure undefined in every draw.
+    """
+    if not per_log:
+        return {name: [float("nan"), float("nan")] for name in INTERVAL_FIGURES}
+    summaries = [_log_counts(rows) for rows in per_log]
+    counts = np.stack([c for c, _ in summaries])
+    weights = np.random.default_rng(seed).multinomial(len(per_log), np.full(len(per_log), 1 / len(per_log)),
+                                                      size=resamples).astype(np.float64)
+    totals = weights @ counts
+    with np.errstate(invalid="ignore", divide="ignore"):
+        ratios = totals[:, 0::2] / totals[:, 1::2]
+    near = np.concatenate([n for _, n in summaries])
+    owner = np.concatenate([np.full(len(n), k) for k, (_, n) in enumerate(summaries)]).astype(int)
+    order = np.argsort(near)
+    medians = np.full(resamples, np.nan)
+    for b in range(resamples if len(near) else 0):
+        cumulative = np.cumsum(weights[b, owner[order]])  # the weighted (lower) median of the resample
+        if cumulative[-1] > 0:
+            medians[b] = near[order][np.searchsorted(cumulative, cumulative[-1] / 2)]
+    tail = 100 * (1 - confidence) / 2
+    columns = {"recall": ratios[:, 0], "leader_recall": ratios[:, 1], "precision": ratios[:, 2],
+               "exact_frames": ratios[:, 3], "median_range_error_pct_1_4m": medians,
+               "within_1sigma_range": ratios[:, 4], "within_1sigma_bearing": ratios[:, 5],
+               "leader_picked": ratios[:, 6]}
+    out = {}
+    for name in INTERVAL_FIGURES:
+        values = columns[name][np.isfinite(columns[name])]
+        out[name] = ([float(v) for v in np.percentile(values, [tail, 100 - tail])] if len(values)
+                     else [float("nan"), float("nan")])
+    return out
+
+
 def evaluate_people_detector(raw: RawDetector, config: PeopleDetectorConfig, data: str | Path, out: str | Path,
                              threshold: float = 0.5, split: str = "test") -> tuple[dict, list[Path]]:
     """Score detector v2 on every log of a split; writes ``people-eval.md`` and ``people-eval.json``.
@@ -194,13 +273,11 @@ def evaluate_people_detector(raw: RawDetector, config: PeopleDetectorConfig, dat
     split is expert-v3's laps); false detections on person-like poles are
     counted on the people protocol's logs, whose poles are known.
     """
-    rows: dict[str, list] = {"person": [], "frame": [], "pick": []}
-    for entry in manifest_logs(data, DETECTOR, split):
-        people_protocol = entry.get("dataset") == PEOPLE
-        for key, values in log_records(raw, config, Path(data) / entry["file"], split, threshold,
-                                       people_protocol).items():
-            rows[key] += values
-    result = {"threshold": threshold, "split": split, "data": str(data), **score_people(rows)}
+    per_log = [log_records(raw, config, Path(data) / entry["file"], split, threshold,
+                           entry.get("dataset") == PEOPLE) for entry in manifest_logs(data, DETECTOR, split)]
+    rows = {key: [value for log in per_log for value in log[key]] for key in ("person", "frame", "pick")}
+    result = {"threshold": threshold, "split": split, "data": str(data), "logs": len(per_log),
+              **score_people(rows), "intervals": log_bootstrap_intervals(per_log)}
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
     atomic_write_text(out / "people-eval.json", json.dumps(result, indent=2) + "\n")
@@ -209,16 +286,25 @@ def evaluate_people_detector(raw: RawDetector, config: PeopleDetectorConfig, dat
 
 
 def report_markdown(r: dict) -> str:
-    """The evaluation as Markdown: a headline, then the figures by true range."""
-    head = (f"{r['frames']:,} frames, {r['people_shown']:,} people shown: recall **{100 * r['recall']:.2f}%** "
-            f"(the leader {100 * r['leader_recall']:.2f}%), precision {100 * r['precision']:.2f}%, frames read "
-            f"exactly **{100 * r['exact_frames']:.2f}%**, {r['false_per_frame']:.3f} false detections per frame "
+    """The evaluation as Markdown: a headline (each figure with its 95% interval over logs), then by true range."""
+    intervals = r.get("intervals", {})
+
+    def fig(name: str, digits: int, bold: bool = False, scale: float = 100.0) -> str:
+        value = f"{scale * r[name]:.{digits}f}%"
+        lo, hi = intervals.get(name, (float("nan"), float("nan")))
+        ci = f" [{scale * lo:.{digits}f}, {scale * hi:.{digits}f}]" if np.isfinite(lo) else ""
+        return (f"**{value}**" if bold else value) + ci
+
+    head = (f"{r['frames']:,} frames in {r.get('logs', '?')} logs, {r['people_shown']:,} people shown (95% "
+            f"intervals over logs in brackets): recall {fig('recall', 2, True)} (the leader "
+            f"{fig('leader_recall', 2)}), precision {fig('precision', 2)}, frames read exactly "
+            f"{fig('exact_frames', 2, True)}, {r['false_per_frame']:.3f} false detections per frame "
             f"({r['false_on_poles']} on person-like poles); median range error at 1-4 m "
-            f"**{r['median_range_error_pct_1_4m']:.1f}%**, median bearing error "
-            f"{r['median_bearing_error_rad']:.4f} rad; within 1σ: range {100 * r['within_1sigma_range']:.1f}%, "
-            f"bearing {100 * r['within_1sigma_bearing']:.1f}%; median descriptor error "
+            f"{fig('median_range_error_pct_1_4m', 1, True, 1.0)}, median bearing error "
+            f"{r['median_bearing_error_rad']:.4f} rad; within 1σ: range {fig('within_1sigma_range', 1)}, "
+            f"bearing {fig('within_1sigma_bearing', 1)}; median descriptor error "
             f"{r['median_descriptor_error']:.3f}; " + (
-                f"leader picked among look-alikes on **{100 * r['leader_picked']:.1f}%** of "
+                f"leader picked among look-alikes on {fig('leader_picked', 1, True)} of "
                 f"{r['leader_pick_frames']:,} frames." if r["leader_pick_frames"]
                 else "no frame shows the leader beside a look-alike."))
     table = markdown_table([["true range [m]", "people", "recall", "range error median", "bearing error median [rad]",
