@@ -119,6 +119,8 @@ constants:
   8%: the detector's range-error target (an issue)
   0.03 rad: the detector's bearing-error target (an issue)
   62-74%: the detector's calibration target (an issue)
+  74%: the upper end of the detector's calibration target (an issue)
+  30%: the share of a person's body that must be seen for them to count as visible (vehicle_model.visibility.VISIBLE_FRACTION)
   0.3-3 m: how far from clutter the detector protocol places a fifth of its views (a setting)
   15%: the detector protocol's share of views without a pedestrian (a setting)
   0.01 rad: the simulated detector's bearing noise (vehicle_model/sensors.py)
@@ -134,6 +136,9 @@ constants:
   0.3 s: telemetry older than this is a lost link (onboard/link.py STALE_S)
   120 ms: the AVR watchdog's timeout (WDTO_120MS, firmware/avr/main.c)
 checked:
+  docs/data.md:
+    4 min: docs/tune-v2-data/record.md
+    40 s: docs/tune-v2-data/record.md
   docs/benchmarks.md:
     5.97x: benchmarks/RESULTS.md
   docs/dnn.md:
@@ -237,6 +242,7 @@ checked:
     12 episodes: docs/heldout/report.md
     100 ± 0%: docs/heldout/report.md
   followers/vision/weights/MODEL_CARD-v2.md:
+    8 logs: docs/detector-v2/laps/people-eval.md
     61%: docs/detector-v2/record.md
     66%: docs/detector-v2/record.md
     56%: docs/detector-v2/record.md

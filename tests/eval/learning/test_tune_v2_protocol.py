@@ -9,6 +9,7 @@ from eval.learning import BOTH
 from eval.learning.drive_log import read_drive_log
 from eval.learning.protocols import protocol_logs, suite_walk_scenario
 from eval.learning.recorder import record_protocol
+from tools.record_summary import family_of, summarise
 from vehicle_model.render import RenderSettings
 
 
@@ -40,3 +41,25 @@ def test_a_people_walk_records_every_person_beside_the_leader(tmp_path):
     assert len(people.meta.other_ids) == 1 and people.meta.other_ids[0].endswith("-lookalike")
     assert people.series["others_pose"].shape == (len(people), 1, 3) and people.series["others_present"].any()
     assert alone.meta.other_ids == () and alone.series["others_pose"].shape == (len(alone), 0, 3)
+    # tools.record_summary reads the same folder by family: the curve holds nobody else, the crossing its other
+    rows = {r["family"]: r for r in summarise(tmp_path)}
+    assert set(rows) == {"crossing", "curve", "all"}
+    assert rows["curve"]["others_seen"] == 0 and rows["curve"]["people_frames"] == len(alone)
+    assert rows["all"]["frames"] == len(people) + len(alone) == rows["all"]["people_frames"]
+    assert rows["crossing"]["others_seen"] <= len(people)
+
+
+def test_a_log_name_tells_its_family():
+    assert family_of("train-both-crossing-3009.h5") == "crossing"
+    assert family_of("train-both-clutter-bare-3101.h5") == "clutter-bare"
+    assert family_of("train-classifier-v3-stand-12-A-haze.h5") == "stand"
+    assert family_of("test-regression-v3-ccw-9-B.h5") == "ccw"
+
+
+def test_a_folder_without_a_manifest_is_one_line(tmp_path, capsys):
+    from tools.record_summary import main
+
+    assert main([str(tmp_path)]) == 2
+    assert capsys.readouterr().err.strip() == (f"record_summary: {tmp_path / 'manifest.json'}: not a recording's "
+                                               f"manifest ([Errno 2] No such file or directory: "
+                                               f"'{tmp_path / 'manifest.json'}')")
