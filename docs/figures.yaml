@@ -119,6 +119,8 @@ constants:
   8%: the detector's range-error target (an issue)
   0.03 rad: the detector's bearing-error target (an issue)
   62-74%: the detector's calibration target (an issue)
+  420 episodes: tune-v2/val's size (210 walks x seeds 10, 11; eval/specs/suites/tune-v2.yaml)
+  8 episodes: ftl dagger's default validation (eval/specs/validation/, 4 walks x seeds 100, 101)
   74%: the upper end of the detector's calibration target (an issue)
   30%: the share of a person's body that must be seen for them to count as visible (vehicle_model.visibility.VISIBLE_FRACTION)
   0.3-3 m: how far from clutter the detector protocol places a fifth of its views (a setting)

@@ -22,9 +22,10 @@ def cmd_dagger(args: argparse.Namespace, out: Output) -> int:
 
     settings = DaggerSettings(
         tuple(args.data), args.mcn, args.rn, learner=args.learner, expert=args.expert, rounds=args.rounds,
-        beta=args.beta, beta_decay=args.beta_decay, rollout_scale=args.rollout_scale,
-        validation=tuple(args.validation) if args.validation else VALIDATION,
-        validation_seeds=_seeds(args.validation_seeds), rn_epochs=args.rn_epochs, mcn_epochs=args.mcn_epochs,
+        beta=args.beta, beta_decay=args.beta_decay, rollout_protocol=args.rollout_protocol,
+        rollout_scale=args.rollout_scale, validation=tuple(args.validation) if args.validation else VALIDATION,
+        validation_seeds=_seeds(args.validation_seeds), validation_suite=args.validation_suite,
+        selection=args.selection, rn_epochs=args.rn_epochs, mcn_epochs=args.mcn_epochs,
         learning_rate=args.learning_rate, episodes_together=args.episodes_together, seed=args.seed,
         threads=args.threads)
     run = DaggerRun(settings, args.out)  # checks data, networks, learner, expert and scenarios first
@@ -46,7 +47,8 @@ def cmd_dagger(args: argparse.Namespace, out: Output) -> int:
         return 0
     out.table("DAgger rounds (closed loop on the validation walks; offline on the held-out split)",
               [list(CSV_FIELDS)] + [[row[k] for k in CSV_FIELDS] for row in rows], right_from=1)
-    out.line(f"best round {best['round']}: networks in {args.out}/best/, curve in {args.out}/learning-curve.png")
+    out.line(f"kept round {best['round']} ({args.selection} selection): networks in {args.out}/best/, curve in "
+             f"{args.out}/learning-curve.png")
     return 0
 
 
@@ -62,10 +64,17 @@ def add_parsers(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--rounds", type=int, default=3, help="DAgger rounds (3)")
     p.add_argument("--beta", type=float, default=0.5, help="share of expert-executed steps in round 1 (0.5)")
     p.add_argument("--beta-decay", type=float, default=0.5, help="factor on beta per round (0.5)")
+    p.add_argument("--rollout-protocol", choices=("extended", "tune-v2"), default="extended",
+                   help="whose training walks are rolled out: the extended protocol's (v2's) or tune-v2/train's")
     p.add_argument("--rollout-scale", type=float, default=0.5, help="length of the rollout walks (0.5)")
     p.add_argument("--validation", action="append", default=None,
                    help="validation scenario id or YAML (repeatable; default eval/specs/validation/*.yaml)")
     p.add_argument("--validation-seeds", default="100,101", help="validation seeds (100,101)")
+    p.add_argument("--validation-suite", default=None,
+                   help="validate on every walk and seed of a tuning suite's split instead (e.g. tune-v2/val)")
+    p.add_argument("--selection", choices=("paired", "best"), default="paired",
+                   help="kept round: paired (a round replaces the kept one only if its paired success "
+                        "difference's 95%% interval lies above 0; default) or best (highest success: v2's)")
     p.add_argument("--rn-epochs", type=int, default=2, help="RN fine-tuning epochs per round (2)")
     p.add_argument("--mcn-epochs", type=int, default=1, help="MCN fine-tuning epochs per round (1)")
     p.add_argument("--learning-rate", type=float, default=0.005, help="SGD learning rate of the fine-tuning")

@@ -15,13 +15,21 @@ Round ``r`` (1..K):
    round's on the initial data and every round's logs so far.
 3. **Evaluate** closed loop on the validation walks (:data:`VALIDATION`,
    seeds 100 and 101: scenarios and seeds that are neither in the demo nor
-   trained on) and offline on the held-out split of the first data folder.
+   trained on; or every walk of a tuning suite's split with its seeds,
+   ``validation_suite``, e.g. ``tune-v2/val``'s 420 episodes) and offline on
+   the held-out split of the first data folder.
 
-A row per round goes to ``dagger.csv`` (round 0: the starting networks),
-``learning-curve.png`` plots it, and ``best/`` holds the networks of the
-best round (success, then fewer collisions, then the gap error).  Every
-stage leaves a file that says it is finished, so a run killed at any point
-resumes where it stopped with ``--resume``.
+A row per round goes to ``dagger.csv`` (round 0: the starting networks;
+each success rate with its Wilson 95% interval), ``learning-curve.png``
+plots it, and ``best/`` holds the networks of the kept round.  Which round
+is kept (``selection``): ``paired`` (the default) starts from round 0, and
+a later round replaces the kept one only if the paired difference of their
+success on the same validation episodes, bootstrapped over walks, has its
+95% interval wholly above 0 -- so a round that is better only inside the
+noise is not selected; ``best`` (how ``dnn-hierarchy-v2``'s round was
+chosen) keeps the highest success, then fewer collisions, then the smaller
+gap error.  Every stage leaves a file that says it is finished, so a run
+killed at any point resumes where it stopped with ``--resume``.
 """
 
 from __future__ import annotations
@@ -47,6 +55,7 @@ from eval.learning.drive_log import DriveLogMeta, DriveLogWriter
 from eval.learning.protocols import LogPlan, protocol_logs
 from eval.learning.recorder import log_row, write_manifest
 from eval.learning.samples import manifest_logs
+from eval.sweep.stats import paired_difference, wilson_interval
 from followers.contract import is_batched
 from followers.dnn.labels import THROTTLE_LABELS
 from vehicle_model.actuators import Command
@@ -61,7 +70,12 @@ SPECS_DIR = Path(__file__).resolve().parent.parent / "specs" / "validation"
 VALIDATION = tuple(str(p) for p in sorted(SPECS_DIR.glob("*.yaml")))
 VALIDATION_SEEDS = (100, 101)
 CSV_FIELDS = ("round", "beta", "frames_added", "frames_total", "mcn_test_accuracy", "rn_worst_lap_rmse_pct",
-              "episodes", "success", "collisions_per_episode", "gap_error_rms_m")
+              "episodes", "success", "success_low", "success_high", "collisions_per_episode", "gap_error_rms_m",
+              "vs_kept", "vs_kept_low", "vs_kept_high", "kept")
+#: How the kept round is chosen (see the module docstring).
+SELECTIONS = ("paired", "best")
+#: What each validation episode keeps for the paired selection.
+EPISODE_FIELDS = ("success", "collisions", "distance_error_rms_m", "identity_switches", "wrong_person_s")
 
 
 @dataclass(frozen=True)
@@ -89,6 +103,11 @@ class DaggerSettings:
         The protocol whose training walks are rolled out each round, and the scale of their length.
     validation, validation_seeds
         Closed-loop validation scenarios (ids or YAML files) and seeds.
+    validation_suite
+        A tuning suite's split (``tune-v2/val``) whose every walk and seed validate instead of
+        ``validation`` and ``validation_seeds``; a test suite is refused.
+    selection
+        How the kept round is chosen: ``"paired"`` or ``"best"`` (:data:`SELECTIONS`).
     rn_epochs, mcn_epochs
         Fine-tuning epochs per round.
     learning_rate, momentum
@@ -115,6 +134,8 @@ class DaggerSettings:
     rollout_scale: float = 0.5
     validation: tuple[str, ...] = VALIDATION
     validation_seeds: tuple[int, ...] = VALIDATION_SEEDS
+    validation_suite: str | None = None
+    selection: str = "paired"
     rn_epochs: int = 2
     mcn_epochs: int = 1
     learning_rate: float = 0.005
@@ -144,16 +165,47 @@ class DaggerSettings:
             raise ConfigError("DaggerSettings.data: give at least one data folder")
         if not self.validation or not self.validation_seeds:
             raise ConfigError("give at least one validation scenario and seed")
+        if self.selection not in SELECTIONS:
+            raise ConfigError(f"--selection must be one of {', '.join(SELECTIONS)}, got {self.selection!r}")
 
     def beta_of(self, round_number: int) -> float:
         """The expert's share of executed commands in round ``round_number`` (1-based)."""
         return self.beta * self.beta_decay ** (round_number - 1)
 
 
-def check_settings(settings: DaggerSettings) -> tuple[list[Scenario], list[LogPlan]]:
+def validation_episodes(settings: DaggerSettings) -> tuple[list[Scenario], tuple[int, ...]]:
+    """The validation scenarios and seeds: ``validation_suite``'s walks and seeds, else the listed ones.
+
+    Raises
+    ------
+    ConfigError
+        For an unknown scenario or suite, or a held-out test walk or seed (it selects the kept round).
+    """
+    from eval.episode.scenarios import load_scenario_text
+    from eval.episode.suites import suite_scenarios
+
+    if settings.validation_suite:
+        try:
+            texts, seeds = suite_scenarios(settings.validation_suite)
+        except ConfigError as err:
+            raise ConfigError(f"--validation-suite: {err}") from None
+        scenarios = [dataclasses.replace(load_scenario_text(text, f"{ref.rpartition('/')[2]}.yaml"), source=ref)
+                     for ref, text in texts.items()]
+    else:
+        scenarios, seeds = [], settings.validation_seeds
+        for name in settings.validation:
+            try:
+                scenarios.append(get_scenario(name))
+            except ConfigError as err:
+                raise ConfigError(f"validation scenario: {err}") from None
+    refuse_held_out("ftl dagger's validation (it selects the kept round)", scenarios, seeds)
+    return scenarios, tuple(seeds)
+
+
+def check_settings(settings: DaggerSettings) -> tuple[list[Scenario], tuple[int, ...], list[LogPlan]]:
     """Everything a run needs, checked before anything is written.
 
-    Returns the validation scenarios and the rollout walks.
+    Returns the validation scenarios, their seeds and the rollout walks.
 
     Raises
     ------
@@ -162,13 +214,7 @@ def check_settings(settings: DaggerSettings) -> tuple[list[Scenario], list[LogPl
         not read the camera, the labeller that is not privileged, or the
         unknown scenario.
     """
-    scenarios = []
-    for name in settings.validation:
-        try:
-            scenarios.append(get_scenario(name))
-        except ConfigError as err:
-            raise ConfigError(f"validation scenario: {err}") from None
-    refuse_held_out("ftl dagger's validation (it selects the best round)", scenarios, settings.validation_seeds)
+    scenarios, seeds = validation_episodes(settings)
     for folder in settings.data:
         manifest_logs(folder, "regression", "train")
     for path in (settings.mcn_init, settings.rn_init):
@@ -184,8 +230,9 @@ def check_settings(settings: DaggerSettings) -> tuple[list[Scenario], list[LogPl
                           f"states the learner visits")
     walks = [p for p in protocol_logs(settings.rollout_protocol, settings.rollout_scale, "train")
              if p.dataset in (BOTH, "regression")]
-    refuse_held_out("ftl dagger's rollouts", seeds=[p.seed for p in walks] + [settings.seed])
-    return scenarios, walks
+    refuse_held_out("ftl dagger's rollouts", [p.scenario() for p in walks if p.walk],
+                    [p.seed for p in walks] + [settings.seed])
+    return scenarios, seeds, walks
 
 
 class MixingLabeller:
@@ -228,7 +275,7 @@ class DaggerRun:
     def __init__(self, settings: DaggerSettings, out: str | Path) -> None:
         self.settings = settings
         self.out = Path(out)
-        self.validation, self.walks = check_settings(settings)
+        self.validation, self.validation_seeds, self.walks = check_settings(settings)
 
     # -- folders -------------------------------------------------------------------------
     def round_dir(self, r: int) -> Path:
@@ -326,9 +373,13 @@ class DaggerRun:
 
         path = self.round_dir(r) / "evaluation.json"
         if path.exists():
-            return json.loads(path.read_text())
+            row = json.loads(path.read_text())
+            if "success_low" not in row:  # evaluated before the intervals were kept
+                row["success_low"], row["success_high"] = wilson_interval(round(row["success"] * row["episodes"]),
+                                                                          row["episodes"])
+            return row
         s = self.settings
-        jobs = [(scenario, seed) for scenario in self.validation for seed in s.validation_seeds]
+        jobs = [(scenario, seed) for scenario in self.validation for seed in self.validation_seeds]
         done = [0]
 
         def progress(index: int, trajectory) -> None:
@@ -348,6 +399,11 @@ class DaggerRun:
                "episodes": len(metrics), "success": float(np.mean([m["success"] for m in metrics])),
                "collisions_per_episode": float(np.mean([m["collisions"] for m in metrics])),
                "gap_error_rms_m": _mean_of_finite([m["distance_error_rms_m"] for m in metrics])}
+        row["success_low"], row["success_high"] = wilson_interval(sum(bool(m["success"]) for m in metrics),
+                                                                  len(metrics))
+        row["per_episode"] = [{"scenario": scenario.source or scenario.id, "seed": seed,
+                               **{k: float(m[k]) for k in EPISODE_FIELDS if k in m}}
+                              for (scenario, seed), m in zip(jobs, metrics)]
         path.parent.mkdir(parents=True, exist_ok=True)
         atomic_write_text(path, json.dumps(row, indent=2) + "\n")
         return row
@@ -356,7 +412,7 @@ class DaggerRun:
             on_progress: Callable[[int, int], None] | None = None) -> dict:
         """Every round (resuming finished stages), then the CSV, the plot and ``best/``; returns the best row."""
         self.start(resume)
-        rows = []
+        rows: list[dict] = []
         for r in range(self.settings.rounds + 1):
             if r:
                 if on_stage:
@@ -372,14 +428,19 @@ class DaggerRun:
         return self.write_best(rows)
 
     def write_summary(self, rows: Sequence[dict]) -> None:
-        """``dagger.csv`` and ``learning-curve.png`` of the rounds so far."""
+        """``dagger.csv`` and ``learning-curve.png`` of the rounds so far (each row's selection added)."""
+        select_rounds(rows, self.settings.selection)
         lines = [",".join(CSV_FIELDS)]
         for row in rows:
             lines.append(",".join(f"{row[k]:.4g}" if isinstance(row[k], float) else str(row[k]) for k in CSV_FIELDS))
         atomic_write_text(self.out / "dagger.csv", "\n".join(lines) + "\n")
         fig, (top, bottom) = subplots(2, 1, figsize=(6, 5), sharex=True)
         rounds = [row["round"] for row in rows]
-        top.plot(rounds, [100 * row["success"] for row in rows], "o-", label="success [%]")
+        success = np.array([[row["success"], row["success_low"], row["success_high"]] for row in rows]) * 100
+        top.errorbar(rounds, success[:, 0], yerr=[success[:, 0] - success[:, 1], success[:, 2] - success[:, 0]],
+                     fmt="o-", capsize=3, label=f"success [%] (95%, {rows[0]['episodes']} episodes)")
+        kept = [row["round"] for row in rows if row["kept"]]
+        top.plot(kept, [100 * rows[k]["success"] for k in kept], "*", markersize=12, label="kept")
         top.plot(rounds, [100 * row["collisions_per_episode"] for row in rows], "s--",
                  label="collisions per 100 episodes")
         top.set_title("DAgger on the validation walks (closed loop)", fontsize=9)
@@ -393,14 +454,62 @@ class DaggerRun:
         save_figure(fig, self.out / "learning-curve.png")
 
     def write_best(self, rows: Sequence[dict]) -> dict:
-        """Copy the best round's networks to ``best/`` and describe it in ``best/best.json``."""
-        best = max(rows, key=lambda row: (row["success"], -row["collisions_per_episode"], -row["gap_error_rms_m"]))
+        """Copy the kept round's networks to ``best/`` and describe it in ``best/best.json``."""
+        best = next(row for row in rows if row["kept"])
+        best = {k: v for k, v in best.items() if k != "per_episode"}
         folder = self.out / "best"
         folder.mkdir(exist_ok=True)
         for source, name in zip(self.networks(best["round"]), ("mcn.pt", "rn.pt")):
             atomic_write_bytes(folder / name, Path(source).read_bytes())
         atomic_write_text(folder / "best.json", json.dumps(best, indent=2) + "\n")
         return best
+
+
+def select_rounds(rows: Sequence[dict], selection: str = "paired") -> None:
+    """Mark the kept round (``kept``) and each round's paired success difference to the round kept before it.
+
+    ``vs_kept``, ``vs_kept_low``, ``vs_kept_high``: the mean difference of success (this round minus the
+    round kept so far) on the validation episodes both ran, and its 95% interval bootstrapped over walks
+    (:func:`eval.sweep.stats.paired_difference`); NaN for round 0.  ``paired``: a round is kept when that
+    interval lies wholly above 0; ``best``: the highest success, then fewer collisions, then the smaller
+    gap error (:data:`SELECTIONS`).
+
+    Raises
+    ------
+    ConfigError
+        For ``paired`` on rows without their episodes (evaluated by an older version: delete the rounds'
+        ``evaluation.json`` to re-evaluate).
+    """
+    if selection not in SELECTIONS:
+        raise ConfigError(f"selection must be one of {', '.join(SELECTIONS)}, got {selection!r}")
+    kept = 0
+    for row in rows:
+        row["vs_kept"] = row["vs_kept_low"] = row["vs_kept_high"] = math.nan
+        if row["round"] == 0:
+            continue
+        reference = rows[kept]
+        if "per_episode" in row and "per_episode" in reference:
+            a, b = (_episode_success(r) for r in (row, reference))
+            diff = paired_difference(a, b, {key: key[0] for key in a})
+            row["vs_kept"], row["vs_kept_low"], row["vs_kept_high"] = diff.mean, diff.low, diff.high
+        elif selection == "paired":
+            raise ConfigError(f"round {row['round']}'s evaluation holds no episodes (an older run): delete the "
+                              f"rounds' evaluation.json to re-evaluate them")
+        if selection == "paired":
+            better = row["vs_kept_low"] > 0.0
+        else:
+            better = _best_key(row) > _best_key(reference)
+        kept = row["round"] if better else kept
+    for row in rows:
+        row["kept"] = row["round"] == kept
+
+
+def _best_key(row: dict) -> tuple[float, float, float]:
+    return row["success"], -row["collisions_per_episode"], -row["gap_error_rms_m"]
+
+
+def _episode_success(row: dict) -> dict[tuple[str, int], float]:
+    return {(e["scenario"], int(e["seed"])): float(e["success"]) for e in row["per_episode"]}
 
 
 def _mean_of_finite(values: Sequence[float]) -> float:
