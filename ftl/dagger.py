@@ -25,7 +25,7 @@ def cmd_dagger(args: argparse.Namespace, out: Output) -> int:
         beta=args.beta, beta_decay=args.beta_decay, rollout_protocol=args.rollout_protocol,
         rollout_scale=args.rollout_scale, validation=tuple(args.validation) if args.validation else VALIDATION,
         validation_seeds=_seeds(args.validation_seeds), validation_suite=args.validation_suite,
-        selection=args.selection, rn_epochs=args.rn_epochs, mcn_epochs=args.mcn_epochs,
+        selection=args.selection, leader_gate=args.leader_gate, rn_epochs=args.rn_epochs, mcn_epochs=args.mcn_epochs,
         learning_rate=args.learning_rate, episodes_together=args.episodes_together, seed=args.seed,
         threads=args.threads)
     run = DaggerRun(settings, args.out)  # checks data, networks, learner, expert and scenarios first
@@ -75,6 +75,9 @@ def add_parsers(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--selection", choices=("paired", "best"), default="paired",
                    help="kept round: paired (a round replaces the kept one only if its paired success "
                         "difference's 95%% interval lies above 0; default) or best (highest success: v2's)")
+    p.add_argument("--leader-gate", action="store_true",
+                   help="the RN trains on frames masked around the leader's track (with a gated learner, "
+                        "followers.dnn.gated:DnnGatedFollower)")
     p.add_argument("--rn-epochs", type=int, default=2, help="RN fine-tuning epochs per round (2)")
     p.add_argument("--mcn-epochs", type=int, default=1, help="MCN fine-tuning epochs per round (1)")
     p.add_argument("--learning-rate", type=float, default=0.005, help="SGD learning rate of the fine-tuning")

@@ -51,7 +51,8 @@ def cmd_train(args: argparse.Namespace, out: Output) -> int:
                              momentum=args.momentum, seed=args.seed, samples_per_epoch=args.samples_per_epoch,
                              loader_workers=args.loader_workers,
                              memory_limit_bytes=int(args.memory_gb * 2**30), init=args.init,
-                             throttle_label=args.throttle_label, optimizer=args.optimizer)
+                             throttle_label=args.throttle_label, optimizer=args.optimizer,
+                             leader_gate=args.leader_gate)
     trainer = Trainer(settings, args.out, threads=args.threads)
     rows: list[dict] = []
     with out.progress("info") as progress:
@@ -250,6 +251,8 @@ def add_parsers(sub: argparse._SubParsersAction) -> None:
                    help="default: SGD (the paper's) for the MCN and RN, Adam for the detectors")
     p.add_argument("--momentum", type=float, default=0.0, help="SGD momentum (0: plain SGD, the paper's)")
     p.add_argument("--seed", type=int, default=0)
+    p.add_argument("--leader-gate", action="store_true",
+                   help="RN: train on frames masked around the leader's track, as dnn-hierarchy-v3's RN sees them")
     p.add_argument("--throttle-label", choices=THROTTLE_LABELS, default="rc",
                    help="RN throttle target: rc (the recorded throttle, the paper's) or signed-brake "
                         "(brake frames labelled -25 RC)")

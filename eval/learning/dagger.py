@@ -116,6 +116,10 @@ class DaggerSettings:
         Training batch sizes.
     throttle_label
         The RN's throttle target (:data:`followers.dnn.labels.THROTTLE_LABELS`).
+    leader_gate
+        The RN trains and is evaluated offline on frames masked by the leader gate
+        (:mod:`followers.dnn.leader_gate`); the learner must then be one whose gate is on
+        (``followers.dnn.gated:DnnGatedFollower``), and a learner whose gate is on needs it.
     episodes_together
         Episodes stepped together in rollouts and validation.
     seed
@@ -143,6 +147,7 @@ class DaggerSettings:
     rn_batch_size: int = 16
     mcn_batch_size: int = 8
     throttle_label: str = "signed-brake"
+    leader_gate: bool = False
     episodes_together: int = 16
     seed: int = 0
     threads: int | None = field(default=None, compare=False)
@@ -215,15 +220,20 @@ def check_settings(settings: DaggerSettings) -> tuple[list[Scenario], tuple[int,
         unknown scenario.
     """
     scenarios, seeds = validation_episodes(settings)
+    learner = followers.spec(settings.learner).load()
+    if Sensor.STEREO_CAMERA not in frozenset(getattr(learner, "sensors", ())) or not is_batched(learner):
+        raise ConfigError(f"learner {settings.learner} does not drive from the stereo camera: DAgger here "
+                          f"trains the DNN hierarchy's networks")
+    gate = getattr(getattr(followers.make(settings.learner), "settings", None), "gate", None)
+    if bool(gate is not None and gate.enabled) != settings.leader_gate:
+        raise ConfigError(f"learner {settings.learner} {'masks' if not settings.leader_gate else 'does not mask'} "
+                          f"the RN's input but --leader-gate is {'off' if not settings.leader_gate else 'on'}: the "
+                          f"RN must train on what it sees (followers.dnn.gated:DnnGatedFollower with --leader-gate)")
     for folder in settings.data:
         manifest_logs(folder, "regression", "train")
     for path in (settings.mcn_init, settings.rn_init):
         if not Path(path).is_file():
             raise ConfigError(f"network file {path} not found")
-    learner = followers.spec(settings.learner).load()
-    if Sensor.STEREO_CAMERA not in frozenset(getattr(learner, "sensors", ())) or not is_batched(learner):
-        raise ConfigError(f"learner {settings.learner} does not drive from the stereo camera: DAgger here "
-                          f"trains the DNN hierarchy's networks")
     expert = followers.spec(settings.expert).load()
     if Sensor.PRIVILEGED_TRUTH not in frozenset(getattr(expert, "sensors", ())):
         raise ConfigError(f"expert {settings.expert} does not read the true state, so it cannot label the "
@@ -360,7 +370,8 @@ class DaggerRun:
                                              ("mcn", mcn, s.mcn_epochs, s.mcn_batch_size)):
             settings = TrainSettings(network, data, epochs=epochs, batch_size=batch, learning_rate=s.learning_rate,
                                      momentum=s.momentum, seed=s.seed + r, init=init,
-                                     throttle_label=s.throttle_label if network == "rn" else "rc")
+                                     throttle_label=s.throttle_label if network == "rn" else "rc",
+                                     leader_gate=s.leader_gate and network == "rn")
             folder = self.round_dir(r) / network
             trainer = Trainer(settings, folder, s.threads)
             callback = None if on_epoch is None else (lambda row, n=network: on_epoch(n, row))
@@ -369,6 +380,7 @@ class DaggerRun:
     def evaluate(self, r: int, on_episode: Callable[[int, int], None] | None = None) -> dict:
         """Closed-loop validation and offline test of the networks after round ``r`` (cached in the round folder)."""
         from eval.learning.offline_eval import evaluate_mcn, evaluate_rn
+        from followers.dnn.leader_gate import LeaderGateSettings
         from followers.dnn.nets import load_mcn, load_rn
 
         path = self.round_dir(r) / "evaluation.json"
@@ -390,7 +402,8 @@ class DaggerRun:
         metrics = [compute_metrics(t) for t in run_batch(self.learner_factory(r), jobs,
                                                          batch_size=s.episodes_together, on_episode=progress)]
         mcn, rn = self.networks(r)
-        offline_mcn, offline_rn = evaluate_mcn(load_mcn(mcn), s.data[0]), evaluate_rn(load_rn(rn), s.data[0])
+        offline_mcn = evaluate_mcn(load_mcn(mcn), s.data[0])
+        offline_rn = evaluate_rn(load_rn(rn), s.data[0], LeaderGateSettings() if s.leader_gate else None)
         frames_added = _frames(self.round_dir(r) / "logs") if r else 0
         row = {"round": r, "beta": s.beta_of(r) if r else 1.0, "frames_added": frames_added,
                "frames_total": sum(_frames(Path(d)) for d in s.data)

@@ -116,9 +116,13 @@ def rmse_pct(predicted_rc: np.ndarray, recorded_rc: np.ndarray, span_rc: float) 
     return float(100.0 * np.sqrt(np.mean((predicted_rc - recorded_rc) ** 2)) / span_rc)
 
 
-def evaluate_rn(net: RegressionNet, data: str | Path) -> dict:
-    """Steering and throttle RMSE (% of range) per held-out lap and per pedestrian x direction."""
-    samples = load_samples(data, "regression", "test", net.config.input_hw)
+def evaluate_rn(net: RegressionNet, data: str | Path, leader_gate: Any = None) -> dict:
+    """Steering and throttle RMSE (% of range) per held-out lap and per pedestrian x direction.
+
+    ``leader_gate`` (:class:`followers.dnn.leader_gate.LeaderGateSettings`): the frames masked as an RN
+    trained behind the gate sees them.
+    """
+    samples = load_samples(data, "regression", "test", net.config.input_hw, leader_gate=leader_gate)
     ends, outputs = rn_predictions(net, samples)
     pred_steer, pred_throttle = denormalise(outputs)
     pred_throttle = np.clip(pred_throttle, *THROTTLE_RANGE_RC)  # what reaches the car (signed-brake RNs ask < 0)

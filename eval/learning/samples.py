@@ -11,11 +11,12 @@ the command recorded at ``i``; a window never crosses a log boundary.
 
 from __future__ import annotations
 
+import io
 import json
 import os
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Sequence
+from typing import Any, Sequence
 
 import numpy as np
 
@@ -23,6 +24,7 @@ from eval.learning import BOTH
 from eval.learning.drive_log import read_drive_log
 from eval.learning.people_data import log_strip_targets
 from followers.dnn.labels import normalise, throttle_targets
+from followers.dnn.leader_gate import apply_bands
 from followers.vision.labels import detector_targets
 from followers.vision.people_config import PeopleDetectorConfig
 from vehicle_model.errors import ConfigError, DataFileError
@@ -81,6 +83,12 @@ class LogSamples:
         ``(N, K, 10)`` float32 detector-v2 targets of every image strip
         (:func:`followers.vision.people_labels.strip_targets`), or None
         when not asked for.
+    bands
+        ``(N, 4)`` the leader gate's kept columns of every frame
+        (:func:`followers.dnn.leader_gate.log_bands`), already applied to
+        the frames (in memory, or as they are streamed), or None.
+    fill_dn
+        The masked pixels' value, DN.
     frame_shape
         ``(6, H, W)``.
     frames
@@ -96,6 +104,8 @@ class LogSamples:
     frame_shape: tuple[int, int, int]
     frames: torch.Tensor | None
     people: np.ndarray | None = None
+    bands: np.ndarray | None = None
+    fill_dn: int = 0
 
     def __len__(self) -> int:
         return int(self.offsets[-1])
@@ -118,7 +128,7 @@ class LogSamples:
 
 def load_samples(folder: str | Path | Sequence[str | Path], dataset: str, split: str, input_hw: tuple[int, int],
                  *, memory_limit_bytes: int = DEFAULT_MEMORY_LIMIT_BYTES, throttle_label: str = "rc",
-                 strips: PeopleDetectorConfig | None = None) -> LogSamples:
+                 strips: PeopleDetectorConfig | None = None, leader_gate: Any = None) -> LogSamples:
     """Labels of a split, and its frames in memory if they fit.
 
     ``folder`` may be several record folders (e.g. the expert's logs and a
@@ -126,7 +136,11 @@ def load_samples(folder: str | Path | Sequence[str | Path], dataset: str, split:
     how the recorded throttle becomes the RN's target
     (:func:`followers.dnn.labels.throttle_targets`).  ``strips`` (detector
     v2's sizes) also computes every person's strip targets, from logs that
-    carry the people's ray-cast ``visible_fraction``.
+    carry the people's ray-cast ``visible_fraction``.  ``leader_gate``
+    (:class:`followers.dnn.leader_gate.LeaderGateSettings`) masks every
+    frame as ``dnn-hierarchy-v3``'s gate masks the RN's input at run time;
+    each log's bands are computed once and kept beside it
+    (:func:`gate_bands`).
 
     Raises
     ------
@@ -140,7 +154,7 @@ def load_samples(folder: str | Path | Sequence[str | Path], dataset: str, split:
         chosen = manifest_logs(here, dataset, split)
         entries += chosen
         paths += [here / entry["file"] for entry in chosen]
-    targets, visible, detection, people, lengths = [], [], [], [], []
+    targets, visible, detection, people, bands, lengths = [], [], [], [], [], []
     shape: tuple[int, int, int] = (6, *input_hw)
     for path in paths:
         log = read_drive_log(path, frames=False)
@@ -155,6 +169,8 @@ def load_samples(folder: str | Path | Sequence[str | Path], dataset: str, split:
                                           log.pedestrian_visible))
         if strips is not None:
             people.append(log_strip_targets(log, strips))
+        if leader_gate is not None:
+            bands.append(gate_bands(path, leader_gate))
         lengths.append(len(log))
     offsets = np.concatenate([[0], np.cumsum(lengths)]).astype(np.int64)
     total_bytes = int(offsets[-1]) * int(np.prod(shape))
@@ -164,9 +180,41 @@ def load_samples(folder: str | Path | Sequence[str | Path], dataset: str, split:
         for path, start, stop in zip(paths, offsets[:-1], offsets[1:]):
             with h5py.File(path, "r") as f:
                 f["frames"].read_direct(frames[start:stop].numpy(), np.s_[:stop - start])
+    all_bands = np.concatenate(bands) if leader_gate is not None else None
+    if frames is not None and all_bands is not None:
+        for start in range(0, len(frames), 1024):
+            view = frames[start:start + 1024].numpy()
+            view[...] = apply_bands(view, all_bands[start:start + 1024], leader_gate.fill_dn)
     return LogSamples(paths, entries, offsets, np.concatenate(targets), np.concatenate(visible),
                       np.concatenate(detection), shape, frames,
-                      np.concatenate(people) if strips is not None else None)
+                      np.concatenate(people) if strips is not None else None, all_bands,
+                      leader_gate.fill_dn if leader_gate is not None else 0)
+
+
+def gate_bands(path: str | Path, settings: Any) -> np.ndarray:
+    """The leader gate's bands of a log, computed once and kept beside it (``NAME.h5.gate-<key>.npy``).
+
+    The key hashes the gate's settings and its detector's ONNX graph, so other settings or another
+    detector compute their own; the file is written atomically.
+    """
+    import dataclasses
+    import hashlib
+
+    from followers.dnn.leader_gate import log_bands
+    from followers.vision.people_detector import load_people_detector
+    from vehicle_model.atomic import atomic_write_bytes
+
+    detector = load_people_detector(settings.detector, settings.detector_threads)
+    text = json.dumps(dataclasses.asdict(settings), sort_keys=True, default=str) + detector.digest
+    key = hashlib.sha1(text.encode()).hexdigest()[:12]
+    cache = Path(f"{path}.gate-{key}.npy")
+    if cache.is_file():
+        return np.load(cache)
+    bands = log_bands(read_drive_log(path), settings, detector)
+    buffer = io.BytesIO()
+    np.save(buffer, bands)
+    atomic_write_bytes(cache, buffer.getvalue())
+    return bands
 
 
 class StreamedWindows(torch.utils.data.Dataset):
@@ -192,6 +240,9 @@ class StreamedWindows(torch.utils.data.Dataset):
         if log not in self._files:
             self._files[log] = h5py.File(self.samples.paths[log], "r")
         block = self._files[log]["frames"][i - self.length + 1:i + 1]
+        if self.samples.bands is not None:
+            g = int(self.ends[k])
+            block = apply_bands(block, self.samples.bands[g - self.length + 1:g + 1], self.samples.fill_dn)
         return torch.from_numpy(block if self.length > 1 else block[0])
 
 

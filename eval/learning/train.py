@@ -40,6 +40,7 @@ from eval.learning.people_data import DATASET as PEOPLE
 from eval.learning.samples import DEFAULT_MEMORY_LIMIT_BYTES, DETECTOR, StreamedWindows, gather, load_samples
 from followers.dnn.config import preset
 from followers.dnn.labels import THROTTLE_LABELS
+from followers.dnn.leader_gate import LeaderGateSettings
 from followers.dnn.nets import ClassifierNet, RegressionNet
 from followers.netfiles import load_network, save_network
 from followers.vision.config import DetectorConfig
@@ -103,6 +104,9 @@ class TrainSettings:
         (:data:`followers.dnn.labels.THROTTLE_LABELS`; ``rc``: the paper's).
     optimizer
         ``sgd`` (the paper's) or ``adam``; None: SGD for the MCN and RN, Adam for the detector.
+    leader_gate
+        RN only: train on frames masked by ``dnn-hierarchy-v3``'s leader gate
+        (:mod:`followers.dnn.leader_gate`, its default settings), as the RN sees them at run time.
     """
 
     network: str
@@ -120,6 +124,7 @@ class TrainSettings:
     init: str | None = None
     throttle_label: str = "rc"
     optimizer: str | None = None
+    leader_gate: bool = False
 
     def __post_init__(self) -> None:
         folders = (self.data,) if isinstance(self.data, (str, Path)) else self.data
@@ -141,6 +146,8 @@ class TrainSettings:
         if self.throttle_label not in THROTTLE_LABELS:
             raise ConfigError(f"throttle_label must be one of {', '.join(THROTTLE_LABELS)}, "
                               f"got {self.throttle_label!r}")
+        if self.leader_gate and self.network != "rn":
+            raise ConfigError(f"--leader-gate masks the RN's input; the {self.network} sees whole frames")
 
     @property
     def resolved_epochs(self) -> int:
@@ -222,7 +229,8 @@ class Trainer:
         self.samples = load_samples(settings.data, DATASETS[settings.network], "train", config.input_hw,
                                     memory_limit_bytes=settings.memory_limit_bytes,
                                     throttle_label=settings.throttle_label,
-                                    strips=config if isinstance(config, PeopleDetectorConfig) else None)
+                                    strips=config if isinstance(config, PeopleDetectorConfig) else None,
+                                    leader_gate=LeaderGateSettings() if settings.leader_gate else None)
         refuse_held_out(f"training on {', '.join(settings.data)}",
                         seeds=[int(e["seed"]) for e in self.samples.entries if e.get("seed") is not None])
         self.ends = self.samples.window_ends(self.sequence)
@@ -275,6 +283,8 @@ class Trainer:
 
     @staticmethod
     def _comparable(fields: dict) -> dict:
+        # a checkpoint written before leader_gate existed trained without it
+        fields = {"leader_gate": False, **fields}
         return {k: v for k, v in fields.items() if k not in ("epochs", "loader_workers", "memory_limit_bytes")}
 
     def _truncate_csv(self, epochs: int) -> None:
@@ -378,5 +388,6 @@ class Trainer:
                 "batch_size": self.settings.resolved_batch_size, "learning_rate": self.settings.resolved_learning_rate,
                 "momentum": self.settings.momentum, "train_samples": int(len(self.ends)),
                 "samples_per_epoch": self.settings.samples_per_epoch,
-                "throttle_label": self.settings.throttle_label, "optimizer": self.settings.resolved_optimizer}
+                "throttle_label": self.settings.throttle_label, "optimizer": self.settings.resolved_optimizer,
+                "leader_gate": self.settings.leader_gate}
         save_network(self.network_path, self.net, meta)

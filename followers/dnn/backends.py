@@ -66,8 +66,8 @@ class StreamingHierarchy(abc.ABC):
         in_view, steering, throttle = self.infer_batch(frame[None], [self._window])
         return bool(in_view[0]), float(steering[0]), float(throttle[0])
 
-    def infer_batch(self, frames: np.ndarray, windows: list[collections.deque[np.ndarray]]
-                    ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    def infer_batch(self, frames: np.ndarray, windows: list[collections.deque[np.ndarray]],
+                    rn_frames: np.ndarray | None = None) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """One new frame for each of several episodes, with one network call per stage.
 
         Parameters
@@ -76,6 +76,9 @@ class StreamingHierarchy(abc.ABC):
             ``(B, 6, H, W)`` uint8, frame ``b`` of the episode whose window is ``windows[b]``.
         windows
             The episodes' windows (:meth:`new_window`), updated in place.
+        rn_frames
+            What the RN sees instead of ``frames`` (same shape; ``dnn-hierarchy-v3``'s leader gate masks
+            them); None: the same frames as the MCN.
 
         Returns
         -------
@@ -89,7 +92,9 @@ class StreamingHierarchy(abc.ABC):
             raise ConfigError(f"{len(frames)} frames but {len(windows)} windows")
         batch = np.ascontiguousarray(frames, dtype=np.uint8)
         in_view = np.argmax(self._classify(batch), axis=1) != NOT_IN_VIEW
-        features = self._features(batch)
+        if rn_frames is not None and np.shape(rn_frames) != batch.shape:
+            raise ConfigError(f"rn_frames must have the frames' shape {batch.shape}, got {np.shape(rn_frames)}")
+        features = self._features(batch if rn_frames is None else np.ascontiguousarray(rn_frames, dtype=np.uint8))
         for window, row in zip(windows, features):
             if not window:
                 window.extend([row] * (self.sequence_frames - 1))

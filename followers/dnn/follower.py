@@ -127,7 +127,8 @@ class DnnHierarchyFollower(BaseFollower):
         if not followers and not observations:
             return []
         frames = batch_frames(followers, observations)
-        in_view, steering, throttle = followers[0].net.infer_batch(frames, [f.window for f in followers])
+        rn_frames = type(followers[0])._rn_inputs(followers, observations, frames)
+        in_view, steering, throttle = followers[0].net.infer_batch(frames, [f.window for f in followers], rn_frames)
         commands = []
         for k, (follower, obs) in enumerate(zip(followers, observations)):
             follower._inferred = (bool(in_view[k]), float(steering[k]), float(throttle[k]))
@@ -137,10 +138,17 @@ class DnnHierarchyFollower(BaseFollower):
                 follower._inferred = None
         return commands
 
+    @staticmethod
+    def _rn_inputs(followers: Sequence["DnnHierarchyFollower"], observations: Sequence[Observation],
+                   frames: np.ndarray) -> np.ndarray | None:
+        """What the RN sees of ``frames`` (None: the frames themselves, the paper's; a subclass may mask them)."""
+        return None
+
     def _act(self, obs: Observation) -> Command:
         if self._inferred is None:
-            views, steers, throttles = self.net.infer_batch(cast(np.ndarray, obs.stereo_frame)[None],
-                                                            [self.window])  # act() checked the frame
+            frames = cast(np.ndarray, obs.stereo_frame)[None]  # act() checked the frame
+            views, steers, throttles = self.net.infer_batch(frames, [self.window],
+                                                            type(self)._rn_inputs([self], [obs], frames))
             inferred = bool(views[0]), float(steers[0]), float(throttles[0])
         else:
             inferred, self._inferred = self._inferred, None

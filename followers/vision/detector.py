@@ -8,6 +8,7 @@ standard deviations, or None when the pedestrian is judged not in view.
 
 from __future__ import annotations
 
+import hashlib
 import json
 import math
 from dataclasses import dataclass
@@ -96,6 +97,8 @@ class CameraDetector:
         except Exception as err:  # onnxruntime raises its own types for a corrupt graph
             raise DataFileError(f"{folder / ONNX_FILE}: not a readable ONNX graph ({type(err).__name__})") from None
         self.info = info
+        #: SHA-1 of the ONNX graph: what the detector's outputs depend on (a cache key of what they make).
+        self.digest = hashlib.sha1((folder / ONNX_FILE).read_bytes()).hexdigest()
 
     @property
     def input_hw(self) -> tuple[int, int]:

@@ -76,3 +76,16 @@ def test_a_tuning_split_validates_on_every_walk_and_seed_and_a_test_suite_is_ref
         validation_episodes(DaggerSettings(data=("d",), mcn_init="m", rn_init="r", validation_suite="test-v2/test"))
     with pytest.raises(ConfigError, match="--validation-suite: .*no split 'nope'"):
         validation_episodes(DaggerSettings(data=("d",), mcn_init="m", rn_init="r", validation_suite="tune-v2/nope"))
+
+
+def test_the_rn_trains_on_what_the_learner_shows_it(tmp_path):
+    from eval.learning.dagger import check_settings
+
+    data = str(tmp_path / "no-data")
+    gated = "followers.dnn.gated:DnnGatedFollower"
+    with pytest.raises(ConfigError, match=f"learner {gated} masks the RN's input but --leader-gate is off"):
+        check_settings(DaggerSettings(data=(data,), mcn_init="m", rn_init="r", learner=gated,
+                                      validation_suite="tune-v2/val"))
+    with pytest.raises(ConfigError, match="learner dnn-hierarchy-v2 does not mask the RN's input but --leader-gate"):
+        check_settings(DaggerSettings(data=(data,), mcn_init="m", rn_init="r", leader_gate=True,
+                                      validation_suite="tune-v2/val"))
