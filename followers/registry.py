@@ -260,6 +260,9 @@ def make(follower_id: str, **overrides: Any) -> Follower:
 #: detector's noise (per component, median |error| 0.04-0.07 against 0.02 on the people protocol's test split,
 #: followers/vision/weights/MODEL_CARD-v2.md), so its sigma, gate and re-identification distance are three
 #: times the simulated-detector defaults (0.05, 0.35, 0.07).
+#: dnn-hierarchy-v2's two supervisor departures (followers/dnn/supervisor.py): a brake request bypasses the
+#: throttle average, and a pedestrian lost while braking is waited for up to 3 s.
+V2_SUPERVISOR: dict[str, Any] = {"brake_below_rc": ActuatorParams().throttle_deadband_rc, "hold_after_brake_s": 3.0}
 VISION_V2_PEOPLE = {"descriptor_sigma": 0.15, "descriptor_gate": 1.0, "reid_distance": 0.2}
 
 for _builtin in (
@@ -293,8 +296,7 @@ for _builtin in (
                  "the paper's hierarchy retrained to drive: extended protocol with expert-v2, signed brake "
                  "labels, DAgger; a brake bypasses the throttle average and a pedestrian lost while braking is "
                  "waited for, not swept at",
-                 {"release": "v2", "supervisor": {"brake_below_rc": ActuatorParams().throttle_deadband_rc,
-                                                  "hold_after_brake_s": 3.0}}),
+                 {"release": "v2", "supervisor": dict(V2_SUPERVISOR)}),
     FollowerSpec("pursuit-kf-vision-v1", "followers.vision.follower:PursuitVisionFollower",
                  "pursuit-kf-v1 seeing through the camera: the learned stereo detector (shipped weights) feeds "
                  "its tracker, with the detector's predicted noise"),

@@ -20,13 +20,13 @@ from followers.contract import FollowerSettings
 from followers.dnn.follower import DnnHierarchyFollower, DnnHierarchySettings
 from followers.dnn.leader_gate import LeaderGate, LeaderGateSettings, apply_bands
 from followers.dnn.supervisor import SupervisorParams
-from vehicle_model.params import ActuatorParams
+from followers.registry import V2_SUPERVISOR
 from vehicle_model.sensors import Observation, Sensor
 
 
 def _v2_supervisor() -> SupervisorParams:
-    """``dnn-hierarchy-v2``'s supervisor: a brake skips the throttle average; a person lost braking is waited for."""
-    return SupervisorParams(brake_below_rc=ActuatorParams().throttle_deadband_rc, hold_after_brake_s=3.0)
+    """``dnn-hierarchy-v2``'s supervisor (:data:`followers.registry.V2_SUPERVISOR`)."""
+    return SupervisorParams(**V2_SUPERVISOR)
 
 
 @dataclass(frozen=True)
