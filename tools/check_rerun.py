@@ -20,6 +20,7 @@ from pathlib import Path
 from typing import Any
 
 from eval.tables import markdown_table
+from vehicle_model.atomic import atomic_write_text
 
 #: The file an evaluation folder holds.
 EVALUATION_FILE = "people-eval.json"
@@ -66,18 +67,23 @@ def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("card", help="the card's evaluation (people-eval.json or its folder)")
     parser.add_argument("rerun", help="the re-run's evaluation")
+    parser.add_argument("--out", help="also write the table and the verdict as a Markdown page (heading Check)")
     args = parser.parse_args(argv)
     try:
         rows = compare(read_evaluation(args.card), read_evaluation(args.rerun))
     except ValueError as exc:
         print(f"check_rerun: {exc}", file=sys.stderr)
         return 2
-    print(markdown_table([["figure", "card", "card's 95% interval", "re-run", "inside"]]
-                         + [[name, f"{card:.4g}", f"[{low:.4g}, {high:.4g}]", f"{value:.4g}", "yes" if ok else "NO"]
-                            for name, card, low, high, value, ok in rows]))
+    table = markdown_table([["figure", "card", "card's 95% interval", "re-run", "inside"]]
+                           + [[name, f"{card:.4g}", f"[{low:.4g}, {high:.4g}]", f"{value:.4g}", "yes" if ok else "NO"]
+                              for name, card, low, high, value, ok in rows])
     outside = [name for name, *_, ok in rows if not ok]
-    print(f"\n{len(rows) - len(outside)} of {len(rows)} figures inside the card's intervals"
-          + (f"; outside: {', '.join(outside)}" if outside else ""))
+    verdict = (f"{len(rows) - len(outside)} of {len(rows)} figures inside the card's intervals"
+               + (f"; outside: {', '.join(outside)}" if outside else ""))
+    print(f"{table}\n{verdict}")
+    if args.out:
+        atomic_write_text(Path(args.out), f"# {args.rerun} against {args.card} (python -m tools.check_rerun)\n\n"
+                                          f"## Check\n\n{table}\n\n{verdict}.\n")
     return 1 if outside else 0
 
 

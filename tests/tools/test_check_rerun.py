@@ -40,3 +40,12 @@ def test_bad_input_is_one_line_naming_the_file(tmp_path, capsys):
     card = write(tmp_path / "card.json", recall=0.9, intervals={"recall": [0.8, 1.0]})
     assert main([card, write(tmp_path / "r.json", precision=0.9)]) == 2
     assert "lacks the figure 'recall'" in capsys.readouterr().err
+
+
+def test_the_page_holds_the_table_and_the_verdict(tmp_path, capsys):
+    card = write(tmp_path / "card.json", recall=0.90, intervals={"recall": [0.89, 0.91]})
+    page = tmp_path / "check.md"
+    assert main([card, write(tmp_path / "r.json", recall=0.95), "--out", str(page)]) == 1
+    text = page.read_text()
+    assert "## Check" in text and "| recall | 0.9 | [0.89, 0.91] | 0.95 | NO |" in text
+    assert text.rstrip().endswith("0 of 1 figures inside the card's intervals; outside: recall.")
