@@ -22,8 +22,10 @@ from eval.figures import save_figure, subplots
 from eval.learning.drive_log import read_drive_log
 from eval.learning.samples import LogSamples, gather, load_samples
 from followers.dnn.labels import denormalise
+from followers.dnn.leader_gate import LeaderGateSettings
 from followers.dnn.nets import ClassifierNet, RegressionNet, load_mcn, load_rn
 from followers.dnn.shipped import shipped
+from followers.netfiles import load_network
 from vehicle_model.actuators import THROTTLE_RANGE_RC
 from vehicle_model.atomic import atomic_write_text
 from vehicle_model.errors import ConfigError
@@ -230,7 +232,8 @@ def evaluate_networks(data: str | Path, out: str | Path, mcn: str | Path | None 
         Network files; a network not given is skipped, or taken from the
         shipped ones when ``use_shipped``.
     use_shipped
-        Evaluate the shipped compact networks for those not given.
+        Evaluate the shipped compact networks for those not given.  An RN whose file says it trained
+        behind the leader gate (``ftl train rn --leader-gate``) is evaluated on the gated frames.
     release
         Which shipped networks (:data:`followers.dnn.shipped.RELEASES`).
     on_step
@@ -260,7 +263,10 @@ def evaluate_networks(data: str | Path, out: str | Path, mcn: str | Path | None 
         if name == "MCN":
             results.append(evaluate_mcn(load_mcn(mcn or shipped("mcn", release=release)), data))
         else:
-            results.append(evaluate_rn(load_rn(rn or shipped("rn", release=release)), data))
+            path = rn or shipped("rn", release=release)
+            _, meta = load_network(path, "rn")
+            gate = LeaderGateSettings() if meta.get("leader_gate") else None  # trained behind the gate: seen so
+            results.append(evaluate_rn(load_rn(path), data, gate))
     step(len(steps), "writing the plots")
     written = [(result, write_evaluation(result, out)) for result in results]
     step(len(steps) + 1, "done")

@@ -133,3 +133,16 @@ def test_the_gated_follower_masks_only_the_rns_input_and_runs_batched_as_alone()
     for seed, batched in zip((3, 4), together):
         alone = run_episode(make(), scenario, seed)
         assert np.allclose(batched.columns["cmd_steering"], alone.columns["cmd_steering"], atol=1e-3)
+
+
+def test_an_rn_trained_behind_the_gate_says_so_in_its_file(crossing_log, tmp_path):
+    from eval.learning.train import Trainer
+    from followers.netfiles import load_network
+
+    folder, _ = crossing_log
+    settings = TrainSettings("rn", (str(folder),), epochs=1, batch_size=8, samples_per_epoch=16, leader_gate=True)
+    trainer = Trainer(settings, tmp_path / "rn", threads=1)
+    trainer.fit()
+    _, meta = load_network(tmp_path / "rn" / "rn.pt", "rn")
+    assert meta["leader_gate"] is True
+    assert trainer.samples.bands is not None and (trainer.samples.bands[:, 0] != -1).any()
