@@ -41,12 +41,15 @@ class StreamingHierarchy(abc.ABC):
         Frame size both networks take, px.
     sequence_frames
         RN window length, frames.
+    rn_leader_gate
+        Whether the RN was trained on frames masked by the leader gate (``ftl train rn --leader-gate``).
     lstm_hidden
         RN LSTM width.
     """
 
     input_hw: tuple[int, int]
     sequence_frames: int
+    rn_leader_gate: bool = False
     lstm_hidden: int
 
     def reset(self) -> None:
@@ -129,9 +132,11 @@ class TorchHierarchy(StreamingHierarchy):
             import torch
 
         from followers.dnn.nets import load_mcn, load_rn
+        from followers.netfiles import load_network
 
         self._torch = torch
         self.mcn, self.rn = load_mcn(mcn_path), load_rn(rn_path)
+        self.rn_leader_gate = bool(load_network(rn_path, "rn")[1].get("leader_gate", False))
         if self.mcn.config.input_hw != self.rn.config.input_hw:
             raise ConfigError(f"MCN ({mcn_path}) takes {self.mcn.config.input_hw} frames but the RN ({rn_path}) "
                               f"takes {self.rn.config.input_hw}")
@@ -179,6 +184,7 @@ class OnnxHierarchy(StreamingHierarchy):
         self.input_hw = tuple(info["input_hw"])
         self.sequence_frames = int(info["sequence_frames"])
         self.lstm_hidden = int(info["lstm_hidden"])
+        self.rn_leader_gate = bool(info.get("rn_leader_gate", False))
         options = onnxruntime.SessionOptions()
         options.intra_op_num_threads = threads
         options.inter_op_num_threads = 1

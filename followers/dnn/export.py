@@ -82,7 +82,7 @@ def export_hierarchy(mcn_path: str | Path, rn_path: str | Path, out: str | Path,
             {"features": 0, "h": 1, "c": 1, "outputs": 0, "h_out": 1, "c_out": 1})
     info = {"input_hw": [h, w], "sequence_frames": ref.sequence_frames, "lstm_hidden": ref.lstm_hidden,
             "mcn": ref.mcn.config.to_dict(), "rn": ref.rn.config.to_dict(), "opset": OPSET,
-            "sources": {"mcn": Path(mcn_path).name, "rn": Path(rn_path).name}}
+            "sources": {"mcn": Path(mcn_path).name, "rn": Path(rn_path).name}, "rn_leader_gate": ref.rn_leader_gate}
     (out / ONNX_FILES["info"]).write_text(json.dumps(info, indent=2) + "\n")
 
     if check_frames is None:

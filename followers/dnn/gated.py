@@ -11,6 +11,7 @@ ablation of the departure.
 
 from __future__ import annotations
 
+import logging
 from dataclasses import dataclass, field
 from typing import Any, ClassVar, Sequence
 
@@ -22,6 +23,8 @@ from followers.dnn.leader_gate import LeaderGate, LeaderGateSettings, apply_band
 from followers.dnn.supervisor import SupervisorParams
 from followers.registry import V2_SUPERVISOR
 from vehicle_model.sensors import Observation, Sensor
+
+_LOG = logging.getLogger(__name__)
 
 
 def _v2_supervisor() -> SupervisorParams:
@@ -54,6 +57,10 @@ class DnnGatedFollower(DnnHierarchyFollower):
     def __init__(self, settings: DnnGatedSettings | None = None, **kwargs: Any) -> None:
         super().__init__(settings, **kwargs)
         self.gate = LeaderGate(self.settings.gate, self.net.input_hw)
+        if self.net.rn_leader_gate != self.settings.gate.enabled:
+            _LOG.warning("the RN was trained on %s but the gate is %s: it sees inputs it never trained on",
+                         "gated frames" if self.net.rn_leader_gate else "whole frames",
+                         "on" if self.settings.gate.enabled else "off")
 
     def _reset(self) -> None:
         super()._reset()
