@@ -1,0 +1,43 @@
+#!/usr/bin/env bash
+# dnn-hierarchy-v3's compute (issue 26), every stage resumable: re-run it and it runs only what is missing.
+#
+#   bash docs/dnn-v3/campaign.sh [STAGE]   # STAGE: record, mcn, rn-gated, rn-base, evaluate or all (default)
+#
+# 1. record: expert-v3's demonstrations on tune-v2/train (+ the paper's classifier logs), data/tune-v2 (3.2 GB,
+#    not committed: the recording is deterministic, log for log, so a fresh machine re-records it in 5 minutes);
+# 2. mcn, rn-gated, rn-base: round 0 of both arms of the ablation, one torch thread each so that two run side by
+#    side on two cores; the RN behind the leader gate (the stated departure) and without it (the paper's input)
+#    differ in --leader-gate only.  Each writes train.csv, checkpoint.pt and its network file under
+#    docs/dnn-v3/train/, committed as it goes: a session that stops mid-way leaves the last finished epoch,
+#    and the next one resumes it (--resume refuses other settings);
+# 3. evaluate: offline figures of both arms on the recording's held-out split.
+# The DAgger rounds (ftl dagger ... --validation-suite tune-v2/val) start from stage 2's networks; see docs/dnn.md.
+# Nothing here reads a test suite.
+set -euo pipefail
+STAGE=${1:-all}
+DATA=data/tune-v2
+TRAIN=docs/dnn-v3/train
+RN_RECIPE=(--epochs 14 --batch-size 16 --learning-rate 0.01 --momentum 0.9 --seed 0 --threads 1
+    --throttle-label signed-brake)
+MCN_RECIPE=(--epochs 6 --batch-size 8 --learning-rate 0.01 --momentum 0.9 --seed 0 --threads 1)
+
+train() {  # train NETWORK OUT ARGS...: a new run, or the resumption of the one in OUT
+    local network=$1 out=$2
+    shift 2
+    local resume=()
+    [ -f "$out/checkpoint.pt" ] && resume=(--resume)
+    ftl train "$network" --data "$DATA" --out "$out" "$@" "${resume[@]}"
+}
+
+want() { [ "$STAGE" = all ] || [ "$STAGE" = "$1" ]; }
+
+if want record; then ftl record --protocol tune-v2 --scale 1 --workers 1 --out "$DATA"; fi
+if want mcn; then train mcn "$TRAIN/mcn" "${MCN_RECIPE[@]}"; fi
+if want rn-gated; then train rn "$TRAIN/rn-gated" "${RN_RECIPE[@]}" --leader-gate; fi
+if want rn-base; then train rn "$TRAIN/rn-base" "${RN_RECIPE[@]}"; fi
+if want evaluate; then
+    for arm in gated base; do
+        ftl evaluate --data "$DATA" --mcn "$TRAIN/mcn/mcn.pt" --rn "$TRAIN/rn-$arm/rn.pt" \
+            --out "docs/dnn-v3/evaluation/round-0-$arm"
+    done
+fi
