@@ -61,7 +61,8 @@ def add_parsers(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--out", required=True, help="run folder (rounds, dagger.csv, learning-curve.png, best/)")
     p.add_argument("--learner", default="dnn-hierarchy-v2", help="camera follower rolled out (dnn-hierarchy-v2)")
     p.add_argument("--expert", default="expert-v2", help="privileged follower that labels (expert-v2)")
-    p.add_argument("--rounds", type=int, default=3, help="DAgger rounds (3)")
+    p.add_argument("--rounds", type=int, default=3,
+                   help="DAgger rounds (3; 0: evaluate the starting networks only; more on --resume go on)")
     p.add_argument("--beta", type=float, default=0.5, help="share of expert-executed steps in round 1 (0.5)")
     p.add_argument("--beta-decay", type=float, default=0.5, help="factor on beta per round (0.5)")
     p.add_argument("--rollout-protocol", choices=("extended", "tune-v2"), default="extended",

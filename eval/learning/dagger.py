@@ -55,7 +55,7 @@ from eval.learning.drive_log import DriveLogMeta, DriveLogWriter
 from eval.learning.protocols import LogPlan, protocol_logs
 from eval.learning.recorder import log_row, write_manifest
 from eval.learning.samples import manifest_logs
-from eval.sweep.stats import paired_difference, wilson_interval
+from eval.sweep.stats import PairedDifference, paired_difference, wilson_interval
 from followers.contract import is_batched
 from followers.dnn.labels import THROTTLE_LABELS
 from vehicle_model.actuators import Command
@@ -95,7 +95,9 @@ class DaggerSettings:
     expert
         The follower that labels every visited state (reads the true state).
     rounds
-        DAgger rounds K.
+        DAgger rounds K; 0 evaluates the starting networks only (round 0's
+        row, e.g. an ablation of two starting points on the same episodes).
+        A run resumed with more rounds goes on from its last one.
     beta, beta_decay
         Share of steps on which the expert's command is executed in round 1,
         and its factor per round.
@@ -160,7 +162,9 @@ class DaggerSettings:
             value = getattr(self, name)
             if not (isinstance(value, (int, float)) and math.isfinite(value) and 0.0 <= value <= 1.0):
                 raise ConfigError(f"--{name.replace('_', '-')} must be in [0, 1], got {value!r}")
-        for name in ("rounds", "rn_epochs", "mcn_epochs", "rn_batch_size", "mcn_batch_size", "episodes_together"):
+        if self.rounds < 0:
+            raise ConfigError(f"DaggerSettings.rounds must be >= 0, got {self.rounds}")
+        for name in ("rn_epochs", "mcn_epochs", "rn_batch_size", "mcn_batch_size", "episodes_together"):
             if getattr(self, name) < 1:
                 raise ConfigError(f"DaggerSettings.{name} must be >= 1, got {getattr(self, name)}")
         if self.throttle_label not in THROTTLE_LABELS:
@@ -301,7 +305,9 @@ class DaggerRun:
     def start(self, resume: bool) -> None:
         """Create the folder, or check that it holds this same run when resuming."""
         saved = self.out / "settings.json"
-        mine = {k: v for k, v in dataclasses.asdict(self.settings).items() if k != "threads"}
+        # more (or fewer) rounds extend (or stop earlier in) the same run: every round's stages depend only
+        # on the rounds before it
+        mine = {k: v for k, v in dataclasses.asdict(self.settings).items() if k not in ("threads", "rounds")}
         if saved.exists():
             if not resume:
                 raise ConfigError(f"{self.out} already holds a DAgger run: resume it or choose another output folder")
@@ -502,8 +508,7 @@ def select_rounds(rows: Sequence[dict], selection: str = "paired") -> None:
             continue
         reference = rows[kept]
         if "per_episode" in row and "per_episode" in reference:
-            a, b = (_episode_success(r) for r in (row, reference))
-            diff = paired_difference(a, b, {key: key[0] for key in a})
+            diff = paired_success(row, reference)
             row["vs_kept"], row["vs_kept_low"], row["vs_kept_high"] = diff.mean, diff.low, diff.high
         elif selection == "paired":
             raise ConfigError(f"round {row['round']}'s evaluation holds no episodes (an older run): delete the "
@@ -519,6 +524,24 @@ def select_rounds(rows: Sequence[dict], selection: str = "paired") -> None:
 
 def _best_key(row: dict) -> tuple[float, float, float]:
     return row["success"], -row["collisions_per_episode"], -row["gap_error_rms_m"]
+
+
+def paired_success(row: dict, reference: dict) -> PairedDifference:
+    """Success of ``row`` minus ``reference`` on the validation episodes both ran, bootstrapped over walks.
+
+    Parameters
+    ----------
+    row, reference
+        Round evaluations (``round-RR/evaluation.json``) holding their ``per_episode`` results: two rounds
+        of one run, or the same round of two runs on the same validation episodes (an ablation).
+
+    Returns
+    -------
+    PairedDifference
+        In fractions of episodes; NaN when no episode is shared.
+    """
+    a, b = (_episode_success(r) for r in (row, reference))
+    return paired_difference(a, b, {key: key[0] for key in a})
 
 
 def _episode_success(row: dict) -> dict[tuple[str, int], float]:

@@ -130,3 +130,16 @@ def test_a_run_killed_mid_round_resumes_to_the_uninterrupted_result(tiny_extende
         assert main(_cli(tiny_extended, validation_file, out, "--resume")) == 0
         assert (out / "dagger.csv").read_text() == (tmp_path / "whole" / "dagger.csv").read_text()
     assert main(_cli(tiny_extended, validation_file, tmp_path / "whole")) == 2  # no silent overwrite
+
+
+def test_zero_rounds_evaluate_the_start_and_a_resumed_run_goes_on_with_more(tiny_extended, validation_file, tmp_path):
+    out = tmp_path / "run"
+    assert main(_cli(tiny_extended, validation_file, out, "--rounds", "0")) == 0  # the later --rounds wins
+    start = read_rows(out)
+    assert [int(r["round"]) for r in start] == [0] and not (out / "round-01").exists()
+    assert main(_cli(tiny_extended, validation_file, out, "--resume", "--beta", "0.7")) == 2  # other settings: no
+    assert main(_cli(tiny_extended, validation_file, out, "--resume")) == 0
+    rows = read_rows(out)
+    assert [int(r["round"]) for r in rows] == [0, 1] and (out / "round-01" / "evaluation.json").is_file()
+    same = [k for k in start[0] if not k.startswith(("kept", "vs_kept"))]
+    assert {k: rows[0][k] for k in same} == {k: start[0][k] for k in same}  # round 0 was not re-run
