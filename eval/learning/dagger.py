@@ -228,7 +228,9 @@ def check_settings(settings: DaggerSettings) -> tuple[list[Scenario], tuple[int,
     if Sensor.STEREO_CAMERA not in frozenset(getattr(learner, "sensors", ())) or not is_batched(learner):
         raise ConfigError(f"learner {settings.learner} does not drive from the stereo camera: DAgger here "
                           f"trains the DNN hierarchy's networks")
-    gate = getattr(getattr(followers.make(settings.learner), "settings", None), "gate", None)
+    # the learner's settings, not the learner: built, it would load the shipped networks (and the gated one
+    # warn that their RN never trained behind its gate)
+    gate = getattr(followers.check_params(settings.learner, {}), "gate", None)
     if bool(gate is not None and gate.enabled) != settings.leader_gate:
         raise ConfigError(f"learner {settings.learner} {'masks' if not settings.leader_gate else 'does not mask'} "
                           f"the RN's input but --leader-gate is {'off' if not settings.leader_gate else 'on'}: the "

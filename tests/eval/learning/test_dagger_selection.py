@@ -78,7 +78,7 @@ def test_a_tuning_split_validates_on_every_walk_and_seed_and_a_test_suite_is_ref
         validation_episodes(DaggerSettings(data=("d",), mcn_init="m", rn_init="r", validation_suite="tune-v2/nope"))
 
 
-def test_the_rn_trains_on_what_the_learner_shows_it(tmp_path):
+def test_the_rn_trains_on_what_the_learner_shows_it(tmp_path, caplog):
     from eval.learning.dagger import check_settings
 
     data = str(tmp_path / "no-data")
@@ -89,3 +89,9 @@ def test_the_rn_trains_on_what_the_learner_shows_it(tmp_path):
     with pytest.raises(ConfigError, match="learner dnn-hierarchy-v2 does not mask the RN's input but --leader-gate"):
         check_settings(DaggerSettings(data=(data,), mcn_init="m", rn_init="r", leader_gate=True,
                                       validation_suite="tune-v2/val"))
+    # consistent: the check goes on to the data (and never builds the learner with the shipped networks,
+    # whose RN would be reported as never trained behind the gate)
+    with caplog.at_level("WARNING"), pytest.raises(Exception, match="no-data"):
+        check_settings(DaggerSettings(data=(data,), mcn_init="m", rn_init="r", learner=gated, leader_gate=True,
+                                      validation_suite="tune-v2/val"))
+    assert not [r for r in caplog.records if "never trained on" in r.getMessage()]
