@@ -309,11 +309,11 @@ class DaggerRun:
         saved = self.out / "settings.json"
         # more (or fewer) rounds extend (or stop earlier in) the same run: every round's stages depend only
         # on the rounds before it
-        mine = {k: v for k, v in dataclasses.asdict(self.settings).items() if k not in ("threads", "rounds")}
+        mine = _portable({k: v for k, v in dataclasses.asdict(self.settings).items() if k not in ("threads", "rounds")})
         if saved.exists():
             if not resume:
                 raise ConfigError(f"{self.out} already holds a DAgger run: resume it or choose another output folder")
-            theirs = json.loads(saved.read_text())
+            theirs = _portable(json.loads(saved.read_text()))
             changed = sorted(k for k in mine if json.loads(json.dumps(mine[k])) != theirs.get(k))
             if changed:
                 raise ConfigError(f"{saved} was run with other settings ({', '.join(changed)}); resume with the "
@@ -544,6 +544,16 @@ def paired_success(row: dict, reference: dict) -> PairedDifference:
     """
     a, b = (_episode_success(r) for r in (row, reference))
     return paired_difference(a, b, {key: key[0] for key in a})
+
+
+def _portable(fields: dict) -> dict:
+    """Settings as ``settings.json`` keeps them: the built-in validation walks relative to the checkout.
+
+    So a run folder committed on one machine resumes in a checkout elsewhere.
+    """
+    root = SPECS_DIR.parents[2]
+    walks = [Path(p) for p in fields.get("validation", ())]
+    return {**fields, "validation": [str(p.relative_to(root)) if p.is_relative_to(root) else str(p) for p in walks]}
 
 
 def _episode_success(row: dict) -> dict[tuple[str, int], float]:

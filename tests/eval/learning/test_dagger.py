@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import dataclasses
 import json
 import os
 import re
@@ -9,6 +10,7 @@ import signal
 import subprocess
 import sys
 import time
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -19,6 +21,7 @@ from eval.learning.recorder import record_drive
 from followers.dnn.shipped import shipped
 from followers.netfiles import load_network
 from ftl import main
+from vehicle_model.errors import ConfigError
 from vehicle_model.render import RenderSettings
 
 VALIDATION_YAML = """
@@ -143,3 +146,20 @@ def test_zero_rounds_evaluate_the_start_and_a_resumed_run_goes_on_with_more(tiny
     assert [int(r["round"]) for r in rows] == [0, 1] and (out / "round-01" / "evaluation.json").is_file()
     same = [k for k in start[0] if not k.startswith(("kept", "vs_kept"))]
     assert {k: rows[0][k] for k in same} == {k: start[0][k] for k in same}  # round 0 was not re-run
+
+
+def test_a_run_folder_keeps_the_built_in_walks_relative_so_it_resumes_in_another_checkout(tiny_extended, tmp_path):
+    from eval.learning.dagger import VALIDATION
+
+    settings = dataclasses.replace(_settings(tiny_extended, VALIDATION[0]), validation=VALIDATION)
+    run = DaggerRun(settings, tmp_path / "run")
+    run.start(resume=False)
+    saved = json.loads((tmp_path / "run" / "settings.json").read_text())
+    assert saved["validation"] == [f"eval/specs/validation/{Path(p).name}" for p in VALIDATION]
+    saved["validation"] = list(VALIDATION)  # as an older version wrote them: absolute, in this checkout
+    (tmp_path / "run" / "settings.json").write_text(json.dumps(saved))
+    run.start(resume=True)
+    saved["validation"] = saved["validation"][:1]
+    (tmp_path / "run" / "settings.json").write_text(json.dumps(saved))
+    with pytest.raises(ConfigError, match=r"other settings \(validation\)"):
+        run.start(resume=True)
