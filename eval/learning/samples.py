@@ -156,6 +156,7 @@ def load_samples(folder: str | Path | Sequence[str | Path], dataset: str, split:
         paths += [here / entry["file"] for entry in chosen]
     targets, visible, detection, people, bands, lengths = [], [], [], [], [], []
     shape: tuple[int, int, int] = (6, *input_hw)
+    gate_detector = None if leader_gate is None else _gate_detector(leader_gate)  # one for every log
     for path in paths:
         log = read_drive_log(path, frames=False)
         frame_shape = log.frames.shape[1:]  # (6, H, W) even when the frames are not loaded
@@ -170,7 +171,7 @@ def load_samples(folder: str | Path | Sequence[str | Path], dataset: str, split:
         if strips is not None:
             people.append(log_strip_targets(log, strips))
         if leader_gate is not None:
-            bands.append(gate_bands(path, leader_gate))
+            bands.append(gate_bands(path, leader_gate, gate_detector))
         lengths.append(len(log))
     offsets = np.concatenate([[0], np.cumsum(lengths)]).astype(np.int64)
     total_bytes = int(offsets[-1]) * int(np.prod(shape))
@@ -191,20 +192,27 @@ def load_samples(folder: str | Path | Sequence[str | Path], dataset: str, split:
                       leader_gate.fill_dn if leader_gate is not None else 0)
 
 
-def gate_bands(path: str | Path, settings: Any) -> np.ndarray:
+def _gate_detector(settings: Any) -> Any:
+    """The gate's detector v2, opened once for all of a split's logs."""
+    from followers.vision.people_detector import load_people_detector
+
+    return load_people_detector(settings.detector, settings.detector_threads)
+
+
+def gate_bands(path: str | Path, settings: Any, detector: Any = None) -> np.ndarray:
     """The leader gate's bands of a log, computed once and kept beside it (``NAME.h5.gate-<key>.npy``).
 
     The key hashes the gate's settings and its detector's ONNX graph, so other settings or another
-    detector compute their own; the file is written atomically.
+    detector compute their own; the file is written atomically.  ``detector``: the gate's detector
+    already open (None: open ``settings.detector``).
     """
     import dataclasses
     import hashlib
 
     from followers.dnn.leader_gate import log_bands
-    from followers.vision.people_detector import load_people_detector
     from vehicle_model.atomic import atomic_write_bytes
 
-    detector = load_people_detector(settings.detector, settings.detector_threads)
+    detector = detector or _gate_detector(settings)
     text = json.dumps(dataclasses.asdict(settings), sort_keys=True, default=str) + detector.digest
     key = hashlib.sha1(text.encode()).hexdigest()[:12]
     cache = Path(f"{path}.gate-{key}.npy")
