@@ -64,3 +64,29 @@ def test_bad_input_is_one_line_naming_the_file(tmp_path, capsys, problem, messag
     err = capsys.readouterr().err
     assert err.count("\n") == 1 and message in err
     assert not (tmp_path / "page.md").exists()
+
+
+def test_the_page_breaks_the_difference_down_by_the_suites_walk_families(tmp_path, capsys):
+    from eval.sweep.benchmark import walk_documents
+
+    family = {ref: doc["walk_info"]["family"] for ref, doc in walk_documents("tune-v2/val").items()}
+    crossing = [ref for ref, f in family.items() if f == "crossing"][:3]
+    curve = [ref for ref, f in family.items() if f == "curve"][:3]
+    # the first arm loses every crossing the second wins, and switches identity there; curves are a draw
+    first = {(w, s): {"success": float(w in curve), "identity_switches": 1.0 if w in crossing else 0.0}
+             for w in crossing + curve for s in (1, 2)}
+    second = {(w, s): {"success": 1.0, "identity_switches": 0.0} for w in crossing + curve for s in (1, 2)}
+    runs = []
+    for name, episodes_of in (("first", first), ("second", second)):
+        folder = tmp_path / name / "round-00"
+        folder.mkdir(parents=True)
+        per_episode = [{"scenario": w, "seed": s, **v} for (w, s), v in episodes_of.items()]
+        (folder / "evaluation.json").write_text(json.dumps(
+            {"round": 0, "episodes": 12, "success": 0.5, "success_low": 0.2, "success_high": 0.8,
+             "collisions_per_episode": 0.0, "gap_error_rms_m": 0.4, "rn_worst_lap_rmse_pct": 9.0,
+             "per_episode": per_episode}))
+        runs.append(str(tmp_path / name))
+    assert main(runs) == 0
+    lines = {line.split(" | ")[0].strip("| "): line for line in capsys.readouterr().out.splitlines()}
+    assert "| crossing | 6 | 0% | 100% | -100 | 1.00 | 0.00 |" in lines["crossing"]
+    assert "| curve | 6 | 100% | 100% | +0 | 0.00 | 0.00 |" in lines["curve"]
