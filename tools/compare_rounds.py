@@ -45,7 +45,7 @@ def read_round(run: str | Path, round_index: int) -> dict[str, Any]:
 
 def walk_families(scenarios: Sequence[str]) -> dict[str, str]:
     """Scenario reference -> its walk family, for the walks of a procedural suite (others: their own name)."""
-    families = {}
+    families: dict[str, str] = {}
     for suite in sorted({ref.rsplit("/", 1)[0] for ref in scenarios if "/" in ref}):
         try:
             families |= {ref: doc["walk_info"]["family"] for ref, doc in walk_documents(suite).items()}
