@@ -327,5 +327,10 @@ for _builtin in (
                  {"problem": {"timing": "iterations"}, "people": VISION_V2_PEOPLE}),
     FollowerSpec("l-psi-vision-v2", "followers.vision.follower:LPsiVisionV2Follower",
                  "l-psi-v2 on detector v2's people from the camera", {"people": VISION_V2_PEOPLE}),
+    FollowerSpec("dnn-hierarchy-v3", "followers.dnn.follower:DnnHierarchyFollower",
+                 "the paper's hierarchy (v2's supervisor) trained on expert-v3 over the procedural tune-v2/train "
+                 "walks with other people in the scene, DAgger, each round chosen by paired closed-loop tests "
+                 "on tune-v2/val; whole-frame RN input (the leader gate lost its ablation)",
+                 {"release": "v3", "supervisor": dict(V2_SUPERVISOR)}),
 ):
     register(_builtin)

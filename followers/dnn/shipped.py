@@ -2,7 +2,10 @@
 
 Releases: ``v1`` (``dnn-hierarchy-v1``: trained on the paper's protocol) and
 ``v2`` (``dnn-hierarchy-v2``: the extended protocol, signed brake labels
-and DAgger; see ``weights/MODEL_CARD-v2.md``).
+and DAgger; see ``weights/MODEL_CARD-v2.md``) and ``v3`` (``dnn-hierarchy-v3``:
+``expert-v3`` on the procedural ``tune-v2/train`` walks, other people in the
+data, selected by paired closed-loop tests on ``tune-v2/val``; see
+``weights/MODEL_CARD-v3.md``).
 """
 
 from __future__ import annotations
@@ -12,7 +15,7 @@ from pathlib import Path
 from vehicle_model.errors import ConfigError
 
 WEIGHTS_DIR = Path(__file__).with_name("weights")
-RELEASES = ("v1", "v2")
+RELEASES = ("v1", "v2", "v3")
 
 
 def _suffix(release: str) -> str:

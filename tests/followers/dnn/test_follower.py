@@ -15,19 +15,22 @@ from eval.episode.scenarios import get_scenario
 from eval.learning.drive_log import read_drive_log
 from followers.dnn.backends import OnnxHierarchy, TorchHierarchy
 from followers.dnn.export import export_hierarchy
-from followers.dnn.shipped import WEIGHTS_DIR, shipped, shipped_onnx
+from followers.dnn.shipped import RELEASES, WEIGHTS_DIR, shipped, shipped_onnx
 from followers.netfiles import load_network
 from vehicle_model.errors import ConfigError, DataFileError
 
 
 def test_shipped_networks_load_with_their_provenance():
-    for release in ("v1", "v2"):
+    assert RELEASES == ("v1", "v2", "v3")
+    for release in RELEASES:
         for kind in ("mcn", "rn"):
             net, meta = load_network(shipped(kind, release=release), kind)
             assert net.config.input_hw == (64, 128)
             assert meta["epochs"] >= 1 and "data" in meta
-    assert load_network(shipped("rn", release="v2"), "rn")[1]["throttle_label"] == "signed-brake"
-    assert (WEIGHTS_DIR / "MODEL_CARD.md").is_file() and (WEIGHTS_DIR / "MODEL_CARD-v2.md").is_file()
+    for release in ("v2", "v3"):
+        assert load_network(shipped("rn", release=release), "rn")[1]["throttle_label"] == "signed-brake"
+        assert (WEIGHTS_DIR / f"MODEL_CARD-{release}.md").is_file()
+    assert (WEIGHTS_DIR / "MODEL_CARD.md").is_file()
     with pytest.raises(ConfigError, match="unknown network release 'v9'"):
         shipped("mcn", release="v9")
 
@@ -89,7 +92,7 @@ def test_onnx_graphs_take_a_batch_and_old_fixed_batch_exports_still_do(tmp_path,
         assert np.allclose(got[1], reference[1], atol=1e-2) and np.allclose(got[2], reference[2], atol=1e-2)
 
 
-@pytest.mark.parametrize("release", ["v1", "v2"])
+@pytest.mark.parametrize("release", RELEASES)
 def test_the_shipped_onnx_export_is_current(recorded_frames, release):
     onnx_net = OnnxHierarchy(shipped_onnx(release))
     torch_net = TorchHierarchy(shipped("mcn", release=release), shipped("rn", release=release))
