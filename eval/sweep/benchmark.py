@@ -278,7 +278,8 @@ def write_leaderboard(out: str | Path, suites: Sequence[str], target: str | Path
     tables = {"ranking": ranking_table(rows, labels, {b: rows_of[b] for b in beside}), "paired comparisons": pairs,
               "better than (row vs column, Holm-corrected at 0.05)": better_than_matrix(pairs, compared),
               "success by walk family": family_table(rows, labels, info)}
-    people = people_table([r for r in rows if r["status"] == "ok"], labels)
+    people = people_table([r for r in rows if r["status"] == "ok"], labels,
+                          {ref: float(doc["duration_s"]) for ref, doc in walks.items()})
     if people:
         tables["among other people (the walks that held anyone but the leader)"] = people
     safety = safety_table([r for r in rows if r["status"] == "ok"], labels,

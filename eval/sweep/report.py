@@ -15,7 +15,7 @@ from __future__ import annotations
 import math
 from collections import defaultdict
 from pathlib import Path
-from typing import Any, Callable
+from typing import Any, Callable, Mapping
 
 import numpy as np
 from scipy import stats
@@ -33,7 +33,7 @@ from eval.sweep.plots import (
     scenario_name,
 )
 from eval.sweep.provenance import check_mergeable, read_provenance
-from eval.sweep.stats import format_rate, pairwise_table
+from eval.sweep.stats import episode_key, format_rate, pairwise_table, ratio_interval
 from eval.tables import markdown_table
 from vehicle_model.errors import ConfigError
 
@@ -135,28 +135,37 @@ def among_others(r: dict[str, Any]) -> bool:
             or value("leader_occluded_s") > 0 or value("min_distance_anyone_m") < value("min_distance_m"))
 
 
-def people_table(ok: list[dict[str, Any]], labels: list[str] | None = None) -> list[list[str]] | None:
+def people_table(ok: list[dict[str, Any]], labels: list[str] | None = None,
+                 durations: Mapping[str, float] | None = None) -> list[list[str]] | None:
     """Per follower, what happened among other people, on the episodes whose scene held any.
 
     Identity switches, time on the wrong person, collisions with others,
     time the leader was occluded and the least distance to anyone; None when
-    no episode's scene held anyone but the leader.
+    no episode's scene held anyone but the leader.  With ``durations``
+    (scenario -> the walk's duration [s]) also the share of the walks' time
+    spent on the wrong person [%], its interval bootstrapped over walks.
     """
     scenes = {r["scenario"] for r in ok if among_others(r)}
     if not scenes:
         return None
     rows = [r for r in ok if r["scenario"] in scenes]
     labels = labels or sorted({r["label"] for r in rows})
-    table = [["follower", "episodes", "success", "identity switches / episode", "wrong person [s]",
+    share = ["wrong person [% of the walks' time]"] if durations is not None else []
+    table = [["follower", "episodes", "success", "identity switches / episode", "wrong person [s]", *share,
               "collisions with others / episode", "leader occluded [s]", "min distance to anyone [m]"]]
     for label in labels:
         rs = [r for r in rows if r["label"] == label]
         if not rs:
             continue
-        table.append([label, str(len(rs)), format_rate([r["success"] for r in rs]),
-                      *(format_mean_ci(*mean_ci([r[m] for r in rs])) for m in (
-                          "identity_switches", "wrong_person_s", "collisions_others", "leader_occluded_s",
-                          "min_distance_anyone_m"))])
+        cells = [format_mean_ci(*mean_ci([r[m] for r in rs])) for m in (
+            "identity_switches", "wrong_person_s", "collisions_others", "leader_occluded_s", "min_distance_anyone_m")]
+        if durations is not None:
+            keys = [episode_key(r) for r in rs]
+            mean, low, high = ratio_interval({k: r["wrong_person_s"] for k, r in zip(keys, rs)},
+                                             {k: durations[r["scenario"]] for k, r in zip(keys, rs)},
+                                             {k: r["scenario"] for k, r in zip(keys, rs)})
+            cells.insert(2, f"{100 * mean:.1f}% [{100 * low:.1f}, {100 * high:.1f}]")
+        table.append([label, str(len(rs)), format_rate([r["success"] for r in rs]), *cells])
     return table
 
 

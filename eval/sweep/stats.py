@@ -91,24 +91,65 @@ def paired_difference(a: Mapping[Any, float], b: Mapping[Any, float], cluster_of
     keys = [k for k in a if k in b and math.isfinite(a[k]) and math.isfinite(b[k])]
     if not keys:
         return PairedDifference(math.nan, math.nan, math.nan, math.nan, 0, 0)
-    sums: dict[Hashable, list[float]] = defaultdict(lambda: [0.0, 0.0])
-    for k in keys:
-        entry = sums[cluster_of[k]]
-        entry[0] += a[k] - b[k]
-        entry[1] += 1
-    totals = np.array([v[0] for v in sums.values()])
-    counts = np.array([v[1] for v in sums.values()])
-    mean = float(totals.sum() / counts.sum())
-    rng = np.random.default_rng(seed)
-    picks = rng.integers(0, len(totals), size=(resamples, len(totals)))
-    boot = totals[picks].sum(axis=1) / counts[picks].sum(axis=1)
-    alpha = 1 - confidence
-    low, high = (float(v) for v in np.quantile(boot, [alpha / 2, 1 - alpha / 2]))
+    mean, low, high, boot = _cluster_ratio({k: a[k] - b[k] for k in keys}, {k: 1.0 for k in keys}, cluster_of,
+                                           confidence, resamples, seed)
     if np.all(boot == 0.0):
         p_value = 1.0
     else:
         p_value = float(min(1.0, 2 * min(np.mean(boot <= 0.0), np.mean(boot >= 0.0))))
-    return PairedDifference(mean, low, high, p_value, len(keys), len(totals))
+    return PairedDifference(mean, low, high, p_value, len(keys), _clusters(keys, cluster_of))
+
+
+def ratio_interval(numerator: Mapping[Any, float], denominator: Mapping[Any, float],
+                   cluster_of: Mapping[Any, Hashable], *, confidence: float = 0.95,
+                   resamples: int = BOOTSTRAP_RESAMPLES, seed: int = 0) -> tuple[float, float, float]:
+    """``sum(numerator) / sum(denominator)`` over episodes, with its interval bootstrapped by cluster (walk).
+
+    E.g. the share of time spent on the wrong person: seconds on the wrong person over the walks' durations.
+
+    Parameters
+    ----------
+    numerator, denominator
+        Episode key -> value (the same keys); keys whose values are not finite are dropped.
+    cluster_of
+        Episode key -> its cluster; whole clusters are resampled.
+    confidence, resamples, seed
+        As :func:`paired_difference`.
+
+    Returns
+    -------
+    tuple of float
+        The ratio and its percentile interval's low and high ends; NaN for no episode.
+    """
+    keys = [k for k in numerator if math.isfinite(numerator[k]) and math.isfinite(denominator[k])]
+    if not keys:
+        return math.nan, math.nan, math.nan
+    mean, low, high, _ = _cluster_ratio({k: numerator[k] for k in keys}, {k: denominator[k] for k in keys},
+                                        cluster_of, confidence, resamples, seed)
+    return mean, low, high
+
+
+def _clusters(keys: Sequence[Any], cluster_of: Mapping[Any, Hashable]) -> int:
+    return len({cluster_of[k] for k in keys})
+
+
+def _cluster_ratio(numerator: Mapping[Any, float], denominator: Mapping[Any, float],
+                   cluster_of: Mapping[Any, Hashable], confidence: float, resamples: int,
+                   seed: int) -> tuple[float, float, float, np.ndarray]:
+    """Ratio of sums, its percentile interval resampling whole clusters, and the bootstrap ratios."""
+    sums: dict[Hashable, list[float]] = defaultdict(lambda: [0.0, 0.0])
+    for k, value in numerator.items():
+        entry = sums[cluster_of[k]]
+        entry[0] += value
+        entry[1] += denominator[k]
+    totals = np.array([v[0] for v in sums.values()])
+    weights = np.array([v[1] for v in sums.values()])
+    rng = np.random.default_rng(seed)
+    picks = rng.integers(0, len(totals), size=(resamples, len(totals)))
+    boot = totals[picks].sum(axis=1) / weights[picks].sum(axis=1)
+    alpha = 1 - confidence
+    low, high = (float(v) for v in np.quantile(boot, [alpha / 2, 1 - alpha / 2]))
+    return float(totals.sum() / weights.sum()), low, high, boot
 
 
 def holm(p_values: Sequence[float]) -> list[float]:

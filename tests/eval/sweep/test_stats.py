@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 from scipy import stats
 
-from eval.sweep.stats import format_rate, holm, paired_difference, pairwise_table, wilson_interval
+from eval.sweep.stats import format_rate, holm, paired_difference, pairwise_table, ratio_interval, wilson_interval
 
 
 @pytest.mark.parametrize("k, n", [(0, 2), (1, 2), (2, 2), (17, 54), (45, 54), (200, 414), (0, 1), (1, 1)])
@@ -76,3 +76,17 @@ def test_pairwise_table_calls_a_difference_inside_the_interval_a_tie():
     assert verdicts[("strong", "weak")] == "strong better"
     assert verdicts[("strong", "twin")] == "tie"
     assert table[0][3] == "success A - B [points]" and len(table) == 4
+
+
+def test_a_ratio_of_sums_is_bootstrapped_over_whole_walks():
+    # every walk spends the same share of its time on the wrong person: the interval has zero width
+    seconds = {(w, s): 0.05 * (10 + w) for w in range(8) for s in range(2)}
+    duration = {(w, s): 10.0 + w for w in range(8) for s in range(2)}
+    walk = {k: k[0] for k in seconds}
+    assert ratio_interval(seconds, duration, walk) == pytest.approx((0.05, 0.05, 0.05))
+    # one walk of eight holds it all: the ratio of sums, not the mean of ratios; the interval reaches 0
+    seconds = {k: (6.0 if k[0] == 0 else 0.0) for k in seconds}
+    mean, low, high = ratio_interval(seconds, duration, walk)
+    assert mean == pytest.approx(12.0 / sum(duration.values()))
+    assert low == 0.0 and mean < high <= 6.0 / 10.0
+    assert all(math.isnan(v) for v in ratio_interval({}, {}, {}))
