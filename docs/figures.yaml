@@ -236,10 +236,10 @@ checked:
     10.9%: docs/dnn-v2/evaluation/evaluation-rn.json
     2.1-4.9%: docs/dnn-v2/evaluation/evaluation-rn.json
     3.1-10.9%: docs/dnn-v2/evaluation/evaluation-rn.json
-    64 ± 16%: docs/demo/report.md
-    36 episodes: docs/demo/report.md
-    0 ± 0%: docs/demo/report.md
-    10.30 m: docs/demo/report.md
+    64 ± 16%: docs/dnn-v2/demo-report.md
+    36 episodes: docs/dnn-v2/demo-report.md
+    0 ± 0%: docs/dnn-v2/demo-report.md
+    10.30 m: docs/dnn-v2/demo-report.md
     50 ± 33%: docs/heldout/report.md
     12 episodes: docs/heldout/report.md
     100 ± 0%: docs/heldout/report.md
