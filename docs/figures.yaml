@@ -26,6 +26,7 @@ pages:
 - docs/verdicts.md
 - followers/dnn/weights/MODEL_CARD.md
 - followers/dnn/weights/MODEL_CARD-v2.md
+- followers/dnn/weights/MODEL_CARD-v3.md
 - followers/vision/weights/MODEL_CARD.md
 - followers/vision/weights/MODEL_CARD-v2.md
 constants:
@@ -83,6 +84,8 @@ constants:
   0.33 s: 5 frames at 15 Hz (derived)
   10 s: the sweep/emergency-stop timeout (the paper) and zenoh's lease
   90%: a target stated in an issue
+  85%: dnn-hierarchy-v3's success target on test-v2 (an issue)
+  2%: dnn-hierarchy-v3's target for the time on the wrong person (an issue)
   75%: a target stated in an issue
   60%: a target (issue) and the loop's act budget (setting)
   3 m: the laps' circle radius (scenario design)
@@ -243,6 +246,67 @@ checked:
     50 ± 33%: docs/heldout/report.md
     12 episodes: docs/heldout/report.md
     100 ± 0%: docs/heldout/report.md
+  followers/dnn/weights/MODEL_CARD-v3.md:
+    100%: docs/leaderboard/test-v2/leaderboard.md
+    480 episodes: docs/leaderboard/test-v2/leaderboard.md
+    96%: docs/leaderboard/test-v2/leaderboard.md
+    78%: docs/leaderboard/test-v2/leaderboard.md
+    6.8%: docs/leaderboard/test-v2/leaderboard.md
+    346 episodes: docs/leaderboard/test-v2/leaderboard.md
+    1.80 ± 0.52 s: docs/leaderboard/test-v2/leaderboard.md
+    92%: docs/leaderboard/test-v2/leaderboard.md
+    0.84 ± 0.17 m: docs/leaderboard/test-v2/leaderboard.md
+    94%: docs/leaderboard/test-v2/leaderboard.md
+    84%: docs/leaderboard/test-v2/leaderboard.md
+    81%: docs/leaderboard/test-v2/leaderboard.md
+    72%: docs/leaderboard/test-v2/leaderboard.md
+    31%: docs/leaderboard/test-v2/leaderboard.md
+    28%: docs/leaderboard/test-v2/leaderboard.md
+    3%: docs/leaderboard/test-v2/leaderboard.md
+    148 logs: docs/tune-v2-data/record-summary.md
+    76,676 frames: docs/tune-v2-data/record-summary.md
+    9%: docs/tune-v2-data/record-summary.md
+    59,292 frames: docs/tune-v2-data/record-summary.md
+    3.2 GB: docs/tune-v2-data/record.md
+    4 min: docs/tune-v2-data/record.md
+    40 s: docs/tune-v2-data/record.md
+    10 min: docs/dnn-v3/wall-times.md
+    76 min: docs/dnn-v3/wall-times.md
+    48 min: docs/dnn-v3/wall-times.md
+    11-13 min: docs/dnn-v3/wall-times.md
+    24-38 min: docs/dnn-v3/wall-times.md
+    76.9%: docs/dnn-v3/dagger-base/dagger.csv
+    0.86 m: docs/dnn-v3/dagger-base/dagger.csv
+    22.3%: docs/dnn-v3/dagger-base/dagger.csv
+    78.3%: docs/dnn-v3/dagger-base/dagger.csv
+    0.65 m: docs/dnn-v3/dagger-base/dagger.csv
+    21.7%: docs/dnn-v3/dagger-base/dagger.csv
+    75.7%: docs/dnn-v3/dagger-base/dagger.csv
+    0.82 m: docs/dnn-v3/dagger-base/dagger.csv
+    20.0%: docs/dnn-v3/dagger-base/dagger.csv
+    71.4%: docs/dnn-v3/dagger-gated/dagger.csv
+    1.14 m: docs/dnn-v3/dagger-gated/dagger.csv
+    42.3%: docs/dnn-v3/dagger-gated/dagger.csv
+    73.1%: docs/dnn-v3/dagger-gated/dagger.csv
+    1.19 m: docs/dnn-v3/dagger-gated/dagger.csv
+    39.6%: docs/dnn-v3/dagger-gated/dagger.csv
+    51%: docs/leaderboard/tune-v2-val/leaderboard.md
+    76%: docs/leaderboard/tune-v2-val/leaderboard.md
+    0%: docs/dnn-v3/ablation-round-0.md
+    32%: docs/dnn-v3/ablation-round-0.md
+    21%: docs/dnn-v3/ablation-round-0.md
+    36%: docs/dnn-v3/ablation-round-0.md
+    46%: docs/dnn-v3/ablation-round-0.md
+    64%: docs/dnn-v3/ablation-round-0.md
+    89%: docs/dnn-v3/ablation-round-0.md
+    82%: docs/dnn-v3/ablation-round-0.md
+    28 episodes: docs/dnn-v3/ablation-round-0.md
+    3,408 frames: docs/dnn-v3/evaluation/round-0-base/evaluation-mcn.json
+    13,976 frames: docs/dnn-v3/evaluation/round-0-base/evaluation-mcn.json
+    99.6%: docs/dnn-v3/evaluation/round-0-base/evaluation-mcn.json
+    8.0-22.3%: docs/dnn-v3/evaluation/round-0-base/evaluation-rn.json
+    6.4-14.4%: docs/dnn-v3/evaluation/round-0-base/evaluation-rn.json
+    36 episodes: docs/demo/report.md
   followers/vision/weights/MODEL_CARD-v2.md:
     8 logs: docs/detector-v2/laps/people-eval.md
     61%: docs/detector-v2/record.md
