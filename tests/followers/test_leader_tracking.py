@@ -113,8 +113,9 @@ def test_newest_takes_the_highest_version_of_each_family_and_the_demo_runs_it():
     from eval.sweep.spec import parse_spec
 
     ids = [e.id for e in followers.newest()]
-    assert {"pursuit-kf-v2", "mpc-v3", "mpc-st-v1", "dnn-hierarchy-v2", "expert-v3"} <= set(ids)
-    assert not {"pursuit-kf-v1", "mpc-v1", "mpc-v2", "dnn-hierarchy-v1", "expert-v1", "expert-v2"} & set(ids)
+    assert {"pursuit-kf-v2", "mpc-v3", "mpc-st-v1", "dnn-hierarchy-v3", "expert-v3"} <= set(ids)
+    assert not {"pursuit-kf-v1", "mpc-v1", "mpc-v2", "dnn-hierarchy-v1", "dnn-hierarchy-v2", "expert-v1",
+                "expert-v2"} & set(ids)
     spec = parse_spec({"name": "n", "followers": "newest", "scenarios": ["lap-cw-12"], "seeds": [0]}, "spec.yaml")
     assert [f.id for f in spec.followers] == ids
 
