@@ -212,7 +212,8 @@ def gate_bands(path: str | Path, settings: Any, detector: Any = None) -> np.ndar
     from followers.dnn.leader_gate import log_bands
     from vehicle_model.atomic import atomic_write_bytes
 
-    detector = detector or _gate_detector(settings)
+    if detector is None:
+        detector = _gate_detector(settings)
     text = json.dumps(dataclasses.asdict(settings), sort_keys=True, default=str) + detector.digest
     key = hashlib.sha1(text.encode()).hexdigest()[:12]
     cache = Path(f"{path}.gate-{key}.npy")

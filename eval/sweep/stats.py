@@ -91,13 +91,13 @@ def paired_difference(a: Mapping[Any, float], b: Mapping[Any, float], cluster_of
     keys = [k for k in a if k in b and math.isfinite(a[k]) and math.isfinite(b[k])]
     if not keys:
         return PairedDifference(math.nan, math.nan, math.nan, math.nan, 0, 0)
-    mean, low, high, boot = _cluster_ratio({k: a[k] - b[k] for k in keys}, {k: 1.0 for k in keys}, cluster_of,
-                                           confidence, resamples, seed)
+    mean, low, high, boot, clusters = _cluster_ratio({k: a[k] - b[k] for k in keys}, {k: 1.0 for k in keys},
+                                                     cluster_of, confidence, resamples, seed)
     if np.all(boot == 0.0):
         p_value = 1.0
     else:
         p_value = float(min(1.0, 2 * min(np.mean(boot <= 0.0), np.mean(boot >= 0.0))))
-    return PairedDifference(mean, low, high, p_value, len(keys), _clusters(keys, cluster_of))
+    return PairedDifference(mean, low, high, p_value, len(keys), clusters)
 
 
 def ratio_interval(numerator: Mapping[Any, float], denominator: Mapping[Any, float],
@@ -124,19 +124,15 @@ def ratio_interval(numerator: Mapping[Any, float], denominator: Mapping[Any, flo
     keys = [k for k in numerator if math.isfinite(numerator[k]) and math.isfinite(denominator[k])]
     if not keys:
         return math.nan, math.nan, math.nan
-    mean, low, high, _ = _cluster_ratio({k: numerator[k] for k in keys}, {k: denominator[k] for k in keys},
-                                        cluster_of, confidence, resamples, seed)
+    mean, low, high, _, _ = _cluster_ratio({k: numerator[k] for k in keys}, {k: denominator[k] for k in keys},
+                                           cluster_of, confidence, resamples, seed)
     return mean, low, high
-
-
-def _clusters(keys: Sequence[Any], cluster_of: Mapping[Any, Hashable]) -> int:
-    return len({cluster_of[k] for k in keys})
 
 
 def _cluster_ratio(numerator: Mapping[Any, float], denominator: Mapping[Any, float],
                    cluster_of: Mapping[Any, Hashable], confidence: float, resamples: int,
-                   seed: int) -> tuple[float, float, float, np.ndarray]:
-    """Ratio of sums, its percentile interval resampling whole clusters, and the bootstrap ratios."""
+                   seed: int) -> tuple[float, float, float, np.ndarray, int]:
+    """Ratio of sums, its percentile interval resampling whole clusters, the bootstrap ratios, the clusters."""
     sums: dict[Hashable, list[float]] = defaultdict(lambda: [0.0, 0.0])
     for k, value in numerator.items():
         entry = sums[cluster_of[k]]
@@ -149,7 +145,7 @@ def _cluster_ratio(numerator: Mapping[Any, float], denominator: Mapping[Any, flo
     boot = totals[picks].sum(axis=1) / weights[picks].sum(axis=1)
     alpha = 1 - confidence
     low, high = (float(v) for v in np.quantile(boot, [alpha / 2, 1 - alpha / 2]))
-    return float(totals.sum() / weights.sum()), low, high, boot
+    return float(totals.sum() / weights.sum()), low, high, boot, len(totals)
 
 
 def holm(p_values: Sequence[float]) -> list[float]:
